@@ -1,0 +1,7 @@
+"""``python -m kernel``: the fabkernel command line."""
+
+from __future__ import annotations
+
+from kernel.cli import main
+
+raise SystemExit(main())

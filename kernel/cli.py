@@ -1,0 +1,129 @@
+"""The ``fabkernel`` command line (also ``python -m kernel``).
+
+    fabkernel joint hinge --radius 5 --length 40 --clearance 0.3 \\
+        --min-angle -90 --max-angle 90 -o hinge.step -o hinge.stl
+    fabkernel demo -o demo_out
+
+Bad parameters print the rule they break and exit with status 2 before
+anything is written; kernel or export failures exit with status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from kernel import __version__
+from kernel.booleans import GeometryError
+from kernel.demo import format_table, run_demo
+from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
+from kernel.joints import JOINT_TYPES
+from kernel.parameters import field_info
+from kernel.scad import OpenScadError
+
+EXIT_USAGE = 2
+EXIT_FAILURE = 1
+
+JOINT_COMMANDS = {"hinge": "hinge", "ball-socket": "ball_socket", "slider": "slider"}
+"""Command-line joint names and the joint names of :data:`kernel.joints.JOINT_TYPES`."""
+
+
+def _option(field_name: str) -> str:
+    return "--" + field_name.replace("_", "-")
+
+
+def _number(field_name: str):
+    """argparse type that names the parameter when a value is not a number."""
+
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{field_name} = {text!r}: must be a number") from None
+
+    return parse
+
+
+def _add_joint_parser(subparsers, command: str, joint_name: str) -> None:
+    joint_type = JOINT_TYPES[joint_name]
+    summary = (joint_type.__doc__ or "").strip().splitlines()[0]
+    parser = subparsers.add_parser(command, help=summary, description=summary)
+    for name, default, meta in field_info(joint_type):
+        unit = f", {meta['unit']}" if meta["unit"] else ""
+        shown = "unset" if default is None else default
+        parser.add_argument(
+            _option(name),
+            dest=name,
+            type=_number(name),
+            default=default,
+            metavar="VALUE",
+            help=f"{meta['description']} [{meta['symbol'] or name}{unit}] (default: {shown})",
+        )
+    parser.add_argument(
+        "-o",
+        "--output",
+        action="append",
+        required=True,
+        type=Path,
+        help=f"file to write, format by suffix ({', '.join(OUTPUT_SUFFIXES)}); repeat for several",
+    )
+    parser.add_argument("--split", action="store_true", help="STL: one file per body (<stem>_A.stl, <stem>_B.stl)")
+    parser.set_defaults(joint_name=joint_name, handler=_run_joint)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``fabkernel``."""
+    parser = argparse.ArgumentParser(prog="fabkernel", description="Turns shapes into things that can be made.")
+    parser.add_argument("--version", action="version", version=f"fabkernel {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True)
+    joint = commands.add_parser("joint", help="build a print-in-place joint and write it")
+    joints = joint.add_subparsers(dest="joint", required=True)
+    for command, joint_name in JOINT_COMMANDS.items():
+        _add_joint_parser(joints, command, joint_name)
+    demo = commands.add_parser("demo", help="write every joint in every format and print their figures")
+    demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
+    demo.set_defaults(handler=_run_demo)
+    return parser
+
+
+def _run_joint(arguments: argparse.Namespace) -> int:
+    joint_type = JOINT_TYPES[arguments.joint_name]
+    values = {name: getattr(arguments, name) for name, _, _ in field_info(joint_type)}
+    joint = joint_type(**values)
+    check_output_paths(arguments.output)
+    result = joint.build()
+    for path in arguments.output:
+        for written in write_joint(path, arguments.joint_name, joint, result, split_stl=arguments.split):
+            print(written)
+    return 0
+
+
+def _report_progress(done: int, total: int, message: str) -> None:
+    width = 20
+    filled = width * done // max(total, 1)
+    print(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {message:<24}", end="", file=sys.stderr, flush=True)
+    if done == total:
+        print(file=sys.stderr)
+
+
+def _run_demo(arguments: argparse.Namespace) -> int:
+    rows = run_demo(arguments.output, progress=_report_progress)
+    print(f"wrote {sum(len(row.files) for row in rows)} files to {arguments.output}")
+    print(format_table(rows))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = build_parser()
+    arguments = parser.parse_args(argv)
+    try:
+        return arguments.handler(arguments)
+    except ValueError as err:  # ParameterError and unknown output formats
+        print(f"fabkernel: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except (GeometryError, OpenScadError, OSError) as err:  # ExportError is an OSError
+        print(f"fabkernel: failed: {err}", file=sys.stderr)
+        return EXIT_FAILURE
