@@ -15,7 +15,7 @@ from pathlib import Path
 
 import build123d as bd
 
-from kernel.tolerances import TOLERANCES
+from kernel.tessellate import solid_to_mesh
 
 STEP_SUFFIXES = (".step", ".stp")
 BREP_SUFFIXES = (".brep",)
@@ -98,13 +98,8 @@ def write_stl_per_body(path: Path, bodies: Mapping[str, bd.Shape]) -> list[Path]
     ]
 
 
-def _export_stl(shape: bd.Shape, path: Path) -> bool:
-    return bd.export_stl(
-        shape,
-        path,
-        tolerance=TOLERANCES.stl_linear_deflection,
-        angular_tolerance=TOLERANCES.stl_angular_deflection,
-    )
+def _export_stl(shape: bd.Shape, path: Path) -> None:
+    solid_to_mesh(shape).export(path, file_type="stl")
 
 
 def write_bodies(path: Path, bodies: Mapping[str, bd.Shape], label: str, split_stl: bool = False) -> list[Path]:

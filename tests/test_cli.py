@@ -1,0 +1,104 @@
+"""The fabkernel command line: joints to files, help, errors, the demo."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from kernel.cli import main
+from kernel.export import read_step_bodies
+from kernel.joints import Hinge
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_hinge_command_writes_every_requested_format(tmp_path):
+    outputs = [tmp_path / name for name in ("hinge.step", "hinge.stl", "hinge.brep", "hinge.scad")]
+    arguments = ["joint", "hinge", "--radius", "5", "--length", "40", "--clearance", "0.3", "--min-angle", "-90", "--max-angle", "90"]
+    for path in outputs:
+        arguments += ["-o", str(path)]
+    assert main(arguments) == 0
+    assert all(path.stat().st_size > 0 for path in outputs)
+    bodies = read_step_bodies(outputs[0])
+    expected = Hinge(radius=5, length=40, clearance=0.3, min_angle=-90, max_angle=90).build()
+    assert bodies["A"].volume == pytest.approx(expected.part_a.volume, rel=1e-6)
+    scad = outputs[3].read_text()
+    assert "min_angle = -90.0;" in scad and "radius = 5.0;" in scad
+
+
+def test_split_writes_one_stl_per_body(tmp_path):
+    assert main(["joint", "slider", "-o", str(tmp_path / "slider.stl"), "--split"]) == 0
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["slider_A.stl", "slider_B.stl"]
+
+
+@pytest.mark.parametrize("command", ["hinge", "ball-socket", "slider"])
+def test_help_lists_parameters_with_units_and_defaults(command, capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")
+    with pytest.raises(SystemExit) as exited:
+        main(["joint", command, "--help"])
+    assert exited.value.code == 0
+    text = capsys.readouterr().out
+    assert "--clearance" in text and "[c, mm] (default: 0.3)" in text
+    assert ("deg]" in text) == (command != "slider")  # angles where the joint has them
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["joint", "hinge", "--clearance", "0"], "clearance = 0.0: must be > 0"),
+        (["joint", "hinge", "--min-angle", "40", "--max-angle", "20"], "max_angle = 20.0: must be > min_angle"),
+        (["joint", "hinge", "--radius", "nan"], "radius = nan: must be a finite number"),
+        (["joint", "ball-socket", "--radius", "1.5", "--clearance", "0.5", "--pin-length", "3"], "radius = 1.5: too small for pin plus clearance"),
+        (["joint", "slider", "--width", "3"], "width = 3.0: too small for pin plus clearance"),
+    ],
+)
+def test_bad_parameters_exit_2_with_the_rule_and_write_nothing(tmp_path, capsys, arguments, message):
+    status = main([*arguments, "-o", str(tmp_path / "out.step"), "-o", str(tmp_path / "out.stl")])
+    assert status == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_string_where_a_number_belongs_exits_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exited:
+        main(["joint", "hinge", "--radius", "five", "-o", str(tmp_path / "out.step")])
+    assert exited.value.code == 2
+    assert "radius = 'five': must be a number" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unknown_output_format_exits_2_before_building(tmp_path, capsys):
+    status = main(["joint", "hinge", "-o", str(tmp_path / "good.step"), "-o", str(tmp_path / "bad.obj")])
+    assert status == 2
+    assert "unknown format '.obj'" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, capsys):
+    assert main(["demo", "-o", str(tmp_path)]) == 0
+    names = sorted(path.name for path in tmp_path.iterdir())
+    for joint in ("hinge", "ball_socket", "slider"):
+        for suffix in (".step", ".brep", ".stl", "_A.stl", "_B.stl", ".scad"):
+            assert f"{joint}{suffix}" in names
+    table = capsys.readouterr().out.splitlines()
+    assert table[1].split()[:2] == ["joint", "volume"]
+    rows = {line.split()[0]: line.split() for line in table[2:]}
+    assert set(rows) == {"hinge", "ball_socket", "slider"}
+    for row in rows.values():
+        assert float(row[1]) > 0 and float(row[2]) > 0
+        assert float(row[3]) >= 0.3 - 1e-6  # measured clearance of the demo joints, c = 0.3
+
+
+def test_module_and_console_script_run(tmp_path):
+    environment = dict(os.environ, PYTHONPATH=str(ROOT))
+    module = subprocess.run([sys.executable, "-m", "kernel", "--version"], capture_output=True, text=True, env=environment)
+    assert module.returncode == 0 and module.stdout.startswith("fabkernel ")
+    script = Path(sys.executable).with_name("fabkernel")
+    if not script.exists():
+        pytest.skip("console script not installed in this environment")
+    ran = subprocess.run([str(script), "joint", "hinge", "-o", str(tmp_path / "h.step")], capture_output=True, text=True)
+    assert ran.returncode == 0 and (tmp_path / "h.step").is_file()

@@ -1,0 +1,88 @@
+"""Export: STEP/BREP round trips, STL watertightness, and no partial files."""
+
+from __future__ import annotations
+
+import build123d as bd
+import pytest
+import trimesh
+
+from kernel.export import ExportError, atomic_write, read_step_bodies, write_bodies
+from kernel.joints import BallSocket, Hinge, Slider
+
+JOINTS = {
+    "hinge": Hinge(min_angle=-90, max_angle=90),
+    "ball_socket": BallSocket(),
+    "slider": Slider(),
+}
+
+
+@pytest.fixture(scope="module")
+def built():
+    return {name: joint.build() for name, joint in JOINTS.items()}
+
+
+@pytest.mark.parametrize("name", JOINTS)
+def test_step_round_trip_keeps_two_named_valid_solids_and_their_volumes(tmp_path, built, name):
+    result = built[name]
+    path = tmp_path / f"{name}.step"
+    assert write_bodies(path, result.bodies(), name) == [path]
+    bodies = read_step_bodies(path)
+    assert sorted(bodies) == ["A", "B"]
+    for label, original in result.bodies().items():
+        assert bodies[label].is_valid
+        assert bodies[label].volume == pytest.approx(original.volume, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", JOINTS)
+def test_brep_round_trip_keeps_both_solids(tmp_path, built, name):
+    result = built[name]
+    path = tmp_path / f"{name}.brep"
+    write_bodies(path, result.bodies(), name)
+    solids = bd.import_brep(path).solids()
+    assert sorted(solid.volume for solid in solids) == pytest.approx(
+        sorted(body.volume for body in result.bodies().values()), rel=1e-9
+    )
+
+
+@pytest.mark.parametrize("name", JOINTS)
+def test_stl_holds_both_bodies_watertight(tmp_path, built, name):
+    result = built[name]
+    combined = write_bodies(tmp_path / f"{name}.stl", result.bodies(), name)
+    split = write_bodies(tmp_path / f"{name}.stl", result.bodies(), name, split_stl=True)
+    assert [path.name for path in split] == [f"{name}_A.stl", f"{name}_B.stl"]
+    for path, body in zip(split, (result.part_a, result.part_b)):
+        mesh = trimesh.load_mesh(path)
+        assert mesh.is_watertight
+        assert mesh.volume == pytest.approx(body.volume, rel=5e-3)
+    both = trimesh.load_mesh(combined[0])
+    assert len(both.split(only_watertight=True)) == 2
+    assert both.volume == pytest.approx(result.part_a.volume + result.part_b.volume, rel=5e-3)
+
+
+def test_unknown_suffix_is_refused_before_writing(tmp_path, built):
+    with pytest.raises(ValueError, match="unknown format '.obj'"):
+        write_bodies(tmp_path / "hinge.obj", built["hinge"].bodies(), "hinge")
+    assert list(tmp_path.iterdir()) == []
+
+
+def _failing_writer(path):
+    path.write_bytes(b"partial")
+    raise RuntimeError("disk full")
+
+
+def test_failed_export_leaves_no_file_and_keeps_the_old_one(tmp_path):
+    target = tmp_path / "part.step"
+    with pytest.raises(ExportError, match="disk full"):
+        atomic_write(target, _failing_writer)
+    assert list(tmp_path.iterdir()) == []
+    target.write_text("old")
+    with pytest.raises(ExportError):
+        atomic_write(target, _failing_writer)
+    assert target.read_text() == "old"
+    assert list(tmp_path.iterdir()) == [target]
+
+
+def test_writer_that_reports_failure_leaves_nothing(tmp_path):
+    with pytest.raises(ExportError, match="produced nothing"):
+        atomic_write(tmp_path / "part.stl", lambda path: False)
+    assert list(tmp_path.iterdir()) == []
