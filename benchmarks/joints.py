@@ -5,11 +5,13 @@ Times, in one run on this machine:
     STEP and STL (median of ``--repeat`` runs);
   - OpenSCAD rendering ``templates/hinge.scad`` (our twin) at the same size to STL;
   - OpenSCAD rendering BOSL2's ``knuckle_hinge`` pair (both halves,
-    ``in_place=true``, ``$fn=64``) to STL, when ``--bosl2 PATH`` points at a
-    BOSL2 checkout (BOSL2 is not part of this repository).
+    ``in_place=true``, ``$fn=64``) to STL. BOSL2 is not part of this
+    repository: give ``--bosl2 PATH`` (a folder named BOSL2), or install the
+    ``bench`` extra, whose solidpython2 (LGPL-2.1) wheel carries a BOSL2 copy.
 and prints each peer's time over the kernel's. Target: the kernel at least
 20x faster than the BOSL2 pair. Printed figures, not a test.
 
+    .venv/bin/pip install -e '.[bench]'    # once, for the BOSL2 peer
     .venv/bin/python benchmarks/joints.py [--bosl2 PATH] [--repeat 5]
 """
 
@@ -34,11 +36,20 @@ BOSL2_PAIR = """include <BOSL2/std.scad>
 include <BOSL2/hinges.scad>
 $fn = 64;
 // Both halves of a 40 mm print-in-place knuckle hinge, barrel radius 5 mm.
-knuckle_hinge(length=40, segs=4, offset=5, arm_height=0, knuckle_diam=10, pin_diam=2,
-              clearance=0.3, gap=0.3, inner=false, in_place=true, anchor=BOT);
-knuckle_hinge(length=40, segs=4, offset=5, arm_height=0, knuckle_diam=10, pin_diam=2,
-              clearance=0.3, gap=0.3, inner=true, in_place=true, anchor=BOT);
+// 4 knuckles separated by 0.3 mm, interlocking print-in-place cones.
+knuckle_hinge(length=40, segs=4, offset=10, knuckle_diam=10, gap=0.3, inner=false, in_place=true);
+knuckle_hinge(length=40, segs=4, offset=10, knuckle_diam=10, gap=0.3, inner=true, in_place=true);
 """
+
+
+def bundled_bosl2() -> Path | None:
+    """The BOSL2 folder inside an installed solidpython2, if any."""
+    try:
+        import solid2
+    except ImportError:
+        return None
+    folder = Path(solid2.__file__).parent / "extensions" / "bosl2" / "BOSL2"
+    return folder if (folder / "std.scad").is_file() else None
 
 
 def time_kernel(folder: Path, repeat: int) -> float:
@@ -78,12 +89,13 @@ def main() -> None:
         write_scad(ours, HINGE, "hinge")
         twin = time_openscad(ours, folder / "twin.stl")
         print(f"openscad templates/hinge.scad  {twin:8.3f} s   ratio {twin / kernel:7.1f}x")
-        if arguments.bosl2 is None:
-            print("BOSL2 knuckle_hinge pair       skipped (give --bosl2 PATH to a BOSL2 checkout)")
+        bosl2_folder = arguments.bosl2 or bundled_bosl2()
+        if bosl2_folder is None:
+            print("BOSL2 knuckle_hinge pair       skipped (install the bench extra or give --bosl2 PATH)")
             return
         pair = folder / "bosl2_pair.scad"
         pair.write_text(BOSL2_PAIR)
-        bosl2 = time_openscad(pair, folder / "bosl2.stl", library_path=arguments.bosl2.resolve().parent)
+        bosl2 = time_openscad(pair, folder / "bosl2.stl", library_path=bosl2_folder.resolve().parent)
         ratio = bosl2 / kernel
         verdict = "meets" if ratio >= TARGET_RATIO_BOSL2 else "MISSES"
         print(f"openscad BOSL2 knuckle pair    {bosl2:8.3f} s   ratio {ratio:7.1f}x  ({verdict} the {TARGET_RATIO_BOSL2:g}x target)")

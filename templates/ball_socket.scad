@@ -11,6 +11,10 @@
 // centre to pin_length. The ball centre is the world origin; the pin tilts in
 // the xz-plane (about y) from min_angle to max_angle.
 //
+// Parameters are Customizer style, one assignment line per dataclass field in
+// field order, its description on the line above: undef means "derived", as
+// a Python None does.
+//
 // Lengths in mm, angles in degrees.
 //
 // Render from the command line (both bodies, or one with part="A"/"B"):

@@ -11,6 +11,10 @@
 // With min_angle or max_angle set, interlocking notches (tabs of A in
 // pockets of B) limit the rotation to [min_angle, max_angle].
 //
+// Parameters are Customizer style, one assignment line per dataclass field in
+// field order, its description on the line above: undef means "derived", as
+// a Python None does.
+//
 // Lengths in mm, angles in degrees.
 //
 // Render from the command line (both bodies, or one with part="A"/"B"):
@@ -194,7 +198,7 @@ module part_a() {
             leaf(-1);
             for (span = spans_b) clearance_cut(span);
         }
-        cylinder_z(pin_radius, -clearance, length + clearance); // pin, L_P long
+        cylinder_z(pin_radius, -clearance, pin_length - clearance); // pin, from -c to L + c
         for (span = spans_a) cylinder_z(radius, span[0], span[1]);
         if (is_limited)
             for (span = tab_spans) sector_z(radius, span[0], span[1], tab_start, 2 * half_tab);

@@ -13,6 +13,10 @@
 // from the rail's near end wall. Built from the rail's corner at the origin,
 // then moved by (-L/2, 0, -H/2).
 //
+// Parameters are Customizer style, one assignment line per dataclass field in
+// field order, its description on the line above: undef means "derived", as
+// a Python None does.
+//
 // Lengths in mm.
 //
 // Render from the command line (both bodies, or one with part="A"/"B"):
