@@ -317,7 +317,8 @@ class Hinge:
         leaf_b = cut_solids(
             self._leaf(1.0), [self._clearance_cut(span) for span in spans_a], "hinge leaf B"
         )
-        pin = _cylinder_z(self.pin_radius, -self.clearance, self.length + self.clearance)
+        pin_start = (self.length - self.pin_length) / 2
+        pin = _cylinder_z(self.pin_radius, pin_start, pin_start + self.pin_length)
         knuckles_a = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_a]
         knuckles_b = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_b]
         part_a = fuse_solids([leaf_a, pin, *knuckles_a, *tabs], "hinge part A")
