@@ -10,6 +10,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import build123d as bd
+from OCP.BRepOffset import BRepOffset_Skin
+from OCP.BRepOffsetAPI import BRepOffsetAPI_MakeOffsetShape
+from OCP.GeomAbs import GeomAbs_Arc
+
+from kernel.tolerances import TOLERANCES
 
 
 class GeometryError(RuntimeError):
@@ -55,6 +60,36 @@ def fuse_solids(solids: Sequence[bd.Solid], what: str) -> bd.Solid:
     except Exception as err:  # OCP raises Standard_Failure subclasses
         raise GeometryError(f"{what}: OCCT fuse failed ({err}); try a larger clearance") from err
     return single_valid_solid(fused, what)
+
+
+def cut_to_pieces(base: bd.Solid, tools: Sequence[bd.Solid], what: str) -> list[bd.Solid]:
+    """Subtract all ``tools`` from ``base``; the valid pieces left (maybe none, maybe several)."""
+    try:
+        pieces = base.cut(*tools).solids() if tools else [base]
+    except Exception as err:  # OCP raises Standard_Failure subclasses
+        raise GeometryError(f"{what}: OCCT cut failed ({err})") from err
+    if not all(piece.is_valid for piece in pieces):
+        raise GeometryError(f"{what}: OCCT left an invalid piece")
+    return list(pieces)
+
+
+def offset_solid(solid: bd.Solid, distance: float, what: str) -> bd.Solid:
+    """``solid`` grown by ``distance`` (mm) with rounded edges (OCCT offset).
+
+    Raises
+    ------
+    GeometryError
+        OCCT can't offset this solid (common for fused, detailed parts).
+    """
+    maker = BRepOffsetAPI_MakeOffsetShape()
+    try:
+        maker.PerformByJoin(solid.wrapped, distance, TOLERANCES.distance, BRepOffset_Skin, False, False, GeomAbs_Arc)
+        grown = bd.Shape.cast(maker.Shape()) if maker.IsDone() else None
+    except Exception as err:  # OCP raises Standard_Failure subclasses
+        raise GeometryError(f"{what}: OCCT can't offset it by {distance} mm ({err})") from err
+    if grown is None:
+        raise GeometryError(f"{what}: OCCT can't offset it by {distance} mm")
+    return single_valid_solid(grown, what)
 
 
 def cut_solids(base: bd.Solid, tools: Sequence[bd.Solid], what: str) -> bd.Solid:

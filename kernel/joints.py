@@ -103,6 +103,10 @@ class JointResult:
         The two bodies in the printed pose, each one valid connected solid.
     frame : JointFrame
     motion : Motion
+    keep_out_a, keep_out_b : tuple of build123d.Solid
+        Primitive solids whose union holds every point within the clearance c
+        of part A (resp. B), holes filled: what another part must give up to
+        stay c away from that body (static carve, thesis §2.7).
     """
 
     name: str
@@ -110,6 +114,8 @@ class JointResult:
     part_b: bd.Solid
     frame: JointFrame
     motion: Motion
+    keep_out_a: tuple[bd.Solid, ...]
+    keep_out_b: tuple[bd.Solid, ...]
 
     def pose_b(self, value: float) -> bd.Solid:
         """Part B moved by ``value`` along the motion (degrees or mm)."""
@@ -139,10 +145,24 @@ def _sector_z(radius: float, z0: float, z1: float, start_angle: float, sweep_ang
     return bd.Solid.make_cylinder(radius, z1 - z0, plane=plane, angle=sweep_angle)
 
 
-def _centred(result_parts: tuple[bd.Solid, bd.Solid], origin: Vector3) -> tuple[bd.Solid, bd.Solid]:
-    """Move both parts so that ``origin`` comes to the world origin."""
+def _grown_box(x_range: tuple[float, float], y_range: tuple[float, float], z_range: tuple[float, float], margin: float) -> bd.Solid:
+    """:func:`_box` with every side pushed out by ``margin`` (mm)."""
+    return _box(*((low - margin, high + margin) for low, high in (x_range, y_range, z_range)))
+
+
+def _result(
+    name: str,
+    parts: tuple[bd.Solid, bd.Solid],
+    keep_outs: tuple[list[bd.Solid], list[bd.Solid]],
+    origin: Vector3,
+    axis: Vector3,
+    motion: Motion,
+) -> JointResult:
+    """The joint result with every solid moved so that ``origin`` comes to the world origin."""
     shift = bd.Location(tuple(-component for component in origin))
-    return result_parts[0].moved(shift), result_parts[1].moved(shift)
+    part_a, part_b = (part.moved(shift) for part in parts)
+    keep_out_a, keep_out_b = (tuple(solid.moved(shift) for solid in solids) for solids in keep_outs)
+    return JointResult(name, part_a, part_b, JointFrame((0.0, 0.0, 0.0), axis), motion, keep_out_a, keep_out_b)
 
 
 @dataclass(frozen=True)
@@ -317,7 +337,7 @@ class Hinge:
         leaf_b = cut_solids(
             self._leaf(1.0), [self._clearance_cut(span) for span in spans_a], "hinge leaf B"
         )
-        pin_start = (self.length - self.pin_length) / 2
+        pin_start = (self.length - self.pin_length) / 2  # the pin protrudes c past both barrel ends
         pin = _cylinder_z(self.pin_radius, pin_start, pin_start + self.pin_length)
         knuckles_a = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_a]
         knuckles_b = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_b]
@@ -327,12 +347,24 @@ class Hinge:
             fuse_solids([leaf_b, *knuckles_b], "hinge part B"), [bore, *pockets], "hinge part B"
         )
         lower, upper = self.angle_range
-        origin = (0.0, 0.0, self.length / 2)
-        part_a, part_b = _centred((part_a, part_b), origin)
         axis = (0.0, 0.0, 1.0)
-        return JointResult(
-            "hinge", part_a, part_b, JointFrame((0.0, 0.0, 0.0), axis), Motion(MotionKind.REVOLUTE, lower, upper, axis)
-        )
+        keep_outs = (self._keep_out(spans_a, -1.0, pin_start), self._keep_out(spans_b, 1.0, None))
+        motion = Motion(MotionKind.REVOLUTE, lower, upper, axis)
+        return _result("hinge", (part_a, part_b), keep_outs, (0.0, 0.0, self.length / 2), axis, motion)
+
+    def _keep_out(self, spans: list[tuple[float, float]], side: float, pin_start: float | None) -> list[bd.Solid]:
+        """Cover of one body grown by c: its knuckles (with their notch tabs) as
+        cylinders r + c over their span +- (c + l_k + c), its leaf grown by c,
+        and for A the pin grown by c."""
+        gap = self.clearance
+        reach = (gap + self.rotation_limit_length) if self.is_limited else 0.0  # a notch tab's overhang
+        cover = [_cylinder_z(self.radius + gap, z0 - gap - reach, z1 + gap + reach) for z0, z1 in spans]
+        half = self.leaf_thickness / 2
+        x_range = (-self.leaf_width, 0.0) if side < 0 else (0.0, self.leaf_width)
+        cover.append(_grown_box(x_range, (-half, half), (0.0, self.length), gap))
+        if pin_start is not None:
+            cover.append(_cylinder_z(self.pin_radius + gap, pin_start - gap, pin_start + self.pin_length + gap))
+        return cover
 
     def _leaf(self, side: float) -> bd.Solid:
         """Leaf plate from the axis to ``leaf_width`` on the ``side`` (-1: -x, +1: +x)."""
@@ -519,14 +551,11 @@ class BallSocket:
         )
         pin = _cylinder_z(self.pin_radius, 0.0, self.pin_length)
         part_b = fuse_solids([bd.Solid.make_sphere(self.ball_radius), pin], "ball part B")
-        tilt_axis = (0.0, 1.0, 0.0)
-        return JointResult(
-            "ball_socket",
-            part_a,
-            part_b,
-            JointFrame((0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-            Motion(MotionKind.SPHERICAL, float(self.min_angle), float(self.max_angle), tilt_axis),
-        )
+        gap = self.clearance
+        keep_out_a = [bd.Solid.make_sphere(radius + gap), _cylinder_z(radius + gap, -(radius + self.base_height) - gap, 0.0)]
+        keep_out_b = [bd.Solid.make_sphere(self.ball_radius + gap), _cylinder_z(self.pin_radius + gap, 0.0, self.pin_length + gap)]
+        motion = Motion(MotionKind.SPHERICAL, float(self.min_angle), float(self.max_angle), (0.0, 1.0, 0.0))
+        return _result("ball_socket", (part_a, part_b), (keep_out_a, keep_out_b), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), motion)
 
     def _opening(self) -> bd.Solid:
         """Cone with its apex at the ball centre around the tilted opening axis."""
@@ -634,23 +663,24 @@ class Slider:
         """Build both bodies; raises ``GeometryError`` if OCCT fails."""
         width, height, length = self.width, self.height, self.length
         wall, gap = self.wall_thickness, self.clearance
-        rail = _box((0.0, length), (-width / 2, width / 2), (0.0, height))
+        rail_ranges = ((0.0, length), (-width / 2, width / 2), (0.0, height))
+        rail = _box(*rail_ranges)
         inner = width / 2 - wall
         cavity = _box((wall, length - wall), (-inner, inner), (wall, height - wall))
         slot_half = self.pin_width / 2 + gap
         slot = _box((wall, length - wall), (-slot_half, slot_half), (wall, height + wall))
         part_a = cut_solids(rail, [cavity, slot], "slider rail A")
         x_range = (wall + self.initial_translation, wall + self.initial_translation + self.slider_length)
-        body = _box(x_range, (-self.slider_width / 2, self.slider_width / 2), (wall + gap, height - wall - gap))
-        pin = _box(x_range, (-self.pin_width / 2, self.pin_width / 2), (height - wall - gap, height + gap))
-        plate = _box(x_range, (-width / 2, width / 2), (height + gap, height + gap + self.plate_thickness))
-        part_b = fuse_solids([body, pin, plate], "slider part B")
-        part_a, part_b = _centred((part_a, part_b), (length / 2, 0.0, height / 2))
+        slider_ranges = [
+            (x_range, (-self.slider_width / 2, self.slider_width / 2), (wall + gap, height - wall - gap)),
+            (x_range, (-self.pin_width / 2, self.pin_width / 2), (height - wall - gap, height + gap)),
+            (x_range, (-width / 2, width / 2), (height + gap, height + gap + self.plate_thickness)),
+        ]
+        part_b = fuse_solids([_box(*ranges) for ranges in slider_ranges], "slider part B")
+        keep_outs = ([_grown_box(*rail_ranges, gap)], [_grown_box(*ranges, gap) for ranges in slider_ranges])
         axis = (1.0, 0.0, 0.0)
-        lower, upper = self.travel_range
-        return JointResult(
-            "slider", part_a, part_b, JointFrame((0.0, 0.0, 0.0), axis), Motion(MotionKind.PRISMATIC, lower, upper, axis)
-        )
+        motion = Motion(MotionKind.PRISMATIC, *self.travel_range, axis)
+        return _result("slider", (part_a, part_b), keep_outs, (length / 2, 0.0, height / 2), axis, motion)
 
 
 JOINT_TYPES: dict[str, type] = {"hinge": Hinge, "ball_socket": BallSocket, "slider": Slider}
