@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 import build123d as bd
+from OCP.gp import gp_Dir, gp_Pnt
 
 from kernel.booleans import cut_solids, fuse_solids
 from kernel.tolerances import TOLERANCES
@@ -124,6 +125,27 @@ class JointResult:
     def bodies(self) -> dict[str, bd.Solid]:
         """The two bodies by name, ``{"A": part_a, "B": part_b}``."""
         return {"A": self.part_a, "B": self.part_b}
+
+    def moved(self, location: bd.Location) -> JointResult:
+        """The whole joint (bodies, keep-outs, frame, motion axis) moved by ``location``."""
+        transform = location.wrapped.Transformation()
+        origin = gp_Pnt(*self.frame.origin).Transformed(transform)
+        turned = lambda vector: _xyz(gp_Dir(*vector).Transformed(transform))  # noqa: E731
+        motion = Motion(self.motion.kind, self.motion.lower, self.motion.upper, turned(self.motion.axis))
+        return JointResult(
+            self.name,
+            self.part_a.moved(location),
+            self.part_b.moved(location),
+            JointFrame(_xyz(origin), turned(self.frame.axis)),
+            motion,
+            tuple(solid.moved(location) for solid in self.keep_out_a),
+            tuple(solid.moved(location) for solid in self.keep_out_b),
+        )
+
+
+def _xyz(point_or_direction) -> Vector3:
+    """(x, y, z) of an OCP ``gp_Pnt`` or ``gp_Dir``."""
+    return (point_or_direction.X(), point_or_direction.Y(), point_or_direction.Z())
 
 
 def _box(x_range: tuple[float, float], y_range: tuple[float, float], z_range: tuple[float, float]) -> bd.Solid:
