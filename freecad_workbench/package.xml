@@ -14,6 +14,8 @@
   <depend type="python">scipy</depend>
   <depend type="python">trimesh</depend>
   <depend type="python">manifold3d</depend>
+  <depend type="python">networkx</depend>
+  <depend type="python">lxml</depend>
   <content>
     <workbench>
       <classname>FabKernelWorkbench</classname>
