@@ -1,0 +1,154 @@
+"""Castability energy (2): zero iff castable, closed forms, exact gradients."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given
+from hypothesis import strategies as st
+
+from kernel.castability import (
+    CastState,
+    castability_energy,
+    energy_and_gradient,
+    face_sides,
+    violating_area,
+    violating_faces,
+)
+
+UP, DOWN = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
+
+
+def _state(mesh: trimesh.Trimesh, **changes) -> CastState:
+    values = dict(plane_normal=UP, plane_offset=0.0, direction_1=UP, direction_2=DOWN, tolerance=0.0)
+    values.update(changes)
+    return CastState(mesh.vertices, mesh.faces, **values)
+
+
+def _rotated_cube(angle_degrees: float) -> trimesh.Trimesh:
+    cube = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    cube.apply_transform(trimesh.transformations.rotation_matrix(math.radians(angle_degrees), (1, 0, 0)))
+    return cube
+
+
+def test_sphere_cut_through_its_centre_is_castable_up_and_down():
+    sphere = trimesh.creation.uv_sphere(radius=2.0, count=[33, 32])
+    state = _state(sphere)
+    assert castability_energy(state) == 0.0
+    assert not violating_faces(state).any()
+    assert castability_energy(state.with_(direction_2=UP)) > 0  # both halves pulled up: the lower one sticks
+
+
+@pytest.mark.parametrize("angle", [5.0, 17.0, 30.0, 44.0])
+@pytest.mark.parametrize("tolerance", [0.0, 0.02])
+def test_rotated_cube_energy_has_its_closed_form(angle, tolerance):
+    """Cube rotated about x by theta < 45 deg, cut at its centre, d = +-z: the two
+    side faces facing away from their direction have a fraction (1 - tan theta)/2
+    on the wrong side, with N.d = -sin theta; the +-x faces add tau^2."""
+    theta = math.radians(angle)
+    state = _state(_rotated_cube(angle), tolerance=tolerance)
+    expected = tolerance**2 + 0.5 * (1 - math.tan(theta)) * (math.sin(theta) + tolerance) ** 2
+    assert castability_energy(state) == pytest.approx(expected, rel=1e-12)
+
+
+def test_rotated_cube_violating_area_counts_the_split_parts():
+    theta = math.radians(30.0)
+    state = _state(_rotated_cube(30.0))
+    assert violating_area(state) == pytest.approx(1 - math.tan(theta), rel=1e-12)
+    assert set(np.unique(face_sides(state))) == {0, 1, 2}
+
+
+directions = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda vector: np.linalg.norm(vector) > 0.1)
+
+
+@given(directions, directions, directions, st.floats(-0.8, 0.8), st.floats(0.0, 0.3))
+def test_energy_is_zero_exactly_when_every_face_is_removable(normal, first, second, offset, tolerance):
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    state = _state(sphere, plane_normal=normal, plane_offset=offset, direction_1=first, direction_2=second, tolerance=tolerance)
+    assert (castability_energy(state) == 0.0) == (not violating_faces(state).any())
+
+
+def _perturbed_sphere(seed: int) -> trimesh.Trimesh:
+    rng = np.random.default_rng(seed)
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    return trimesh.Trimesh(sphere.vertices + 0.05 * rng.standard_normal(sphere.vertices.shape), sphere.faces, process=False)
+
+
+def _relative_error(numeric: np.ndarray, analytic: np.ndarray) -> float:
+    return float(np.abs(numeric - analytic).max() / np.abs(numeric).max())
+
+
+STEP = 1e-6
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_vertex_gradient_matches_central_differences_with_split_faces(seed):
+    rng = np.random.default_rng(seed)
+    state = _state(_perturbed_sphere(seed), plane_normal=rng.normal(size=3), plane_offset=0.1,
+                   direction_1=rng.normal(size=3), direction_2=rng.normal(size=3), tolerance=0.05)
+    assert (face_sides(state) == 0).sum() > 5  # faces straddle the plane
+    gradient = energy_and_gradient(state)
+    assert gradient.energy == pytest.approx(castability_energy(state), rel=1e-14)
+    numeric = np.zeros_like(state.vertices)
+    for index in range(len(state.vertices)):
+        for axis in range(3):
+            step = np.zeros_like(state.vertices)
+            step[index, axis] = STEP
+            plus = castability_energy(state.with_(vertices=state.vertices + step))
+            minus = castability_energy(state.with_(vertices=state.vertices - step))
+            numeric[index, axis] = (plus - minus) / (2 * STEP)
+    assert _relative_error(numeric, gradient.vertices) < 1e-6
+
+
+def _tangent_differences(state: CastState, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Central differences of E along two tangents of the unit vector ``name``, and the tangents."""
+    unit = getattr(state, name)
+    tangents = np.linalg.svd(unit[None, :])[2][1:]
+    numeric = []
+    for tangent in tangents:
+        plus = castability_energy(state.with_(**{name: unit + STEP * tangent}))
+        minus = castability_energy(state.with_(**{name: unit - STEP * tangent}))
+        numeric.append((plus - minus) / (2 * STEP))
+    return np.array(numeric), tangents
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+@pytest.mark.parametrize("name", ["plane_normal", "direction_1", "direction_2"])
+def test_plane_and_direction_gradients_match_central_differences(seed, name):
+    rng = np.random.default_rng(seed)
+    state = _state(_perturbed_sphere(seed), plane_normal=rng.normal(size=3), plane_offset=-0.2,
+                   direction_1=rng.normal(size=3), direction_2=rng.normal(size=3), tolerance=0.1)
+    numeric, tangents = _tangent_differences(state, name)
+    analytic = tangents @ getattr(energy_and_gradient(state), name)
+    assert _relative_error(numeric, analytic) < 1e-6
+
+
+def test_offset_gradient_matches_central_differences():
+    state = _state(_perturbed_sphere(5), plane_normal=(0.3, -0.2, 1.0), plane_offset=0.15, direction_1=(0.5, 0.0, 1.0), tolerance=0.05)
+    plus = castability_energy(state.with_(plane_offset=state.plane_offset + STEP))
+    minus = castability_energy(state.with_(plane_offset=state.plane_offset - STEP))
+    numeric = (plus - minus) / (2 * STEP)
+    assert energy_and_gradient(state).plane_offset == pytest.approx(numeric, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        (dict(plane_normal=(0, 0, 0)), "plane_normal"),
+        (dict(direction_1=(np.nan, 0, 1)), "direction_1"),
+        (dict(tolerance=-0.1), "tolerance"),
+        (dict(plane_offset=np.inf), "plane_offset"),
+    ],
+)
+def test_bad_states_are_refused(changes, message):
+    with pytest.raises(ValueError, match=message):
+        _state(trimesh.creation.box(), **changes)
+
+
+def test_face_indices_out_of_range_are_refused():
+    box = trimesh.creation.box()
+    with pytest.raises(ValueError, match="faces: indices"):
+        CastState(box.vertices, np.array([[0, 1, 99]]), UP, 0.0, UP, DOWN)
