@@ -1,0 +1,164 @@
+"""Optimal removal directions and the globally optimal cut plane of a cast.
+
+Seed ``000_4a6205648933b786`` §5.1 minimizes the castability energy (2) over
+the removal directions with L-BFGS, and §6.3 finds the globally optimal
+plane by random sampling followed by local optimization. Unit vectors are
+optimized through an unconstrained vector u with d = u / |u| (the energy's
+gradient projected on the tangent plane, divided by |u|).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from kernel.castability import (
+    CastState,
+    castability_energy,
+    energy_and_gradient,
+    face_geometry,
+    violating_area,
+    violating_faces,
+)
+
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """An optimized state with its energy (mm^2), violating faces (m,) bool and
+    the violating share of the surface area (0..1)."""
+
+    state: CastState
+    energy: float
+    violating: np.ndarray
+    violating_area_fraction: float
+
+
+def _result(state: CastState) -> SearchResult:
+    geometry = face_geometry(state)
+    fraction = violating_area(state, geometry) / float(geometry.areas.sum())
+    return SearchResult(state, castability_energy(state), violating_faces(state, geometry), fraction)
+
+
+def _through_unit(vector: np.ndarray, gradient: np.ndarray) -> np.ndarray:
+    """Gradient with respect to u of a function of d = u / |u| whose gradient at d is ``gradient``."""
+    length = float(np.linalg.norm(vector))
+    unit = vector / length
+    return (gradient - unit * np.dot(unit, gradient)) / length
+
+
+def optimal_directions(state: CastState, iterations: int = 200, both_starts: bool = True) -> SearchResult:
+    """The state with d1 and d2 minimizing E for its mesh and plane (§5.1, L-BFGS).
+
+    The energy splits into a d1 part and a d2 part, each convex in d over
+    R^3. They are minimized from the current directions and, with
+    ``both_starts``, also from the plane normal pointing away from the plane
+    on each side; the better result is kept.
+    """
+    best = state
+    starts = [(state.direction_1, state.direction_2)]
+    if both_starts:
+        starts.append((state.plane_normal, -state.plane_normal))
+    for start_1, start_2 in starts:
+
+        def objective(packed: np.ndarray) -> tuple[float, np.ndarray]:
+            gradient = energy_and_gradient(state.with_(direction_1=packed[:3], direction_2=packed[3:]))
+            g1 = _through_unit(packed[:3], gradient.direction_1)
+            g2 = _through_unit(packed[3:], gradient.direction_2)
+            return gradient.energy, np.concatenate([g1, g2])
+
+        found = minimize(objective, np.concatenate([start_1, start_2]), jac=True, method="L-BFGS-B", options={"maxiter": iterations})
+        candidate = state.with_(direction_1=found.x[:3], direction_2=found.x[3:])
+        if castability_energy(candidate) < castability_energy(best):
+            best = candidate
+    return _result(best)
+
+
+def _pack(state: CastState) -> np.ndarray:
+    return np.concatenate([state.plane_normal, [state.plane_offset], state.direction_1, state.direction_2])
+
+
+def _unpack(state: CastState, packed: np.ndarray) -> CastState:
+    return state.with_(plane_normal=packed[:3], plane_offset=packed[3], direction_1=packed[4:7], direction_2=packed[7:10])
+
+
+def refine_state(state: CastState, iterations: int = 200) -> SearchResult:
+    """Local L-BFGS over plane (normal, offset) and both directions together."""
+
+    def objective(packed: np.ndarray) -> tuple[float, np.ndarray]:
+        gradient = energy_and_gradient(_unpack(state, packed))
+        g_normal = _through_unit(packed[:3], gradient.plane_normal)
+        g1 = _through_unit(packed[4:7], gradient.direction_1)
+        g2 = _through_unit(packed[7:10], gradient.direction_2)
+        return gradient.energy, np.concatenate([g_normal, [gradient.plane_offset], g1, g2])
+
+    found = minimize(objective, _pack(state), jac=True, method="L-BFGS-B", options={"maxiter": iterations})
+    candidate = _unpack(state, found.x)
+    return _result(candidate if castability_energy(candidate) <= castability_energy(state) else state)
+
+
+def sphere_directions(count: int) -> np.ndarray:
+    """``count`` nearly uniform unit vectors (Fibonacci lattice), (count, 3)."""
+    index = np.arange(count) + 0.5
+    height = 1 - 2 * index / count
+    angle = np.pi * (1 + 5**0.5) * index
+    radius = np.sqrt(1 - height**2)
+    return np.column_stack([radius * np.cos(angle), radius * np.sin(angle), height])
+
+
+def optimal_plane(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    tolerance: float = 0.0,
+    samples: int = 32,
+    offsets: int = 3,
+    refined: int = 4,
+    seed: int = 0,
+    progress: Progress | None = None,
+) -> SearchResult:
+    """The globally optimal cut plane with its optimal directions (§6.3).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, mm
+    faces : (m, 3) int
+    tolerance : float
+        tau of (1).
+    samples : int
+        Plane normals sampled (half a Fibonacci sphere: n and -n are one plane).
+    offsets : int
+        Offsets per normal, spread over the middle 80 % of the mesh's extent along it.
+    refined : int
+        The best samples refined by local optimization of plane and directions.
+    seed : int
+        Seed of the random rotation of the sample lattice.
+    progress : callable, optional
+        ``progress(done, total, message)``.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    rotation = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))[0]
+    normals = sphere_directions(2 * samples) @ rotation.T
+    normals = normals[normals @ rotation[:, 2] >= 0][:samples]
+    total = len(normals) * offsets + refined
+    scored = []
+    for index, normal in enumerate(normals):
+        heights = vertices @ normal
+        low, high = np.percentile(heights, [10, 90])
+        for offset in np.linspace(low, high, offsets):
+            start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
+            scored.append(optimal_directions(start, iterations=30, both_starts=False))
+        if progress is not None:
+            progress((index + 1) * offsets, total, "sampling planes")
+    scored.sort(key=lambda result: result.energy)
+    best = None
+    for rank, candidate in enumerate(scored[:refined]):
+        result = refine_state(candidate.state)
+        if best is None or result.energy < best.energy:
+            best = result
+        if progress is not None:
+            progress(len(normals) * offsets + rank + 1, total, "refining")
+    return best
