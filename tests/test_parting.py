@@ -57,7 +57,9 @@ def test_draft_of_a_box_and_a_cone():
     assert (insufficient_draft(box.vertices, box.faces, (0, 0, 1), 1.0) == vertical).all()
     cone = trimesh.creation.cone(radius=1.0, height=5.0, sections=64)
     sides = np.abs(face_normals(cone.vertices, cone.faces)[:, 2]) < 0.99
-    assert draft_angles(cone.vertices, cone.faces, (0, 0, 1))[sides] == pytest.approx(math.degrees(math.atan(1 / 5)), rel=1e-9)
+    # A facet's base edge is the chord at distance R cos(pi / 64) from the axis.
+    expected = math.degrees(math.atan(math.cos(math.pi / 64) / 5))
+    assert draft_angles(cone.vertices, cone.faces, (0, 0, 1))[sides] == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.parametrize("angle", [-1.0, 90.0, math.nan])
