@@ -1,0 +1,105 @@
+"""One castability analysis of a mesh, as a report a mold maker reads.
+
+Combines the castability energy of seed ``000_4a6205648933b786`` (the
+optimal plane and directions, or a given plane) with the direction tests of
+seed ``002_4e287786d706f45e`` (castable directions among candidates, draft)
+into a JSON-ready dict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from kernel.castability import CastState, face_sides
+from kernel.castability_search import SearchResult, optimal_directions, optimal_plane, sphere_directions
+from kernel.parting import DEFAULT_RESOLUTION, draft_angles, is_castable
+
+Progress = Callable[[int, int, str], None]
+
+
+def candidate_directions(vertices: np.ndarray, sphere_samples: int = 64) -> np.ndarray:
+    """Principal axes of the vertex cloud and a sampled half sphere, (k, 3) unit.
+
+    A direction and its opposite test the same two-part mold, so only one of each.
+    """
+    centred = vertices - vertices.mean(axis=0)
+    principal = np.linalg.svd(centred, full_matrices=False)[2]
+    sampled = sphere_directions(2 * sphere_samples)
+    return np.vstack([principal, sampled[sampled[:, 2] >= 0]])
+
+
+def minimum_draft(state: CastState) -> float:
+    """Smallest draft (deg) of any face against the removal direction of its side
+    (faces cut by the plane count on both sides)."""
+    sides = face_sides(state)
+    drafts = [
+        draft_angles(state.vertices, state.faces[(sides == side) | (sides == 0)], direction).min()
+        for side, direction in ((1, state.direction_1), (2, state.direction_2))
+        if ((sides == side) | (sides == 0)).any()
+    ]
+    return float(min(drafts))
+
+
+def analyze(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    plane: tuple[float, float, float, float] | None = None,
+    tolerance: float = 0.0,
+    directions: np.ndarray | None = None,
+    resolution: int = DEFAULT_RESOLUTION,
+    progress: Progress | None = None,
+) -> tuple[SearchResult, dict]:
+    """Analyse a closed mesh for two-piece casting.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, mm
+    faces : (m, 3) int
+    plane : (nx, ny, nz, offset), optional
+        The cut plane n.x = offset; without it the optimal plane is searched.
+    tolerance : float
+        tau of the removability condition (1).
+    directions : (k, 3) float, optional
+        Directions to test for castability (seed 002); default
+        :func:`candidate_directions`.
+    resolution : int
+        Pixels of the visibility test along the part's projection.
+    progress : callable, optional
+        ``progress(done, total, message)``.
+
+    Returns
+    -------
+    (SearchResult, dict)
+        The state with its energy, and the report.
+    """
+    if plane is None:
+        result = optimal_plane(vertices, faces, tolerance=tolerance, progress=progress)
+    else:
+        normal, offset = np.asarray(plane[:3], dtype=np.float64), float(plane[3])
+        start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
+        result = optimal_directions(start)
+    tested = candidate_directions(vertices) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    castable = []
+    for index, direction in enumerate(tested):
+        if is_castable(vertices, faces, direction, resolution):
+            castable.append(direction / np.linalg.norm(direction))
+        if progress is not None:
+            progress(index + 1, len(tested), "testing directions")
+    state = result.state
+    report = {
+        "plane": {"normal": state.plane_normal.tolist(), "offset": state.plane_offset},
+        "direction_1": state.direction_1.tolist(),
+        "direction_2": state.direction_2.tolist(),
+        "tolerance": state.tolerance,
+        "energy": result.energy,
+        "castable": bool(result.energy == 0.0),
+        "violating_faces": int(result.violating.sum()),
+        "violating_area_fraction": result.violating_area_fraction,
+        "minimum_draft_degrees": minimum_draft(state),
+        "directions_tested": len(tested),
+        "castable_directions": [direction.tolist() for direction in castable],
+        "visibility_resolution": resolution,
+    }
+    return result, report
