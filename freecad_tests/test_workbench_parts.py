@@ -59,6 +59,17 @@ class AttachToPartsTest(FreshDocumentCase):
         ball, joined_base, joined_arm = attach_joint(self.doc, "ball_socket", base, arm, (100, 0, 0), None, PinLength=14, Radius=6)
         self.assert_joined(joined_base, joined_arm, ball.Clearance.Value)
 
+    def test_a_joint_away_from_the_parts_is_refused_and_leaves_the_document_as_it_was(self):
+        part_a = self.add_box("PlateA", 40, 3, 40, (-42, -1.5, -20))
+        part_b = self.add_box("PlateB", 40, 3, 40, (2, -1.5, -20))
+        self.doc.recompute()
+        names = sorted(obj.Name for obj in self.doc.Objects)
+        with self.assertRaises(ValueError) as caught:
+            attach_joint(self.doc, "hinge", part_a, part_b, (0, 200, 0), (0, 0, 1))
+        self.assertIn("reaches into part", str(caught.exception))
+        self.assertEqual(sorted(obj.Name for obj in self.doc.Objects), names)
+        self.assertTrue(part_a.Visibility and part_b.Visibility)
+
     def test_joined_parts_follow_the_joint(self):
         part_a = self.add_box("PlateA", 40, 3, 40, (-42, -1.5, -20))
         part_b = self.add_box("PlateB", 40, 3, 40, (2, -1.5, -20))

@@ -21,6 +21,9 @@ from fabkernel_freecad.shape_bridge import placement_from_matrix, placement_to_l
 class JoinedPartFeature:
     """Proxy of FabJoinedPart."""
 
+    error = ""
+    """The kernel's message of the last failed recompute ("" after a success); not saved."""
+
     def __init__(self, obj):
         obj.Proxy = self
         obj.addProperty("App::PropertyLink", "Joint", "Joined part", "the joint feature whose half this part carries")
@@ -37,8 +40,10 @@ class JoinedPartFeature:
             other = single_solid(obj.OtherPart.Shape, obj.OtherPart.Label)
             joined = joined_part(placed, obj.Side, part, other, joint.clearance)
         except Exception as err:
+            self.error = str(err)
             FreeCAD.Console.PrintError(f"{obj.Label}: {err}\n")
             raise
+        self.error = ""
         obj.Shape = to_part_shape(joined)
 
     def dumps(self):
@@ -81,6 +86,12 @@ def attach_joint(doc, joint_name: str, part_a, part_b, origin, axis=None, **valu
     (joint, joined_a, joined_b)
         The new joint feature (hidden) and the two FabJoinedPart features.
         The originals are hidden, not deleted. The document is recomputed.
+
+    Raises
+    ------
+    ValueError
+        The kernel could not join a part (its message); the new objects are
+        removed again and the originals stay as they were.
     """
     centre = part_b.Shape.Solids[0].CenterOfMass if part_b.Shape.Solids else part_b.Shape.BoundBox.Center
     placement = place_joint(joint_name, tuple(origin), None if axis is None else tuple(axis), tuple(centre))
@@ -89,6 +100,12 @@ def attach_joint(doc, joint_name: str, part_a, part_b, origin, axis=None, **valu
     joined_a = make_joined_part(doc, joint, part_a, part_b, "A")
     joined_b = make_joined_part(doc, joint, part_b, part_a, "B")
     doc.recompute()
+    failed = [obj for obj in (joint, joined_a, joined_b) if "Invalid" in obj.State]
+    if failed:
+        message = "; ".join(getattr(obj.Proxy, "error", "") or f"{obj.Label} failed" for obj in failed)
+        for created in (joined_b, joined_a, joint):
+            doc.removeObject(created.Name)
+        raise ValueError(f"attaching {joint_name} to {part_a.Label} and {part_b.Label}: {message}")
     for hidden in (joint, part_a, part_b):
         hidden.Visibility = False
     return joint, joined_a, joined_b

@@ -1,0 +1,642 @@
+"""GUI smoke test of the FabKernel workbench: every command, its task panel and its preferences.
+
+Run under Xvfb (``freecad_tests/run_gui_smoke.sh`` does this)::
+
+    QTWEBENGINE_DISABLE_SANDBOX=1 xvfb-run -a -s "-screen 0 1280x1024x24" \\
+        freecad freecad_tests/gui_smoke.py
+
+Writes into ``$FABKERNEL_GUI_OUTPUT`` (default ``/tmp/fabkernel_gui``):
+``report.json`` (each step: ok, messages, errors; ``"passed"``),
+``status.txt`` ("passed" or "failed", as FreeCAD's exit status does not
+carry the result), ``screenshot.png`` (the 3D view, isometric) and
+``print.stl`` (export for print), and pictures of the task panels
+(``panel_<joint>.png``, ``panel_error.png``) and of the preferences page
+(``preferences.png``). Then it quits FreeCAD.
+
+A step fails if it raises, or if an error reaches FreeCAD's console while it
+runs (a Python ``FreeCAD.Console.PrintError`` call, or a red line in the
+report view, where FreeCAD's C++ side reports exceptions in commands), unless
+the step expects that error. At the end no object may be "Invalid". Message
+boxes are off (``FABKERNEL_NO_DIALOGS=1``), and the one modal dialog opened
+(Preferences) is driven and closed by a timer.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import traceback
+from pathlib import Path
+
+import FreeCAD
+import FreeCADGui
+from PySide import QtCore, QtGui
+
+OUTPUT_DIR = Path(os.environ.get("FABKERNEL_GUI_OUTPUT", "/tmp/fabkernel_gui"))
+WORKBENCH = "FabKernelWorkbench"
+CREATE_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
+SELECTION_COMMANDS = (
+    "FabKernel_AttachHinge",
+    "FabKernel_AttachBallSocket",
+    "FabKernel_AttachSlider",
+    "FabKernel_SplitBodies",
+    "FabKernel_ExportForPrint",
+)
+BOX_SIZE = (30.0, 40.0, 10.0)
+"""Length, width, height of each test part, mm; part B sits at +x of part A, touching."""
+INTERFACE_EDGE = "Edge6"
+"""Part A's top edge on the face it shares with part B: (30, 0, 10)-(30, 40, 10) in A's frame."""
+INTERFACE_VERTEX = "Vertex6"
+"""Part A's corner (30, 0, 10) on the shared face."""
+LENGTH_TOLERANCE = 1e-9
+"""Tolerance of point and direction comparisons, mm (unit vectors: dimensionless)."""
+OUTPUT_FILES = ("report.json", "status.txt", "screenshot.png", "print.stl", "joints.FCStd", "preferences.png", "panel_error.png")
+
+os.environ["FABKERNEL_NO_DIALOGS"] = "1"
+
+
+def process_events() -> None:
+    """Let Qt deliver posted events (report view lines, deferred deletes, repaints)."""
+    for _ in range(3):
+        QtGui.QApplication.processEvents()
+
+
+def require(condition, message: str) -> None:
+    """Raise AssertionError(message) unless ``condition`` holds."""
+    if not condition:
+        raise AssertionError(message)
+
+
+class ErrorWatch:
+    """Collects the errors FreeCAD shows while a step runs.
+
+    Two sources: calls of ``FreeCAD.Console.PrintError`` from Python (the
+    function is wrapped during the test; FreeCAD 0.20 has no Python console
+    observer), and new lines in the report view drawn in the error colour
+    (FreeCAD's C++ side reports exceptions in commands and recomputes there).
+    """
+
+    def __init__(self):
+        self.original_print_error = FreeCAD.Console.PrintError
+        self.console_errors = []
+        self.report_view = FreeCADGui.getMainWindow().findChild(QtGui.QTextEdit, "Report view")
+        self.error_colour = self._error_colour()
+        process_events()
+        self.seen_blocks = self._block_count()
+
+    @staticmethod
+    def _error_colour() -> str:
+        packed = FreeCAD.ParamGet("User parameter:BaseApp/Preferences/OutputWindow").GetUnsigned("colorError", 0xFF000000)
+        return QtGui.QColor((packed >> 24) & 0xFF, (packed >> 16) & 0xFF, (packed >> 8) & 0xFF).name()
+
+    def _block_count(self) -> int:
+        return self.report_view.document().blockCount() if self.report_view is not None else 0
+
+    def start(self) -> None:
+        FreeCAD.Console.PrintError = self._record
+
+    def stop(self) -> None:
+        FreeCAD.Console.PrintError = self.original_print_error
+
+    def _record(self, text) -> None:
+        self.console_errors.append(str(text).rstrip())
+        self.original_print_error(text)
+
+    def _new_report_errors(self) -> list[str]:
+        if self.report_view is None:
+            return []
+        document = self.report_view.document()
+        errors = []
+        for number in range(self.seen_blocks, document.blockCount()):
+            block = document.findBlockByNumber(number)
+            colours = {format_range.format.foreground().color().name() for format_range in block.layout().formats()}
+            if self.error_colour in colours and block.text().strip():
+                errors.append(block.text().strip())
+        self.seen_blocks = document.blockCount()
+        return errors
+
+    def take(self) -> dict[str, list[str]]:
+        """The errors since the last call, by source."""
+        process_events()
+        taken = {"console": self.console_errors, "report_view": self._new_report_errors()}
+        self.console_errors = []
+        return taken
+
+
+# --- the GUI, as a user reaches it -------------------------------------------------------
+
+
+def task_form():
+    """The joint task panel's form widget shown in the task view, or None."""
+    forms = [form for form in FreeCADGui.getMainWindow().findChildren(QtGui.QWidget, "JointTaskPanel") if form.isVisible()]
+    require(len(forms) <= 1, f"{len(forms)} joint task panels are visible")
+    return forms[0] if forms else None
+
+
+def click_task_button(form, which) -> None:
+    """Click OK or Cancel (``QtGui.QDialogButtonBox.Ok`` / ``.Cancel``) of the task view holding ``form``."""
+    widget = form.parentWidget()
+    while widget is not None:
+        for buttons in widget.findChildren(QtGui.QDialogButtonBox):
+            button = buttons.button(which)
+            if button is not None and button.isVisible():
+                button.click()
+                process_events()
+                return
+        widget = widget.parentWidget()
+    raise AssertionError("no task view button box around the joint panel")
+
+
+def type_value(form, property_name: str, text: str) -> None:
+    """Type ``text`` ("6 mm") into a panel field and finish editing, as a user would."""
+    widget = form.findChild(QtGui.QAbstractSpinBox, property_name)
+    require(widget is not None, f"no field {property_name} in the panel")
+    widget.lineEdit().setText(text)
+    widget.editingFinished.emit()
+    process_events()
+
+
+def command_active(command_name: str) -> bool:
+    return FreeCADGui.Command.get(command_name).isActive()
+
+
+def select(document, *picks) -> None:
+    """Replace the selection by ``(object, subelement or "")`` picks, in order."""
+    FreeCADGui.Selection.clearSelection()
+    for obj, subelement in picks:
+        FreeCADGui.Selection.addSelection(document.Name, obj.Name, subelement)
+
+
+def input_values(obj) -> dict[str, object]:
+    """Every input and switch value of a joint (mm, degrees, bool), its placement matrix
+    and its shape volume (mm^3), as plain numbers for exact comparison."""
+    spec = obj.Proxy.spec
+    names = [name for name, _ in spec.inputs] + ([spec.limit_switch[0]] if spec.limit_switch else [])
+    values = {name: getattr(getattr(obj, name), "Value", getattr(obj, name)) for name in names}
+    values["Placement"] = tuple(obj.Placement.toMatrix().A)
+    values["Volume"] = obj.Shape.Volume
+    return values
+
+
+def object_names(document) -> list[str]:
+    return sorted(obj.Name for obj in document.Objects)
+
+
+# --- the steps ---------------------------------------------------------------------------
+
+
+class Smoke:
+    """The steps, sharing one document."""
+
+    def __init__(self):
+        self.document = None
+        self.joints = {}
+
+    def activate_workbench(self):
+        FreeCADGui.activateWorkbench(WORKBENCH)
+        require(FreeCADGui.activeWorkbench().name() == WORKBENCH, "the workbench did not activate")
+        listed = set(FreeCADGui.listCommands())
+        missing = [name for name in (*CREATE_COMMANDS.values(), *SELECTION_COMMANDS) if name not in listed]
+        require(not missing, f"commands not registered: {missing}")
+        main_window = FreeCADGui.getMainWindow()
+        toolbar = main_window.findChild(QtGui.QToolBar, "FabKernel")
+        require(toolbar is not None and toolbar.isVisible(), "no visible FabKernel toolbar")
+        menus = [action.text().replace("&", "") for action in main_window.menuBar().actions()]
+        require("FabKernel" in menus, f"no FabKernel menu in {menus}")
+        for name in (*CREATE_COMMANDS.values(), *SELECTION_COMMANDS):
+            pixmap = FreeCADGui.Command.get(name).getInfo()["pixmap"]
+            require(os.path.isfile(pixmap) and not QtGui.QIcon(pixmap).isNull(), f"{name}: no icon at {pixmap}")
+        return [f"{len(toolbar.actions())} toolbar actions, menus {menus}"]
+
+    def new_document(self):
+        self.document = FreeCAD.newDocument("FabKernelSmoke")
+        require(FreeCADGui.ActiveDocument.Document is self.document, "new document is not active")
+        FreeCADGui.Selection.clearSelection()
+        inactive = [name for name in SELECTION_COMMANDS if command_active(name)]
+        require(not inactive, f"active without a selection: {inactive}")
+        require(all(map(command_active, CREATE_COMMANDS.values())), "create commands inactive with a document")
+        return ["selection commands greyed out with nothing selected"]
+
+    def create_and_accept(self, joint_name: str, field: str, text: str):
+        before = object_names(self.document)
+        FreeCADGui.runCommand(CREATE_COMMANDS[joint_name])
+        process_events()
+        form = task_form()
+        require(form is not None, "the task panel did not open")
+        require(self.document.HasPendingTransaction, "no transaction while the panel is open")
+        require(not command_active(CREATE_COMMANDS[joint_name]), "create command active while its panel is open")
+        (name,) = set(object_names(self.document)) - set(before)
+        obj = self.document.getObject(name)
+        require(form.windowTitle() == f"New {obj.Label}", f"panel title {form.windowTitle()!r}")
+        volume = obj.Shape.Volume
+        type_value(form, field, text)
+        require(abs(obj.Shape.Volume - volume) > 1e-6, f"{field} = {text}: no live preview")
+        form.grab().save(str(OUTPUT_DIR / f"panel_{joint_name}.png"))
+        derived = form.findChild(QtGui.QLabel, obj.Proxy.spec.derived[0][0]).text()
+        require(derived == _shown(getattr(obj, obj.Proxy.spec.derived[0][0])), f"derived label {derived!r} is stale")
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(task_form() is None and not FreeCADGui.Control.activeDialog(), "the panel did not close on OK")
+        require(not self.document.HasPendingTransaction, "OK left the transaction open")
+        require(self.document.UndoNames[0].startswith("Create"), f"undo stack {self.document.UndoNames}")
+        require(obj.State == ["Up-to-date"] or obj.State == [], f"{obj.Label}: {obj.State}")
+        colours = {tuple(round(component, 3) for component in colour[:3]) for colour in obj.ViewObject.DiffuseColor}
+        require(len(obj.ViewObject.DiffuseColor) == len(obj.Shape.Faces) and len(colours) == 2, "bodies not coloured A/B")
+        require(os.path.isfile(obj.ViewObject.Proxy.getIcon()), "no tree icon")
+        self.joints[joint_name] = obj
+        return [f"{obj.Label}: {field} = {getattr(obj, field).UserString}, volume {obj.Shape.Volume:.1f} mm^3"]
+
+    def create_and_cancel(self):
+        before, undo_before = object_names(self.document), self.document.UndoNames
+        FreeCADGui.runCommand(CREATE_COMMANDS["slider"])
+        process_events()
+        form = task_form()
+        require(form is not None and len(self.document.Objects) == len(before) + 1, "no new slider with a panel")
+        type_value(form, "Width", "14 mm")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        require(task_form() is None, "the panel did not close on Cancel")
+        require(object_names(self.document) == before, f"Cancel left {set(object_names(self.document)) - set(before)}")
+        require(not self.document.HasPendingTransaction, "Cancel left the transaction open")
+        require(self.document.UndoNames == undo_before, f"Cancel changed the undo stack: {self.document.UndoNames}")
+        return ["Cancel removed the new slider; document objects and undo stack as before"]
+
+    def edit_and_cancel(self):
+        hinge = self.joints["hinge"]
+        before, undo_before = input_values(hinge), self.document.UndoNames
+        hinge.ViewObject.Proxy.doubleClicked(hinge.ViewObject)
+        process_events()
+        form = task_form()
+        require(form is not None and form.windowTitle() == f"Edit {hinge.Label}", "double-click did not open the panel")
+        minimum = form.findChild(QtGui.QAbstractSpinBox, "MinAngle")
+        require(not minimum.isEnabled(), "angle fields enabled while LimitRotation is off")
+        form.findChild(QtGui.QCheckBox, "LimitRotation").setChecked(True)
+        process_events()
+        require(minimum.isEnabled() and hinge.LimitRotation, "the switch did not enable the angles")
+        type_value(form, "MinAngle", "-45 °")
+        type_value(form, "Radius", "7 mm")
+        require(hinge.Radius.Value == 7 and hinge.MinAngle.Value == -45, "the panel did not write the properties")
+        require(self.document.HasPendingTransaction, "the edits run outside a transaction")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        after = input_values(hinge)
+        changed = {name: (before[name], after[name]) for name in before if before[name] != after[name]}
+        require(not changed, f"Cancel did not restore {changed}")
+        require("ReadOnly" in hinge.getEditorMode("MinAngle"), "MinAngle editable again after Cancel")
+        require(self.document.UndoNames == undo_before, f"Cancel changed the undo stack: {self.document.UndoNames}")
+        return ["Cancel restored radius, switch, angles and shape exactly; undo stack as before"]
+
+    def edit_and_accept(self):
+        ball = self.joints["ball_socket"]
+        menu = QtGui.QMenu()
+        ball.ViewObject.Proxy.setupContextMenu(ball.ViewObject, menu)
+        (edit,) = [action for action in menu.actions() if action.text() == f"Edit {ball.Label}"]
+        edit.trigger()
+        process_events()
+        form = task_form()
+        require(form is not None, "the context menu entry did not open the panel")
+        type_value(form, "Radius", "7 mm")
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(ball.Radius.Value == 7, "OK did not keep the edit")
+        require(self.document.UndoNames[0] == f"Edit {ball.Label}", f"undo stack {self.document.UndoNames}")
+        self.document.undo()
+        require(ball.Radius.Value != 7, "undo did not revert the edit")
+        self.document.redo()
+        require(ball.Radius.Value == 7, "redo did not reapply the edit")
+        return [f"undo entry {self.document.UndoNames[0]!r}"]
+
+    def error_in_panel(self):
+        hinge = self.joints["hinge"]
+        before = input_values(hinge)
+        hinge.ViewObject.Proxy.doubleClicked(hinge.ViewObject)
+        process_events()
+        form = task_form()
+        type_value(form, "Radius", "0.5 mm")
+        error = form.findChild(QtGui.QLabel, "KernelError")
+        message = error.text()
+        form.grab().save(str(OUTPUT_DIR / "panel_error.png"))
+        require(error.isVisible() and "radius" in message, f"no kernel message in the panel: {message!r}")
+        require(hinge.Shape.Volume == before["Volume"], "the failed joint lost its last good shape")
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(task_form() is form, "OK closed the panel while a value is in error")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        require(input_values(hinge) == before and "Invalid" not in hinge.State, f"after Cancel: {hinge.State}")
+        return [f"red label: {message}"]
+
+    def spread_joints(self):
+        for index, obj in enumerate(self.joints.values()):
+            obj.Placement = FreeCAD.Placement(FreeCAD.Vector(-70, 70 * index, 0), FreeCAD.Rotation())
+        self.document.recompute()
+        return [f"{obj.Label} at {obj.Placement.Base}" for obj in self.joints.values()]
+
+    def add_parts(self, name: str, y: float):
+        length, width, height = BOX_SIZE
+        parts = []
+        for suffix, x in (("A", 0.0), ("B", length)):
+            box = self.document.addObject("Part::Box", f"{name}{suffix}")
+            box.Length, box.Width, box.Height = length, width, height
+            box.Placement.Base = FreeCAD.Vector(x, y, 0)
+            parts.append(box)
+        self.document.recompute()
+        return parts
+
+    def attach(self, command_name: str, element: str, y: float):
+        part_a, part_b = self.add_parts(command_name.replace("FabKernel_", ""), y)
+        select(self.document, (part_a, ""), (part_b, ""))
+        require(not command_active(command_name), "active without a picked element")
+        select(self.document, (part_a, element))
+        require(not command_active(command_name), "active with one part")
+        select(self.document, (part_a, element), (part_b, "Face6"))
+        require(command_active(command_name), "inactive with two parts and the element")
+        before = set(object_names(self.document))
+        FreeCADGui.runCommand(command_name)
+        process_events()
+        added = [self.document.getObject(name) for name in set(object_names(self.document)) - before]
+        joined = [obj for obj in added if hasattr(obj, "Side")]
+        require(len(added) == 3 and len(joined) == 2, f"added {[obj.Name for obj in added]}")
+        for obj in joined:
+            require("Invalid" not in obj.State and len(obj.Shape.Solids) == 1, f"{obj.Label}: {obj.State}")
+        require(not (part_a.Visibility or part_b.Visibility), "the original parts are still shown")
+        require(not self.document.HasPendingTransaction, "the transaction is still open")
+        require(self.document.UndoNames[0].startswith("Attach"), f"undo stack {self.document.UndoNames}")
+        return [f"{obj.Label}: volume {obj.Shape.Volume:.1f} mm^3" for obj in sorted(joined, key=lambda obj: obj.Side)]
+
+    def attach_failure(self):
+        part_a, part_b = self.add_parts("Apart", 260.0)
+        part_b.Placement.Base = FreeCAD.Vector(300, 260, 0)
+        self.document.recompute()
+        select(self.document, (part_a, INTERFACE_EDGE), (part_b, ""))
+        before = object_names(self.document)
+        FreeCADGui.runCommand("FabKernel_AttachHinge")
+        process_events()
+        require(object_names(self.document) == before, "a failed attach left objects behind")
+        require(part_a.Visibility and part_b.Visibility, "a failed attach hid the parts")
+        for obj in (part_a, part_b):
+            self.document.removeObject(obj.Name)
+        return ["failed attach rolled back, error in the report view only"]
+
+    def circle_axis(self):
+        import Part
+
+        from fabkernel_freecad import commands_gui
+
+        circle = Part.makeCircle(5, FreeCAD.Vector(0, 0, 0), FreeCAD.Vector(0, 0, 1))
+        circle.Placement = FreeCAD.Placement(FreeCAD.Vector(10, 20, 30), FreeCAD.Rotation(FreeCAD.Vector(1, 0, 0), 90))
+        origin, axis = commands_gui.edge_axis(circle)
+        require((origin - FreeCAD.Vector(10, 20, 30)).Length < LENGTH_TOLERANCE, f"circle centre {origin}")
+        require((axis - FreeCAD.Vector(0, -1, 0)).Length < LENGTH_TOLERANCE, f"circle axis {axis}")
+        line = Part.makeLine(FreeCAD.Vector(0, 0, 0), FreeCAD.Vector(0, 0, 8))
+        origin, axis = commands_gui.edge_axis(line)
+        require((origin - FreeCAD.Vector(0, 0, 4)).Length < LENGTH_TOLERANCE and axis.z > 0.999, f"line {origin} {axis}")
+        return ["circle: centre and axis; line: midpoint and tangent"]
+
+    def split_bodies(self):
+        hinge = self.joints["hinge"]
+        select(self.document, (self.document.getObject("AttachHingeA"), ""))
+        require(not command_active("FabKernel_SplitBodies"), "split active on a plain box")
+        select(self.document, (hinge, ""))
+        require(command_active("FabKernel_SplitBodies"), "split inactive on a joint")
+        FreeCADGui.runCommand("FabKernel_SplitBodies")
+        copy_names = [f"{hinge.Name}_{body}" for body in ("A", "B")]
+        copies = [self.document.getObject(name) for name in copy_names]
+        require(all(copy is not None and len(copy.Shape.Solids) == 1 for copy in copies), "no two solid copies")
+        for copy, solid in zip(copies, hinge.Shape.Solids):
+            require(abs(copy.Shape.Volume - solid.Volume) < 1e-6 * solid.Volume, f"{copy.Label}: volume differs")
+        require(not hinge.Visibility, "the split joint is still shown")
+        messages = [f"{copy.Label}: volume {copy.Shape.Volume:.1f} mm^3" for copy in copies]
+        self.document.undo()
+        require(all(self.document.getObject(name) is None for name in copy_names), "undo did not remove the copies")
+        self.document.redo()
+        require(all(self.document.getObject(name) is not None for name in copy_names), "redo did not restore the copies")
+        return messages
+
+    def export_for_print(self):
+        path = OUTPUT_DIR / "print.stl"
+        path.unlink(missing_ok=True)
+        objects = (self.joints["ball_socket"], self.joints["slider"])
+        select(self.document, *((obj, "") for obj in objects))
+        require(command_active("FabKernel_ExportForPrint"), "export inactive on two joints")
+        asked = []
+        original = QtGui.QFileDialog.getSaveFileName
+
+        def answer(*arguments, **keywords):
+            asked.append(arguments[2])  # (parent, caption, default path, filter)
+            return str(path), "STL mesh (*.stl)"
+
+        QtGui.QFileDialog.getSaveFileName = staticmethod(answer)
+        try:
+            FreeCADGui.runCommand("FabKernel_ExportForPrint")
+        finally:
+            QtGui.QFileDialog.getSaveFileName = original
+        require(asked, "the command did not ask for a file name")
+        require(path.is_file(), f"{path} not written")
+        triangles = int.from_bytes(path.read_bytes()[80:84], "little")
+        require(triangles > 0 and path.stat().st_size == 84 + 50 * triangles, "not a binary STL")
+        return [f"asked with default {asked[0]}", f"{path}: {triangles} triangles"]
+
+    def preferences_page(self):
+        from fabkernel_freecad import preferences
+
+        parameters = FreeCAD.ParamGet(preferences.PARAMETER_PATH)
+        saved = _saved_parameters(parameters)
+        seen = {}
+
+        def drive_dialog(attempts_left=50):
+            dialog = QtGui.QApplication.activeModalWidget()
+            if dialog is None:
+                if attempts_left:
+                    QtCore.QTimer.singleShot(100, lambda: drive_dialog(attempts_left - 1))
+                return
+            try:
+                printer = dialog.findChild(QtGui.QComboBox, "PrinterKind")
+                clearance = dialog.findChild(QtGui.QDoubleSpinBox, "ClearanceSLA")
+                seen["items"] = [printer.itemText(index) for index in range(printer.count())]
+                seen["shown"] = clearance.value()
+                groups = dialog.findChild(QtGui.QListWidget)
+                (group,) = groups.findItems("FabKernel", QtCore.Qt.MatchExactly)
+                groups.setCurrentItem(group)
+                process_events()
+                dialog.grab().save(str(OUTPUT_DIR / "preferences.png"))
+                printer.setCurrentIndex(1)
+                clearance.setValue(0.25)
+                dialog.accept()
+            except Exception:
+                seen["error"] = traceback.format_exc()
+                dialog.reject()
+
+        QtCore.QTimer.singleShot(100, drive_dialog)
+        try:
+            FreeCADGui.runCommand("Std_DlgPreferences")
+            require("error" not in seen, seen.get("error", ""))
+            require(seen.get("items") == ["FDM", "SLA"], f"printer kinds {seen.get('items')}")
+            require("PrinterKind" in parameters.GetInts(), "PrinterKind not stored as an integer")
+            require({"ClearanceFDM", "ClearanceSLA"} <= set(parameters.GetFloats()), "clearances not stored as floats")
+            require(preferences.printer_kind() == "SLA", f"printer kind {preferences.printer_kind()}")
+            require(abs(preferences.default_clearance() - 0.25) < 1e-9, f"clearance {preferences.default_clearance()}")
+        finally:
+            _restore_parameters(parameters, saved)
+        return [f"page showed SLA clearance {seen['shown']} mm; wrote PrinterKind=1, ClearanceSLA=0.25 (restored after)"]
+
+    def screenshot(self):
+        FreeCADGui.Selection.clearSelection()
+        for obj in self.document.Objects:
+            if obj.Name.startswith(self.joints["hinge"].Name + "_"):
+                obj.Visibility = False  # the split copies, so the hinge itself shows, coloured
+        for obj in self.joints.values():
+            obj.Visibility = True
+        FreeCADGui.ActiveDocument.ActiveView.viewIsometric()
+        FreeCADGui.SendMsgToActiveView("ViewFit")
+        process_events()
+        path = OUTPUT_DIR / "screenshot.png"
+        FreeCADGui.ActiveDocument.ActiveView.saveImage(str(path), 800, 600, "White")
+        require(path.is_file() and path.stat().st_size > 0, "no screenshot")
+        return [str(path)]
+
+    def save_and_reopen(self):
+        from fabkernel_freecad import joint_gui
+
+        path = OUTPUT_DIR / "joints.FCStd"
+        joint_names = {joint_name: obj.Name for joint_name, obj in self.joints.items()}
+        self.document.saveAs(str(path))
+        FreeCAD.closeDocument(self.document.Name)
+        self.document = FreeCAD.openDocument(str(path))
+        self.joints = {joint_name: self.document.getObject(name) for joint_name, name in joint_names.items()}
+        hinge = self.joints["hinge"]
+        for obj in self.joints.values():
+            require(isinstance(obj.ViewObject.Proxy, joint_gui.ViewProviderJoint), f"{obj.Label}: view provider lost")
+            require(os.path.isfile(obj.ViewObject.Proxy.getIcon()), f"{obj.Label}: no icon after reopening")
+        self.document.recompute()
+        before = input_values(hinge)
+        hinge.ViewObject.Proxy.doubleClicked(hinge.ViewObject)
+        process_events()
+        form = task_form()
+        require(form is not None, "no panel for a reopened joint")
+        type_value(form, "Length", "50 mm")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        require(input_values(hinge) == before, "Cancel did not restore the reopened joint")
+        return [f"{path}: {len(self.document.Objects)} objects; joints keep their view provider"]
+
+    def final_state(self):
+        self.document.recompute()
+        invalid = [f"{obj.Label}: {obj.State}" for obj in self.document.Objects if "Invalid" in obj.State]
+        require(not invalid, f"invalid objects: {invalid}")
+        require(not FreeCADGui.Control.activeDialog(), "a task dialog is still open")
+        require(not self.document.HasPendingTransaction, "a transaction is still open")
+        return [f"{len(self.document.Objects)} objects, none invalid"]
+
+
+def _shown(value) -> str:
+    return value.UserString if hasattr(value, "UserString") else str(value)
+
+
+def _saved_parameters(parameters) -> dict:
+    return {
+        "ints": {name: parameters.GetInt(name) for name in parameters.GetInts()},
+        "floats": {name: parameters.GetFloat(name) for name in parameters.GetFloats()},
+    }
+
+
+def _restore_parameters(parameters, saved: dict) -> None:
+    for name in set(parameters.GetInts()) - set(saved["ints"]):
+        parameters.RemInt(name)
+    for name in set(parameters.GetFloats()) - set(saved["floats"]):
+        parameters.RemFloat(name)
+    for name, value in saved["ints"].items():
+        parameters.SetInt(name, value)
+    for name, value in saved["floats"].items():
+        parameters.SetFloat(name, value)
+
+
+def steps(smoke: Smoke) -> list[tuple[str, object, str | None]]:
+    """(name, function, the error it must log or None) in running order."""
+    return [
+        ("activate workbench", smoke.activate_workbench, None),
+        ("new document", smoke.new_document, None),
+        ("FabKernel_Hinge + OK", lambda: smoke.create_and_accept("hinge", "Radius", "6 mm"), None),
+        ("FabKernel_BallSocket + OK", lambda: smoke.create_and_accept("ball_socket", "PinLength", "14 mm"), None),
+        ("FabKernel_Slider + OK", lambda: smoke.create_and_accept("slider", "Length", "50 mm"), None),
+        ("FabKernel_Slider + Cancel", smoke.create_and_cancel, None),
+        ("edit hinge + Cancel", smoke.edit_and_cancel, None),
+        ("edit ball socket + OK, undo, redo", smoke.edit_and_accept, None),
+        ("kernel error shown in the panel", smoke.error_in_panel, "pin wall too thin"),
+        ("place the joints apart", smoke.spread_joints, None),
+        ("FabKernel_AttachHinge", lambda: smoke.attach("FabKernel_AttachHinge", INTERFACE_EDGE, 0.0), None),
+        ("FabKernel_AttachSlider", lambda: smoke.attach("FabKernel_AttachSlider", INTERFACE_EDGE, 80.0), None),
+        ("FabKernel_AttachBallSocket", lambda: smoke.attach("FabKernel_AttachBallSocket", INTERFACE_VERTEX, 160.0), None),
+        ("FabKernel_AttachHinge on parts apart fails", smoke.attach_failure, "Attach hinge: "),
+        ("edge axis of a circle and a line", smoke.circle_axis, None),
+        ("FabKernel_SplitBodies", smoke.split_bodies, None),
+        ("FabKernel_ExportForPrint", smoke.export_for_print, None),
+        ("preferences page", smoke.preferences_page, None),
+        ("screenshot", smoke.screenshot, None),
+        ("save, reopen, edit + Cancel", smoke.save_and_reopen, None),
+        ("final state", smoke.final_state, None),
+    ]
+
+
+def close_open_panel() -> None:
+    """Cancel a task panel a failed step left open, so that later steps can run."""
+    form = task_form()
+    if form is not None:
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+
+
+def run_step(watch: ErrorWatch, name: str, function, expected_error: str | None) -> dict:
+    """Run one step; it fails if it raises, if it logs an error it does not expect,
+    or if it expects an error (a text the logged errors must contain) and none shows."""
+    record = {"step": name, "ok": True, "messages": [], "error": None}
+    try:
+        record["messages"] = function() or []
+    except Exception as error:
+        record["ok"] = False
+        record["error"] = f"{type(error).__name__}: {error}"
+        record["traceback"] = traceback.format_exc()
+        close_open_panel()
+    errors = watch.take()
+    record["console_errors"], record["report_view_errors"] = errors["console"], errors["report_view"]
+    logged = errors["console"] + errors["report_view"]
+    if expected_error and not any(expected_error in line for line in logged):
+        record["ok"], record["error"] = False, record["error"] or f"expected an error with {expected_error!r}, none was shown"
+    if logged and not expected_error:
+        record["ok"], record["error"] = False, record["error"] or "errors were logged"
+    return record
+
+
+def write_results(records: list[dict], failure: str | None, watch: ErrorWatch | None) -> bool:
+    """Write report.json and status.txt; return whether every step passed."""
+    passed = failure is None and bool(records) and all(record["ok"] for record in records)
+    report = {
+        "passed": passed,
+        "freecad": ".".join(FreeCAD.Version()[:3]),
+        "output": str(OUTPUT_DIR),
+        "report_view_watched": watch is not None and watch.report_view is not None,
+        "failure": failure,
+        "steps": records,
+    }
+    (OUTPUT_DIR / "report.json").write_text(json.dumps(report, indent=2) + "\n")
+    (OUTPUT_DIR / "status.txt").write_text("passed\n" if passed else "failed\n")
+    return passed
+
+
+def run() -> None:
+    """Run every step, write the results and quit FreeCAD, whatever happens."""
+    records, failure = [], None
+    watch = None
+    try:
+        watch = ErrorWatch()
+        watch.start()
+        smoke = Smoke()
+        for name, function, expected_error in steps(smoke):
+            records.append(run_step(watch, name, function, expected_error))
+            FreeCAD.Console.PrintMessage(f"gui_smoke: {name}: {'ok' if records[-1]['ok'] else 'FAILED'}\n")
+    except Exception:
+        failure = traceback.format_exc()
+    finally:
+        if watch is not None:
+            watch.stop()
+        passed = write_results(records, failure, watch)
+        print(f"gui_smoke: {'passed' if passed else 'failed'}; report in {OUTPUT_DIR / 'report.json'}", flush=True)
+        QtCore.QTimer.singleShot(0, QtGui.QApplication.instance().quit)
+
+
+OUTPUT_DIR.mkdir(parents=True, exist_ok=True)
+for stale in OUTPUT_FILES + tuple(f"panel_{joint_name}.png" for joint_name in CREATE_COMMANDS):
+    (OUTPUT_DIR / stale).unlink(missing_ok=True)
+QtCore.QTimer.singleShot(0, run)
