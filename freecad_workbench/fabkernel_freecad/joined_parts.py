@@ -15,10 +15,11 @@ from kernel.joint_attach import SIDES, joined_part
 from kernel.joint_placement import place_joint
 
 from fabkernel_freecad.joint_features import kernel_joint, make_joint
+from fabkernel_freecad.stateless import StatelessProxy
 from fabkernel_freecad.shape_bridge import placement_from_matrix, placement_to_location, single_solid, to_part_shape
 
 
-class JoinedPartFeature:
+class JoinedPartFeature(StatelessProxy):
     """Proxy of FabJoinedPart."""
 
     error = ""
@@ -45,15 +46,6 @@ class JoinedPartFeature:
             raise
         self.error = ""
         obj.Shape = to_part_shape(joined)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    __getstate__ = dumps
-    __setstate__ = loads
 
 
 def make_joined_part(doc, joint_obj, part, other_part, side: str, name: str | None = None):

@@ -23,6 +23,7 @@ from kernel.joints import BallSocket, Hinge, JointResult, Slider
 from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH
 
 from fabkernel_freecad import preferences
+from fabkernel_freecad.stateless import StatelessProxy
 from fabkernel_freecad.shape_bridge import to_part_shape
 
 PROPERTY_TYPES = {UNIT_LENGTH: "App::PropertyLength", UNIT_ANGLE: "App::PropertyAngle"}
@@ -230,7 +231,7 @@ def _write_derived(obj, spec: JointSpec, joint, result: JointResult) -> None:
     obj.RangeStart, obj.RangeEnd = result.motion.lower, result.motion.upper
 
 
-class JointFeature:
+class JointFeature(StatelessProxy):
     """Proxy of a parametric joint; subclasses set :attr:`spec`."""
 
     spec: JointSpec
@@ -257,15 +258,6 @@ class JointFeature:
 
     def onDocumentRestored(self, obj):
         update_editor_modes(obj, self.spec)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    __getstate__ = dumps
-    __setstate__ = loads
 
 
 class HingeFeature(JointFeature):

@@ -22,6 +22,7 @@ import FreeCADGui
 from PySide import QtCore, QtGui
 
 from fabkernel_freecad import joint_features
+from fabkernel_freecad.stateless import StatelessProxy
 
 RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Resources")
 JOINT_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
@@ -78,7 +79,7 @@ def start_editing(obj, is_new: bool = False) -> None:
     FreeCADGui.getDocument(obj.Document.Name).setEdit(obj.Name, 0)
 
 
-class ViewProviderJoint:
+class ViewProviderJoint(StatelessProxy):
     """View provider proxy of FabHinge, FabBallSocket and FabSlider."""
 
     def __init__(self, view_object):
@@ -122,15 +123,6 @@ class ViewProviderJoint:
             return None
         FreeCADGui.Control.closeDialog()
         return True
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    __getstate__ = dumps
-    __setstate__ = loads
 
 
 def attach_view_provider(view_object) -> ViewProviderJoint:
