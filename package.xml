@@ -18,6 +18,7 @@
   <depend type="python">manifold3d</depend>
   <depend type="python">networkx</depend>
   <depend type="python">lxml</depend>
+  <depend type="python">numba</depend>
   <content>
     <workbench>
       <classname>FabKernelWorkbench</classname>

@@ -2,21 +2,23 @@
 
 Implements seed ``002_4e287786d706f45e`` §3.1-3.3 on the CPU. A part is
 castable along d with some parting surface iff it is monotone along d, iff
-no up-facet (N.d > 0) is hidden behind another up-facet when the part is
-seen from +d (§3.1). Visibility is decided the way the seed's GPU does it,
-with an orthographic z-buffer: up-facets are rasterized at pixel centres on
-a ``resolution`` x ``resolution`` grid over the part's projection; a facet
-is occluded if, at one of its pixels, another facet is nearer the eye.
-Features smaller than a pixel can be missed, as on the GPU; the resolution
-is stated with every result.
+no two up-facets (N.d > 0) overlap when projected along d (§3.1). The seed
+decides this with a GPU z-buffer; here a compiled (numba) rasterizer does
+the same on a ``resolution`` x ``resolution`` grid of pixel centres over the
+projection of the up-facets: the part is castable iff no pixel centre lies
+inside two up-facets. Pixel centres on a shared edge belong to neither
+facet. Overlaps smaller than a pixel can be missed, as on the GPU; the
+resolution is stated with every result.
 
 Undercuts (§3.2) are the faces in shadow of lights at +d and -d: up-facets
-occluded seen from +d, and down-facets occluded seen from -d.
+hidden by nearer up-facets seen from +d, and down-facets likewise seen
+from -d (a two-pass z-buffer).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 DEFAULT_RESOLUTION = 256
 """Pixels along the larger side of the projection (the seed's 256 x 256 buffer)."""
@@ -32,86 +34,164 @@ def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return cross / np.where(lengths > 0, lengths, 1.0)[:, None]
 
 
-def _view_basis(direction: np.ndarray) -> np.ndarray:
-    """Rows: two unit vectors across ``direction`` and the direction itself."""
-    direction = direction / np.linalg.norm(direction)
+def view_basis(direction) -> np.ndarray:
+    """(3, 3) rows: two unit vectors across ``direction``, then the unit direction."""
+    direction = np.asarray(direction, dtype=np.float64)
+    length = float(np.linalg.norm(direction))
+    if not np.isfinite(length) or length == 0.0:
+        raise ValueError(f"direction = {direction.tolist()}: must be a finite non-zero vector")
+    direction = direction / length
     helper = np.eye(3)[int(np.argmin(np.abs(direction)))]
     across = np.cross(direction, helper)
     across /= np.linalg.norm(across)
     return np.array([across, np.cross(direction, across), direction])
 
 
-def _pixel_samples(points: np.ndarray, resolution: int):
-    """Pixel centres covered by each projected triangle.
+@njit(cache=True)
+def _pixel_range(low: float, high: float, resolution: int) -> tuple[int, int]:
+    """First and last pixel index whose centre (index + 0.5) lies in [low, high]."""
+    first = max(int(np.floor(low - 0.5)) + 1, 0)
+    last = min(int(np.floor(high - 0.5)), resolution - 1)
+    return first, last
+
+
+@njit(cache=True)
+def _weights(grid: np.ndarray, triangle: int, x: float, y: float, area: float) -> tuple[float, float, float]:
+    ax, ay = grid[triangle, 0, 0], grid[triangle, 0, 1]
+    bx, by = grid[triangle, 1, 0], grid[triangle, 1, 1]
+    cx, cy = grid[triangle, 2, 0], grid[triangle, 2, 1]
+    weight_b = ((x - ax) * (cy - ay) - (y - ay) * (cx - ax)) / area
+    weight_c = ((bx - ax) * (y - ay) - (by - ay) * (x - ax)) / area
+    return 1.0 - weight_b - weight_c, weight_b, weight_c
+
+
+@njit(cache=True)
+def _signed_area(grid: np.ndarray, triangle: int) -> float:
+    ax, ay = grid[triangle, 0, 0], grid[triangle, 0, 1]
+    return (grid[triangle, 1, 0] - ax) * (grid[triangle, 2, 1] - ay) - (grid[triangle, 1, 1] - ay) * (grid[triangle, 2, 0] - ax)
+
+
+@njit(cache=True)
+def _no_overlap(grid: np.ndarray, resolution: int) -> bool:
+    """True if no pixel centre lies inside two of the triangles (k, 3, 2), pixel units."""
+    covered = np.zeros(resolution * resolution, dtype=np.uint8)
+    for triangle in range(grid.shape[0]):
+        area = _signed_area(grid, triangle)
+        if area == 0.0:
+            continue
+        x0, x1 = _pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
+        y0, y1 = _pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+        for row in range(y0, y1 + 1):
+            for column in range(x0, x1 + 1):
+                a, b, c = _weights(grid, triangle, column + 0.5, row + 0.5, area)
+                if a > INSET and b > INSET and c > INSET:
+                    pixel = row * resolution + column
+                    if covered[pixel]:
+                        return False
+                    covered[pixel] = 1
+    return True
+
+
+@njit(cache=True)
+def _hidden(grid: np.ndarray, depths: np.ndarray, resolution: int, tolerance: float) -> np.ndarray:
+    """Triangles with a pixel centre where another triangle is nearer (higher depth)."""
+    nearest = np.full(resolution * resolution, -np.inf)
+    hidden = np.zeros(grid.shape[0], dtype=np.bool_)
+    for sweep in range(2):
+        for triangle in range(grid.shape[0]):
+            area = _signed_area(grid, triangle)
+            if area == 0.0:
+                continue
+            x0, x1 = _pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
+            y0, y1 = _pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+            for row in range(y0, y1 + 1):
+                for column in range(x0, x1 + 1):
+                    a, b, c = _weights(grid, triangle, column + 0.5, row + 0.5, area)
+                    if a > INSET and b > INSET and c > INSET:
+                        depth = a * depths[triangle, 0] + b * depths[triangle, 1] + c * depths[triangle, 2]
+                        pixel = row * resolution + column
+                        if sweep == 0:
+                            nearest[pixel] = max(nearest[pixel], depth)
+                        elif depth < nearest[pixel] - tolerance:
+                            hidden[triangle] = True
+    return hidden
+
+
+@njit(cache=True)
+def _facing_grid(vertices, faces, normals, basis, resolution):
+    """Faces with N.d > 0 (d = basis[2]), their corners projected across d in pixel
+    units of a ``resolution`` grid over their extent (k, 3, 2), and their depths (k, 3)."""
+    projected = vertices @ basis.T
+    facing = np.flatnonzero(normals @ basis[2] > 0.0)
+    grid = np.empty((len(facing), 3, 2))
+    depths = np.empty((len(facing), 3))
+    low_x = low_y = np.inf
+    high_x = high_y = -np.inf
+    for index in range(len(facing)):
+        for corner in range(3):
+            point = projected[faces[facing[index], corner]]
+            grid[index, corner, 0], grid[index, corner, 1], depths[index, corner] = point[0], point[1], point[2]
+            low_x, high_x = min(low_x, point[0]), max(high_x, point[0])
+            low_y, high_y = min(low_y, point[1]), max(high_y, point[1])
+    scale = resolution / max(high_x - low_x, high_y - low_y, 1e-12)
+    for index in range(len(facing)):
+        for corner in range(3):
+            grid[index, corner, 0] = (grid[index, corner, 0] - low_x) * scale
+            grid[index, corner, 1] = (grid[index, corner, 1] - low_y) * scale
+    return facing, grid, depths
+
+
+class DirectionTester:
+    """Tests many directions on one mesh; normals are computed once.
 
     Parameters
     ----------
-    points : (k, 3, 3) float
-        Triangle corners in view coordinates (x, y across, z = depth towards the eye).
-
-    Returns
-    -------
-    triangle : (s,) int, pixel : (s,) int, depth : (s,) float
-        One row per covered pixel centre of each triangle.
+    vertices : (n, 3) float, mm
+    faces : (m, 3) int, outward
+    resolution : int, default 256
+        Pixels along the larger side of each projection.
     """
-    flat = points[:, :, :2]
-    low, high = flat.reshape(-1, 2).min(axis=0), flat.reshape(-1, 2).max(axis=0)
-    size = max(float((high - low).max()), 1e-12) / resolution
-    grid = (flat - low) / size  # pixel units
-    first = np.clip(np.floor(grid.min(axis=1) - 0.5).astype(np.int64) + 1, 0, resolution - 1)
-    last = np.clip(np.floor(grid.max(axis=1) - 0.5).astype(np.int64), 0, resolution - 1)
-    width = np.maximum(last[:, 0] - first[:, 0] + 1, 0)
-    height = np.maximum(last[:, 1] - first[:, 1] + 1, 0)
-    counts = width * height
-    triangle = np.repeat(np.arange(len(points)), counts)
-    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    column = first[triangle, 0] + local % np.maximum(width[triangle], 1)
-    row = first[triangle, 1] + local // np.maximum(width[triangle], 1)
-    centre = np.column_stack([column, row]) + 0.5
-    a, b, c = grid[triangle, 0], grid[triangle, 1], grid[triangle, 2]
-    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    weight_b = ((centre[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (centre[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])) / area
-    weight_c = ((b[:, 0] - a[:, 0]) * (centre[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (centre[:, 0] - a[:, 0])) / area
-    weight_a = 1 - weight_b - weight_c
-    inside = (weight_a > INSET) & (weight_b > INSET) & (weight_c > INSET)
-    depths = points[triangle, :, 2]
-    depth = weight_a * depths[:, 0] + weight_b * depths[:, 1] + weight_c * depths[:, 2]
-    pixel = row * resolution + column
-    return triangle[inside], pixel[inside], depth[inside]
 
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, resolution: int = DEFAULT_RESOLUTION):
+        if resolution < 2:
+            raise ValueError(f"resolution = {resolution!r}: must be >= 2")
+        self.vertices = np.asarray(vertices, dtype=np.float64)
+        self.faces = np.asarray(faces, dtype=np.int64)
+        self.normals = face_normals(self.vertices, self.faces)
+        self.resolution = int(resolution)
 
-def occluded_facing(vertices: np.ndarray, faces: np.ndarray, direction, resolution: int = DEFAULT_RESOLUTION) -> np.ndarray:
-    """Faces facing ``direction`` (N.d > 0) that other such faces hide, seen from +d.
+    def _facing(self, direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Indices of the faces facing d, their corners in pixel units (k, 3, 2) and depths (k, 3)."""
+        return _facing_grid(self.vertices, self.faces, self.normals, view_basis(direction), self.resolution)
 
-    Returns
-    -------
-    (m,) bool
-    """
-    vertices = np.asarray(vertices, dtype=np.float64)
-    basis = _view_basis(np.asarray(direction, dtype=np.float64))
-    facing = np.flatnonzero(face_normals(vertices, faces) @ basis[2] > 0)
-    occluded = np.zeros(len(faces), dtype=bool)
-    if len(facing) < 2:
+    def is_castable(self, direction) -> bool:
+        """True if a two-part mold pulled apart along +-d releases the part (§3.1)."""
+        _, grid, _ = self._facing(direction)
+        return bool(_no_overlap(grid, self.resolution))
+
+    def occluded_facing(self, direction) -> np.ndarray:
+        """Faces facing d hidden by nearer faces facing d, seen from +d, (m,) bool."""
+        facing, grid, depths = self._facing(direction)
+        occluded = np.zeros(len(self.faces), dtype=bool)
+        if len(facing):
+            tolerance = 1e-7 * (float(np.ptp(depths)) or 1.0)
+            occluded[facing[_hidden(grid, depths, self.resolution, tolerance)]] = True
         return occluded
-    points = (vertices @ basis.T)[faces[facing]]
-    triangle, pixel, depth = _pixel_samples(points, resolution)
-    nearest = np.full(resolution * resolution, -np.inf)
-    np.maximum.at(nearest, pixel, depth)
-    extent = float(np.ptp(points[:, :, 2])) or 1.0
-    hidden = depth < nearest[pixel] - 1e-7 * extent
-    occluded[facing[np.unique(triangle[hidden])]] = True
-    return occluded
+
+    def undercut_faces(self, direction) -> np.ndarray:
+        """Faces in shadow of lights at +d and at -d: the undercuts along d (§3.2), (m,) bool."""
+        direction = np.asarray(direction, dtype=np.float64)
+        return self.occluded_facing(direction) | self.occluded_facing(-direction)
 
 
 def is_castable(vertices: np.ndarray, faces: np.ndarray, direction, resolution: int = DEFAULT_RESOLUTION) -> bool:
     """True if the part can be cast in a two-part mold pulled apart along +-d (§3.1)."""
-    return not occluded_facing(vertices, faces, direction, resolution).any()
+    return DirectionTester(vertices, faces, resolution).is_castable(direction)
 
 
 def undercut_faces(vertices: np.ndarray, faces: np.ndarray, direction, resolution: int = DEFAULT_RESOLUTION) -> np.ndarray:
-    """Faces in shadow of lights at +d and at -d: the undercuts along d (§3.2), (m,) bool."""
-    direction = np.asarray(direction, dtype=np.float64)
-    return occluded_facing(vertices, faces, direction, resolution) | occluded_facing(vertices, faces, -direction, resolution)
+    """The undercuts of the part along d (§3.2), (m,) bool."""
+    return DirectionTester(vertices, faces, resolution).undercut_faces(direction)
 
 
 def draft_angles(vertices: np.ndarray, faces: np.ndarray, direction) -> np.ndarray:
@@ -119,8 +199,8 @@ def draft_angles(vertices: np.ndarray, faces: np.ndarray, direction) -> np.ndarr
 
     90 for a face square to d, 0 for a face parallel to it (a vertical wall).
     """
-    direction = np.asarray(direction, dtype=np.float64)
-    sines = np.abs(face_normals(vertices, faces) @ (direction / np.linalg.norm(direction)))
+    unit = view_basis(direction)[2]
+    sines = np.abs(face_normals(np.asarray(vertices, dtype=np.float64), faces) @ unit)
     return np.degrees(np.arcsin(np.clip(sines, 0.0, 1.0)))
 
 
