@@ -12,11 +12,18 @@ from collections.abc import Callable
 
 import numpy as np
 
-from kernel.castability import CastState, face_sides
+from pathlib import Path
+
+from kernel.castability import CastState, face_sides, violating_faces
+from kernel.render import gauss_sphere_image, render_mesh, side_by_side, write_png
 from kernel.castability_search import SearchResult, optimal_directions, optimal_plane, sphere_directions
-from kernel.parting import DEFAULT_RESOLUTION, draft_angles, is_castable
+from kernel.parting import DEFAULT_RESOLUTION, DirectionTester, draft_angles
 
 Progress = Callable[[int, int, str], None]
+
+SIDE_COLOURS = {1: (0.35, 0.6, 0.9), 2: (0.45, 0.8, 0.45), 0: (0.95, 0.85, 0.3)}
+"""Render colours: removable on the d1 side (blue), on the d2 side (green), cut by the plane (yellow)."""
+VIOLATION_COLOUR = (0.9, 0.15, 0.1)
 
 
 def candidate_directions(vertices: np.ndarray, sphere_samples: int = 64) -> np.ndarray:
@@ -81,12 +88,13 @@ def analyze(
         start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
         result = optimal_directions(start)
     tested = candidate_directions(vertices) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-    castable = []
+    tester = DirectionTester(vertices, faces, resolution)
+    castable_mask = np.zeros(len(tested), dtype=bool)
     for index, direction in enumerate(tested):
-        if is_castable(vertices, faces, direction, resolution):
-            castable.append(direction / np.linalg.norm(direction))
+        castable_mask[index] = tester.is_castable(direction)
         if progress is not None:
             progress(index + 1, len(tested), "testing directions")
+    castable = [direction / np.linalg.norm(direction) for direction in tested[castable_mask]]
     state = result.state
     report = {
         "plane": {"normal": state.plane_normal.tolist(), "offset": state.plane_offset},
@@ -101,5 +109,26 @@ def analyze(
         "directions_tested": len(tested),
         "castable_directions": [direction.tolist() for direction in castable],
         "visibility_resolution": resolution,
+        "tested_directions": tested.tolist(),
+        "tested_castable": castable_mask.tolist(),
     }
     return result, report
+
+
+def removability_colours(state: CastState) -> np.ndarray:
+    """Per-face colours (m, 3): removable towards d1, towards d2, cut by the plane, violating (red)."""
+    sides = face_sides(state)
+    colours = np.array([SIDE_COLOURS[side] for side in sides])
+    colours[violating_faces(state)] = VIOLATION_COLOUR
+    return colours
+
+
+def write_pictures(state: CastState, report: dict, stem: Path) -> list[Path]:
+    """``<stem>_removability.png`` (the cast seen along the plane from both sides)
+    and ``<stem>_gauss_sphere.png`` (the tested directions); returns the paths."""
+    colours = removability_colours(state)
+    across = np.cross(state.plane_normal, np.eye(3)[int(np.argmin(np.abs(state.plane_normal)))])
+    views = [render_mesh(state.vertices, state.faces, colours, sign * across, 600, 500) for sign in (1.0, -1.0)]
+    removability = write_png(stem.with_name(f"{stem.name}_removability.png"), side_by_side(*views))
+    sphere = gauss_sphere_image(np.array(report["tested_directions"]), np.array(report["tested_castable"], dtype=bool))
+    return [removability, write_png(stem.with_name(f"{stem.name}_gauss_sphere.png"), sphere)]

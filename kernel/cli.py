@@ -20,7 +20,7 @@ from pathlib import Path
 
 from kernel import __version__
 from kernel.booleans import GeometryError
-from kernel.cast_analysis import analyze
+from kernel.cast_analysis import analyze, write_pictures
 from kernel.export import atomic_write
 from kernel.demo import format_table, run_demo
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
@@ -138,16 +138,18 @@ def _run_analyze(arguments: argparse.Namespace) -> int:
     if not output.parent.is_dir():
         raise ValueError(f"output {output}: folder {output.parent} does not exist")
     mesh = read_mesh(arguments.mesh, repair=arguments.repair)
-    _, report = analyze(
+    result, report = analyze(
         mesh.vertices, mesh.faces, plane=arguments.plane, tolerance=arguments.tolerance,
         directions=arguments.direction, progress=_report_progress,
     )
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **report}
+    pictures = write_pictures(result.state, report, output.with_suffix(""))
     atomic_write(output, lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
     print(f"energy {report['energy']:.6g}, violating area {100 * report['violating_area_fraction']:.2f} %, "
           f"minimum draft {report['minimum_draft_degrees']:.2f} deg, "
           f"{len(report['castable_directions'])} of {report['directions_tested']} directions castable")
-    print(output)
+    for path in (*pictures, output):
+        print(path)
     return 0
 
 

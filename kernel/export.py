@@ -50,6 +50,7 @@ def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
     try:
         if write(temporary) is False or temporary.stat().st_size == 0:
             raise ExportError(f"exporting {path.name} failed: the writer produced nothing")
+        os.chmod(temporary, 0o666 & ~_current_umask())  # mkstemp makes 0600; files get the usual mode
         os.replace(temporary, path)
     except Exception as err:
         temporary.unlink(missing_ok=True)
@@ -57,6 +58,12 @@ def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
             raise
         raise ExportError(f"exporting {path.name} failed: {err}") from err
     return path
+
+
+def _current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def named_compound(bodies: Mapping[str, bd.Shape], label: str) -> bd.Compound:

@@ -20,6 +20,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from kernel.raster import barycentric, pixel_range, signed_area
+
 DEFAULT_RESOLUTION = 256
 """Pixels along the larger side of the projection (the seed's 256 x 256 buffer)."""
 INSET = 1e-9
@@ -48,42 +50,18 @@ def view_basis(direction) -> np.ndarray:
 
 
 @njit(cache=True)
-def _pixel_range(low: float, high: float, resolution: int) -> tuple[int, int]:
-    """First and last pixel index whose centre (index + 0.5) lies in [low, high]."""
-    first = max(int(np.floor(low - 0.5)) + 1, 0)
-    last = min(int(np.floor(high - 0.5)), resolution - 1)
-    return first, last
-
-
-@njit(cache=True)
-def _weights(grid: np.ndarray, triangle: int, x: float, y: float, area: float) -> tuple[float, float, float]:
-    ax, ay = grid[triangle, 0, 0], grid[triangle, 0, 1]
-    bx, by = grid[triangle, 1, 0], grid[triangle, 1, 1]
-    cx, cy = grid[triangle, 2, 0], grid[triangle, 2, 1]
-    weight_b = ((x - ax) * (cy - ay) - (y - ay) * (cx - ax)) / area
-    weight_c = ((bx - ax) * (y - ay) - (by - ay) * (x - ax)) / area
-    return 1.0 - weight_b - weight_c, weight_b, weight_c
-
-
-@njit(cache=True)
-def _signed_area(grid: np.ndarray, triangle: int) -> float:
-    ax, ay = grid[triangle, 0, 0], grid[triangle, 0, 1]
-    return (grid[triangle, 1, 0] - ax) * (grid[triangle, 2, 1] - ay) - (grid[triangle, 1, 1] - ay) * (grid[triangle, 2, 0] - ax)
-
-
-@njit(cache=True)
 def _no_overlap(grid: np.ndarray, resolution: int) -> bool:
     """True if no pixel centre lies inside two of the triangles (k, 3, 2), pixel units."""
     covered = np.zeros(resolution * resolution, dtype=np.uint8)
     for triangle in range(grid.shape[0]):
-        area = _signed_area(grid, triangle)
+        area = signed_area(grid, triangle)
         if area == 0.0:
             continue
-        x0, x1 = _pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
-        y0, y1 = _pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+        x0, x1 = pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
+        y0, y1 = pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
         for row in range(y0, y1 + 1):
             for column in range(x0, x1 + 1):
-                a, b, c = _weights(grid, triangle, column + 0.5, row + 0.5, area)
+                a, b, c = barycentric(grid, triangle, column + 0.5, row + 0.5, area)
                 if a > INSET and b > INSET and c > INSET:
                     pixel = row * resolution + column
                     if covered[pixel]:
@@ -99,14 +77,14 @@ def _hidden(grid: np.ndarray, depths: np.ndarray, resolution: int, tolerance: fl
     hidden = np.zeros(grid.shape[0], dtype=np.bool_)
     for sweep in range(2):
         for triangle in range(grid.shape[0]):
-            area = _signed_area(grid, triangle)
+            area = signed_area(grid, triangle)
             if area == 0.0:
                 continue
-            x0, x1 = _pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
-            y0, y1 = _pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+            x0, x1 = pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
+            y0, y1 = pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
             for row in range(y0, y1 + 1):
                 for column in range(x0, x1 + 1):
-                    a, b, c = _weights(grid, triangle, column + 0.5, row + 0.5, area)
+                    a, b, c = barycentric(grid, triangle, column + 0.5, row + 0.5, area)
                     if a > INSET and b > INSET and c > INSET:
                         depth = a * depths[triangle, 0] + b * depths[triangle, 1] + c * depths[triangle, 2]
                         pixel = row * resolution + column

@@ -39,6 +39,8 @@ def test_analyze_command_writes_the_report(tmp_path, capsys):
     report = json.loads(report_path.read_text())
     assert report["faces"] == 12 and report["energy"] == 0.0 and report["directions_tested"] == 1
     assert "energy 0" in capsys.readouterr().out
+    for picture in ("box_removability.png", "box_gauss_sphere.png"):
+        assert (tmp_path / picture).read_bytes()[:4] == b"\x89PNG"
 
 
 def _open_box(path: Path) -> Path:

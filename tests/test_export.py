@@ -86,3 +86,14 @@ def test_writer_that_reports_failure_leaves_nothing(tmp_path):
     with pytest.raises(ExportError, match="produced nothing"):
         atomic_write(tmp_path / "part.stl", lambda path: False)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        path = atomic_write(tmp_path / "part.txt", lambda temporary: temporary.write_text("x"))
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644
