@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 
 
 def _frozen(array, dtype) -> np.ndarray:
@@ -104,34 +105,6 @@ class FaceGeometry:
     fraction_1: np.ndarray
 
 
-def _lone_vertex(distances: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For straddling faces: the vertex alone on its side, and whether it is on side 1.
-
-    Returns (straddling mask (m,), lone index (m,), lone_on_side_1 (m,) bool).
-    """
-    above = distances > 0.0
-    count = above.sum(axis=1)
-    straddling = (count == 1) | ((count == 2) & (distances < 0.0).any(axis=1))
-    lone_above = count == 1
-    lone = np.where(lone_above, np.argmax(above, axis=1), np.argmax(~above, axis=1))
-    return straddling, lone, lone_above
-
-
-def _split_terms(distances: np.ndarray, lone: np.ndarray):
-    """psi = s_l^2 / ((s_l - s_a)(s_l - s_b)) and its partials for each face (lone vertex l)."""
-    rows = np.arange(len(distances))
-    s_l = distances[rows, lone]
-    s_a = distances[rows, (lone + 1) % 3]
-    s_b = distances[rows, (lone + 2) % 3]
-    gap_a, gap_b = s_l - s_a, s_l - s_b
-    with np.errstate(divide="ignore", invalid="ignore"):
-        psi = s_l**2 / (gap_a * gap_b)
-        d_lone = 2 * s_l / (gap_a * gap_b) - psi * (1 / gap_a + 1 / gap_b)
-        d_a = psi / gap_a
-        d_b = psi / gap_b
-    return psi, d_lone, d_a, d_b
-
-
 def face_geometry(state: CastState) -> FaceGeometry:
     """Areas, normals, plane distances and side-1 area fractions of every face."""
     corners = state.vertices[state.faces]
@@ -139,11 +112,7 @@ def face_geometry(state: CastState) -> FaceGeometry:
     double_areas = np.linalg.norm(cross, axis=1)
     normals = cross / np.where(double_areas > 0, double_areas, 1.0)[:, None]
     distances = corners @ state.plane_normal - state.plane_offset
-    fraction = (distances >= 0.0).all(axis=1).astype(np.float64)
-    straddling, lone, lone_above = _lone_vertex(distances)
-    psi, _, _, _ = _split_terms(distances[straddling], lone[straddling])
-    fraction[straddling] = np.where(lone_above[straddling], psi, 1.0 - psi)
-    return FaceGeometry(0.5 * double_areas, normals, distances, fraction)
+    return FaceGeometry(0.5 * double_areas, normals, distances, _side_1_fractions(distances))
 
 
 def removability_margins(state: CastState, geometry: FaceGeometry | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -177,13 +146,119 @@ def violating_area(state: CastState, geometry: FaceGeometry | None = None) -> fl
     return float(np.dot(geometry.areas, part_1 + part_2))
 
 
+@njit(cache=True)
+def _split_fraction(distances: np.ndarray) -> tuple[float, int, float, float, float, float]:
+    """Side-1 area fraction phi of a face from its vertex distances (3,), and for a
+    face cut by the plane: the lone vertex, the sign of phi in psi (+1: phi = psi,
+    -1: phi = 1 - psi) and the partials of psi by the lone and the two other distances."""
+    above = (distances[0] > 0.0) + (distances[1] > 0.0) + (distances[2] > 0.0)
+    below = (distances[0] < 0.0) + (distances[1] < 0.0) + (distances[2] < 0.0)
+    if below == 0:
+        return 1.0, -1, 0.0, 0.0, 0.0, 0.0
+    if above == 0:
+        return 0.0, -1, 0.0, 0.0, 0.0, 0.0
+    lone_above = above == 1
+    lone = 0
+    for corner in range(3):
+        if (distances[corner] > 0.0) == lone_above:
+            lone = corner
+    s_l, s_a, s_b = distances[lone], distances[(lone + 1) % 3], distances[(lone + 2) % 3]
+    gap_a, gap_b = s_l - s_a, s_l - s_b
+    psi = s_l * s_l / (gap_a * gap_b)
+    d_lone = 2 * s_l / (gap_a * gap_b) - psi * (1 / gap_a + 1 / gap_b)
+    sign = 1.0 if lone_above else -1.0
+    return (psi if lone_above else 1.0 - psi), lone, sign, d_lone, psi / gap_a, psi / gap_b
+
+
+@njit(cache=True)
+def _side_1_fractions(distances: np.ndarray) -> np.ndarray:
+    """phi of every face (m,) from the vertex distances (m, 3)."""
+    fractions = np.empty(distances.shape[0])
+    for face in range(distances.shape[0]):
+        fractions[face] = _split_fraction(distances[face])[0]
+    return fractions
+
+
+@njit(cache=True)
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, tolerance, with_gradient):
+    """E of (2) and, if ``with_gradient``, its gradients; one pass over the faces, no allocation inside."""
+    energy = 0.0
+    vertex_gradient = np.zeros(vertices.shape)
+    plane_gradient = np.zeros(4)  # normal (3), offset
+    direction_gradients = np.zeros((2, 3))
+    distances = np.empty(3)
+    corners = np.empty((3, 3))
+    for face in range(faces.shape[0]):
+        for corner in range(3):
+            for axis in range(3):
+                corners[corner, axis] = vertices[faces[face, corner], axis]
+        n0, n1, n2 = _cross(
+            corners[1, 0] - corners[0, 0], corners[1, 1] - corners[0, 1], corners[1, 2] - corners[0, 2],
+            corners[2, 0] - corners[0, 0], corners[2, 1] - corners[0, 1], corners[2, 2] - corners[0, 2],
+        )
+        double_area = np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        if double_area == 0.0:
+            continue
+        n0, n1, n2 = n0 / double_area, n1 / double_area, n2 / double_area
+        area = 0.5 * double_area
+        for corner in range(3):
+            distances[corner] = normal[0] * corners[corner, 0] + normal[1] * corners[corner, 1] + normal[2] * corners[corner, 2] - offset
+        fraction, lone, sign, d_lone, d_a, d_b = _split_fraction(distances)
+        shortfall_1 = min(n0 * direction_1[0] + n1 * direction_1[1] + n2 * direction_1[2] - tolerance, 0.0)
+        shortfall_2 = min(n0 * direction_2[0] + n1 * direction_2[1] + n2 * direction_2[2] - tolerance, 0.0)
+        density = fraction * shortfall_1**2 + (1 - fraction) * shortfall_2**2
+        energy += 0.5 * area * density
+        if not with_gradient or (shortfall_1 == 0.0 and shortfall_2 == 0.0):
+            continue
+        weight_1, weight_2 = area * fraction * shortfall_1, area * (1 - fraction) * shortfall_2
+        g0 = weight_1 * direction_1[0] + weight_2 * direction_2[0]  # dE/dN
+        g1 = weight_1 * direction_1[1] + weight_2 * direction_2[1]
+        g2 = weight_1 * direction_1[2] + weight_2 * direction_2[2]
+        for corner in range(3):
+            following, opposite = (corner + 1) % 3, (corner + 2) % 3
+            e0 = corners[opposite, 0] - corners[following, 0]  # w - v for the corner u of (u, v, w)
+            e1 = corners[opposite, 1] - corners[following, 1]
+            e2 = corners[opposite, 2] - corners[following, 2]
+            a0, a1, a2 = _cross(n0, n1, n2, e0, e1, e2)  # N x (w - v) = -(w - v) x N
+            turn = -(g0 * a0 + g1 * a1 + g2 * a2) / double_area  # (A.2), see the module docstring
+            vertex = faces[face, corner]
+            vertex_gradient[vertex, 0] += 0.25 * density * a0 + turn * n0  # (A.1): dA/du = N x (w - v) / 2
+            vertex_gradient[vertex, 1] += 0.25 * density * a1 + turn * n1
+            vertex_gradient[vertex, 2] += 0.25 * density * a2 + turn * n2
+        if lone >= 0:
+            d_fraction = 0.5 * area * (shortfall_1**2 - shortfall_2**2)
+            for step in range(3):
+                partial = d_lone if step == 0 else (d_a if step == 1 else d_b)
+                corner = (lone + step) % 3
+                d_distance = sign * partial * d_fraction
+                for axis in range(3):
+                    vertex_gradient[faces[face, corner], axis] += d_distance * normal[axis]
+                    plane_gradient[axis] += d_distance * corners[corner, axis]
+                plane_gradient[3] -= d_distance
+        direction_gradients[0, 0] += weight_1 * n0
+        direction_gradients[0, 1] += weight_1 * n1
+        direction_gradients[0, 2] += weight_1 * n2
+        direction_gradients[1, 0] += weight_2 * n0
+        direction_gradients[1, 1] += weight_2 * n1
+        direction_gradients[1, 2] += weight_2 * n2
+    return energy, vertex_gradient, plane_gradient, direction_gradients
+
+
+def _run_kernel(state: CastState, with_gradient: bool):
+    return _energy_kernel(
+        state.vertices, state.faces, state.plane_normal, state.plane_offset,
+        state.direction_1, state.direction_2, state.tolerance, with_gradient,
+    )
+
+
 def castability_energy(state: CastState) -> float:
     """E of (2), mm^2 (the integrand is dimensionless)."""
-    geometry = face_geometry(state)
-    margin_1, margin_2 = removability_margins(state, geometry)
-    shortfall_1, shortfall_2 = np.minimum(margin_1, 0.0), np.minimum(margin_2, 0.0)
-    density = geometry.fraction_1 * shortfall_1**2 + (1 - geometry.fraction_1) * shortfall_2**2
-    return 0.5 * float(np.dot(geometry.areas, density))
+    return float(_run_kernel(state, False)[0])
 
 
 @dataclass(frozen=True)
@@ -200,52 +275,6 @@ class EnergyGradient:
 
 
 def energy_and_gradient(state: CastState) -> EnergyGradient:
-    """E of (2) with its analytic gradients (Appendix A, A.1 and A.2)."""
-    geometry = face_geometry(state)
-    areas, normals, fraction = geometry.areas, geometry.normals, geometry.fraction_1
-    margin_1, margin_2 = removability_margins(state, geometry)
-    shortfall_1, shortfall_2 = np.minimum(margin_1, 0.0), np.minimum(margin_2, 0.0)
-    energy = 0.5 * float(np.dot(areas, fraction * shortfall_1**2 + (1 - fraction) * shortfall_2**2))
-
-    d_area = 0.5 * (fraction * shortfall_1**2 + (1 - fraction) * shortfall_2**2)  # dE/dA (m,)
-    d_normal = areas[:, None] * (  # dE/dN (m, 3)
-        (fraction * shortfall_1)[:, None] * state.direction_1 + ((1 - fraction) * shortfall_2)[:, None] * state.direction_2
-    )
-    d_fraction = 0.5 * areas * (shortfall_1**2 - shortfall_2**2)  # dE/dphi (m,)
-
-    corners = state.vertices[state.faces]
-    vertex_gradient = np.zeros((len(state.faces), 3, 3))
-    double_areas = np.where(areas > 0, 2 * areas, 1.0)
-    for corner in range(3):
-        following, opposite = corners[:, (corner + 1) % 3], corners[:, (corner + 2) % 3]
-        edge = opposite - following  # w - v for the corner u of (u, v, w)
-        area_gradient = 0.5 * np.cross(normals, edge)  # (A.1)
-        # (A.2): only moving u off the face's plane turns N, towards (w - v) x N, by 1 / (2A) per mm.
-        turn = np.einsum("ij,ij->i", d_normal, np.cross(edge, normals)) / double_areas
-        vertex_gradient[:, corner] = d_area[:, None] * area_gradient + turn[:, None] * normals
-
-    plane_normal_gradient = np.zeros(3)
-    plane_offset_gradient = 0.0
-    straddling, lone, lone_above = _lone_vertex(geometry.distances)
-    if straddling.any():
-        faces_cut = np.flatnonzero(straddling)
-        _, d_lone, d_a, d_b = _split_terms(geometry.distances[faces_cut], lone[faces_cut])
-        sign = np.where(lone_above[faces_cut], 1.0, -1.0)  # phi = psi or 1 - psi
-        d_distances = np.zeros((len(faces_cut), 3))
-        rows = np.arange(len(faces_cut))
-        for partial, offset in ((d_lone, 0), (d_a, 1), (d_b, 2)):
-            d_distances[rows, (lone[faces_cut] + offset) % 3] = sign * partial * d_fraction[faces_cut]
-        vertex_gradient[faces_cut] += d_distances[:, :, None] * state.plane_normal
-        plane_normal_gradient = np.einsum("fk,fkj->j", d_distances, corners[faces_cut])
-        plane_offset_gradient = -float(d_distances.sum())
-
-    gradient = np.zeros_like(state.vertices)
-    np.add.at(gradient, state.faces.reshape(-1), vertex_gradient.reshape(-1, 3))
-    return EnergyGradient(
-        energy=energy,
-        vertices=gradient,
-        plane_normal=plane_normal_gradient,
-        plane_offset=plane_offset_gradient,
-        direction_1=(areas * fraction * shortfall_1) @ normals,
-        direction_2=(areas * (1 - fraction) * shortfall_2) @ normals,
-    )
+    """E of (2) with its analytic gradients (Appendix A, A.1 and A.2, plus the split)."""
+    energy, vertices, plane, directions = _run_kernel(state, True)
+    return EnergyGradient(float(energy), vertices, plane[:3].copy(), float(plane[3]), directions[0].copy(), directions[1].copy())
