@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from kernel.raster import barycentric, pixel_range, signed_area
+from kernel.raster import barycentric, bounds, signed_area
 
 DEFAULT_RESOLUTION = 256
 """Pixels along the larger side of the projection (the seed's 256 x 256 buffer)."""
@@ -51,22 +51,37 @@ def view_basis(direction) -> np.ndarray:
 
 @njit(cache=True)
 def _no_overlap(grid: np.ndarray, resolution: int) -> bool:
-    """True if no pixel centre lies inside two of the triangles (k, 3, 2), pixel units."""
+    """True if no pixel centre lies inside two of the triangles (k, 3, 2), pixel units.
+
+    Edge functions are evaluated incrementally along each row (area-scaled
+    barycentric weights, linear in x and y), the hot loop of the visibility test.
+    """
     covered = np.zeros(resolution * resolution, dtype=np.uint8)
     for triangle in range(grid.shape[0]):
         area = signed_area(grid, triangle)
         if area == 0.0:
             continue
-        x0, x1 = pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
-        y0, y1 = pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+        orientation = 1.0 if area > 0.0 else -1.0
+        ax, ay = grid[triangle, 0, 0], grid[triangle, 0, 1]
+        bx, by = grid[triangle, 1, 0], grid[triangle, 1, 1]
+        cx, cy = grid[triangle, 2, 0], grid[triangle, 2, 1]
+        # area * weight_b = (x - ax)(cy - ay) - (y - ay)(cx - ax); area * weight_c = (bx - ax)(y - ay) - (by - ay)(x - ax)
+        step_b, step_c = orientation * (cy - ay), -orientation * (by - ay)
+        threshold = INSET * abs(area)
+        x0, x1, y0, y1 = bounds(grid, triangle, resolution, resolution)
         for row in range(y0, y1 + 1):
+            y = row + 0.5
+            first_x = x0 + 0.5
+            weight_b = orientation * ((first_x - ax) * (cy - ay) - (y - ay) * (cx - ax))
+            weight_c = orientation * ((bx - ax) * (y - ay) - (by - ay) * (first_x - ax))
             for column in range(x0, x1 + 1):
-                a, b, c = barycentric(grid, triangle, column + 0.5, row + 0.5, area)
-                if a > INSET and b > INSET and c > INSET:
+                if weight_b > threshold and weight_c > threshold and abs(area) - weight_b - weight_c > threshold:
                     pixel = row * resolution + column
                     if covered[pixel]:
                         return False
                     covered[pixel] = 1
+                weight_b += step_b
+                weight_c += step_c
     return True
 
 
@@ -80,8 +95,7 @@ def _hidden(grid: np.ndarray, depths: np.ndarray, resolution: int, tolerance: fl
             area = signed_area(grid, triangle)
             if area == 0.0:
                 continue
-            x0, x1 = pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), resolution)
-            y0, y1 = pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), resolution)
+            x0, x1, y0, y1 = bounds(grid, triangle, resolution, resolution)
             for row in range(y0, y1 + 1):
                 for column in range(x0, x1 + 1):
                     a, b, c = barycentric(grid, triangle, column + 0.5, row + 0.5, area)

@@ -38,6 +38,16 @@ def barycentric(grid: np.ndarray, triangle: int, x: float, y: float, area: float
 
 
 @njit(cache=True)
+def bounds(grid: np.ndarray, triangle: int, width: int, height: int) -> tuple[int, int, int, int]:
+    """Pixel columns x0..x1 and rows y0..y1 whose centres the triangle's bounding box holds."""
+    ax, bx, cx = grid[triangle, 0, 0], grid[triangle, 1, 0], grid[triangle, 2, 0]
+    ay, by, cy = grid[triangle, 0, 1], grid[triangle, 1, 1], grid[triangle, 2, 1]
+    x0, x1 = pixel_range(min(ax, bx, cx), max(ax, bx, cx), width)
+    y0, y1 = pixel_range(min(ay, by, cy), max(ay, by, cy), height)
+    return x0, x1, y0, y1
+
+
+@njit(cache=True)
 def nearest_faces(grid: np.ndarray, depths: np.ndarray, width: int, height: int) -> np.ndarray:
     """Index of the nearest triangle (highest depth) at each pixel centre, -1 where none.
 
@@ -56,8 +66,7 @@ def nearest_faces(grid: np.ndarray, depths: np.ndarray, width: int, height: int)
         area = signed_area(grid, triangle)
         if area == 0.0:
             continue
-        x0, x1 = pixel_range(grid[triangle, :, 0].min(), grid[triangle, :, 0].max(), width)
-        y0, y1 = pixel_range(grid[triangle, :, 1].min(), grid[triangle, :, 1].max(), height)
+        x0, x1, y0, y1 = bounds(grid, triangle, width, height)
         for row in range(y0, y1 + 1):
             for column in range(x0, x1 + 1):
                 a, b, c = barycentric(grid, triangle, column + 0.5, row + 0.5, area)
