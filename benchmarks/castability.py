@@ -62,10 +62,14 @@ def directions_benchmark(spot: trimesh.Trimesh) -> None:
     for label, mesh in (("Spot, castable nowhere", spot), ("sphere, castable everywhere", sphere)):
         tester = DirectionTester(mesh.vertices, mesh.faces, DEFAULT_RESOLUTION)
         tester.is_castable(directions[0])  # compile
-        seconds = median_seconds(lambda: [tester.is_castable(direction) for direction in directions], repeat=3)
-        rate = len(directions) / seconds
-        print(f"2. {label}, {len(mesh.faces)} faces, {DEFAULT_RESOLUTION}x{DEFAULT_RESOLUTION}: {rate:.0f} directions/s; "
-              f"seed 002 GPU (published): {SEED_002_DIRECTIONS_PER_SECOND:.0f}/s; ratio {rate / SEED_002_DIRECTIONS_PER_SECOND:.2f}")
+        tester.castable_directions(directions[:2])  # compile the parallel batch
+        for mode, work in (
+            ("one by one", lambda: [tester.is_castable(direction) for direction in directions]),
+            ("batch, all cores", lambda: tester.castable_directions(directions)),
+        ):
+            rate = len(directions) / median_seconds(work, repeat=3)
+            print(f"2. {label}, {len(mesh.faces)} faces, {DEFAULT_RESOLUTION}x{DEFAULT_RESOLUTION}, {mode}: {rate:.0f} directions/s; "
+                  f"seed 002 GPU (published): {SEED_002_DIRECTIONS_PER_SECOND:.0f}/s; ratio {rate / SEED_002_DIRECTIONS_PER_SECOND:.2f}")
 
 
 def optimal_directions_benchmark(spot: trimesh.Trimesh) -> None:

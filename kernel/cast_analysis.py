@@ -88,12 +88,9 @@ def analyze(
         start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
         result = optimal_directions(start)
     tested = candidate_directions(vertices) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-    tester = DirectionTester(vertices, faces, resolution)
-    castable_mask = np.zeros(len(tested), dtype=bool)
-    for index, direction in enumerate(tested):
-        castable_mask[index] = tester.is_castable(direction)
-        if progress is not None:
-            progress(index + 1, len(tested), "testing directions")
+    castable_mask = DirectionTester(vertices, faces, resolution).castable_directions(tested)
+    if progress is not None:
+        progress(1, 1, f"tested {len(tested)} directions")
     castable = [direction / np.linalg.norm(direction) for direction in tested[castable_mask]]
     state = result.state
     report = {

@@ -18,7 +18,7 @@ from -d (a two-pass z-buffer).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from kernel.raster import barycentric, bounds, signed_area
 
@@ -133,6 +133,16 @@ def _facing_grid(vertices, faces, normals, basis, resolution):
     return facing, grid, depths
 
 
+@njit(cache=True, parallel=True)
+def _castable_batch(vertices, faces, normals, bases, resolution):
+    """:meth:`DirectionTester.is_castable` for each basis (k, 3, 3), on all cores."""
+    castable = np.zeros(bases.shape[0], dtype=np.bool_)
+    for index in prange(bases.shape[0]):
+        _, grid, _ = _facing_grid(vertices, faces, normals, bases[index], resolution)
+        castable[index] = _no_overlap(grid, resolution)
+    return castable
+
+
 class DirectionTester:
     """Tests many directions on one mesh; normals are computed once.
 
@@ -160,6 +170,11 @@ class DirectionTester:
         """True if a two-part mold pulled apart along +-d releases the part (§3.1)."""
         _, grid, _ = self._facing(direction)
         return bool(_no_overlap(grid, self.resolution))
+
+    def castable_directions(self, directions: np.ndarray) -> np.ndarray:
+        """:meth:`is_castable` for each of the directions (k, 3), in parallel; (k,) bool."""
+        bases = np.array([view_basis(direction) for direction in np.asarray(directions, dtype=np.float64).reshape(-1, 3)])
+        return _castable_batch(self.vertices, self.faces, self.normals, bases.reshape(-1, 3, 3), self.resolution)
 
     def occluded_facing(self, direction) -> np.ndarray:
         """Faces facing d hidden by nearer faces facing d, seen from +d, (m,) bool."""

@@ -113,7 +113,8 @@ def test_fast_test_agrees_with_ray_crossings_on_1000_random_directions(name, cas
     mesh = read_mesh(MESHES / name)
     tester = DirectionTester(mesh.vertices, mesh.faces, resolution=256)
     directions = np.random.default_rng(2026).normal(size=(1000, 3))
-    fast = np.array([tester.is_castable(direction) for direction in directions])
+    fast = tester.castable_directions(directions)
+    assert (fast[:50] == [tester.is_castable(direction) for direction in directions[:50]]).all()  # batch = one by one
     reference = np.array([_castable_by_ray_crossings(mesh.vertices, mesh.faces, direction, 256) for direction in directions])
     assert (fast == reference).all(), f"{(fast != reference).sum()} disagreements"
     assert fast.sum() >= castable_at_least

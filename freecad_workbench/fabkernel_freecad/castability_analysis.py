@@ -1,0 +1,511 @@
+"""Castability of a mesh or solid for a two-piece mold, as FeaturePython objects.
+
+App side only (never imports FreeCADGui). Implements the state and energy of
+seed ``000_4a6205648933b786`` §3-4 through :mod:`kernel.castability`, the
+optimal directions (§5.1) and the optimal plane (§6.3) through
+:mod:`kernel.castability_search`.
+
+``FabCastabilityAnalysis`` (a ``Part::FeaturePython``) links a ``Source``
+(a ``Mesh::Feature`` or any object with a Part shape) and holds a state's
+inputs: the cut plane ``PlaneNormal . x = PlaneOffset`` (mm), the removal
+directions ``Direction1`` (side ``n . x >= o``) and ``Direction2`` (the
+other side) and the tolerance tau of N.d >= tau. ``execute()`` triangulates
+the source, checks that it is a closed, outward-oriented surface
+(:func:`kernel.mesh_io.check_mesh`), evaluates the state and fills the
+read-only "Result" group: the energy E of (2) (mm^2, zero exactly when the
+state is castable), the violating share of the area, the violating faces and
+one class per triangle (:data:`REMOVABLE_1`, :data:`REMOVABLE_2`,
+:data:`CUT_BY_PLANE`, :data:`VIOLATING`). Its own shape shows the state: a
+square face of the plane and the two directions as arrows.
+
+``FabCastabilityColours`` (a ``Mesh::FeaturePython``) is the analysed
+triangle mesh with one colour per triangle (``FaceColors``, the colours of
+:mod:`kernel.cast_analysis`), recomputed after its analysis; FreeCAD's mesh
+view provider draws it per face when its ``Coloring`` is on.
+
+If the kernel raises, ``execute()`` reports the message and raises, so
+FreeCAD marks the feature as failed and it keeps its last shape and results.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import FreeCAD
+import Mesh
+import numpy as np
+import Part
+
+from kernel.castability import CastState, castability_energy, face_geometry, face_sides, violating_area, violating_faces
+from kernel.castability_search import SearchResult, optimal_directions, optimal_plane
+from kernel.mesh_io import check_mesh, merged
+from kernel.tolerances import TOLERANCES
+
+from fabkernel_freecad.stateless import StatelessProxy
+
+Progress = Callable[[int, int, str], None]
+
+INPUT_GROUP = "Castability"
+RESULT_GROUP = "Result"
+READ_ONLY = 1
+HIDDEN = 2
+
+REMOVABLE_1, REMOVABLE_2, CUT_BY_PLANE, VIOLATING = 1, 2, 0, -1
+"""``FaceClasses`` values: removable towards d1 (all on the side n.x >= o), towards d2,
+cut by the plane (removable on both its parts), breaking N.d >= tau on a side."""
+
+TESSELLATION_DEFLECTION = 0.1
+"""Largest distance (mm) between the triangles of a Part shape and its surface:
+a tenth of a millimetre keeps curved walls within the draft resolution that
+matters for a mold while a 40 mm torus stays near 30k triangles."""
+ON_PLANE_DISTANCE = TOLERANCES.distance
+"""Vertices closer to the cut plane than this (mm) are moved onto it before the
+energy is evaluated. A mesh stores float32 coordinates, so a vertex ring that
+lies on the plane by construction (a sphere's equator) sits ~1e-16 mm off it,
+and the kernel would count the ring's faces as cut with a sliver on the wrong
+side: 170 "violating" faces and E ~ 1e-16 on a castable sphere. (The kernel
+should do this itself; see :func:`on_plane_snapped`.)"""
+PLANE_SIZE_FACTOR = 1.2
+"""Side of the plane square shown, as a multiple of the mesh's bounding-box diagonal."""
+ARROW_LENGTH_FACTOR = 0.5
+"""Length of the direction arrows, as a multiple of the bounding-box diagonal."""
+ARROW_HEAD_FACTOR = (0.15, 0.06)
+"""Arrow head length and half width, as multiples of the arrow's length."""
+
+ANALYSIS_NAME = "FabCastabilityAnalysis"
+COLOURS_SUFFIX = "_colours"
+
+
+class SourceError(ValueError):
+    """The source can't be analysed: no triangles, or not a closed outward surface."""
+
+
+def _vector_array(vector) -> np.ndarray:
+    return np.array([vector.x, vector.y, vector.z], dtype=np.float64)
+
+
+def _value(quantity_or_number) -> float:
+    return float(getattr(quantity_or_number, "Value", quantity_or_number))
+
+
+def is_mesh_object(obj) -> bool:
+    """True for a Mesh::Feature (or a Python mesh feature) with at least one facet."""
+    return obj is not None and obj.isDerivedFrom("Mesh::Feature") and obj.Mesh.CountFacets > 0
+
+
+def has_solid(obj) -> bool:
+    """True if ``obj`` has a Part shape holding at least one solid."""
+    shape = getattr(obj, "Shape", None)
+    return isinstance(shape, Part.Shape) and not shape.isNull() and len(shape.Solids) > 0
+
+
+def is_castability_analysis(obj) -> bool:
+    """True for a FabCastabilityAnalysis."""
+    return isinstance(getattr(obj, "Proxy", None), CastabilityAnalysis)
+
+
+def is_colour_mesh(obj) -> bool:
+    """True for a FabCastabilityColours mesh."""
+    return isinstance(getattr(obj, "Proxy", None), CastabilityColours)
+
+
+def can_analyse(obj) -> bool:
+    """True for a mesh or a solid that is not itself a castability analysis or its colours."""
+    if is_castability_analysis(obj) or is_colour_mesh(obj):
+        return False
+    return is_mesh_object(obj) or has_solid(obj)
+
+
+def source_triangles(source) -> tuple[np.ndarray, np.ndarray]:
+    """The triangles of ``source`` with vertices at the same position merged.
+
+    A mesh gives its facets (``Mesh.Topology``, its placement applied, in
+    facet order); a Part shape its tessellation at
+    :data:`TESSELLATION_DEFLECTION`, without the triangles that merging
+    collapses (repeated vertex: OCCT leaves them at sphere poles).
+
+    Returns
+    -------
+    vertices : (n, 3) float64, mm
+    faces : (m, 3) int64
+
+    Raises
+    ------
+    SourceError
+        No source, or it has neither a mesh nor a non-empty shape.
+    """
+    if source is None:
+        raise SourceError("no Source: link a mesh or a solid to analyse")
+    if source.isDerivedFrom("Mesh::Feature"):
+        points, triangles = source.Mesh.Topology
+        from_shape = False
+    else:
+        shape = getattr(source, "Shape", None)
+        if not isinstance(shape, Part.Shape) or shape.isNull():
+            raise SourceError(f"{source.Label}: has no mesh or shape to analyse")
+        points, triangles = shape.tessellate(TESSELLATION_DEFLECTION)
+        from_shape = True
+    if not triangles:
+        raise SourceError(f"{source.Label}: has no triangles to analyse")
+    vertices = np.array([(point.x, point.y, point.z) for point in points], dtype=np.float64)
+    mesh = merged(vertices, np.asarray(triangles, dtype=np.int64).reshape(-1, 3))
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if from_shape:
+        faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])]
+    return np.asarray(mesh.vertices, dtype=np.float64), faces
+
+
+def checked_triangles(source) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`source_triangles`, refused unless they are a valid cast.
+
+    Raises
+    ------
+    SourceError
+        As :func:`source_triangles`, or the mesh is not closed, not manifold,
+        inconsistently oriented, has degenerate faces or points inward; the
+        message names each defect (:meth:`kernel.mesh_io.MeshCheck.problems`).
+    """
+    vertices, faces = source_triangles(source)
+    problems = check_mesh(vertices, faces).problems()
+    if problems:
+        raise SourceError(
+            f"{source.Label}: " + "; ".join(problems) + " (a cast must be a closed, outward-oriented surface; "
+            "repair it, e.g. with Mesh Design > Analyze > Evaluate and repair mesh)"
+        )
+    return vertices, faces
+
+
+def on_plane_snapped(vertices: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray:
+    """``vertices`` (n, 3), mm, with those within :data:`ON_PLANE_DISTANCE` of the
+    plane ``normal . x = offset`` projected onto it (a copy if any moved).
+
+    Exact for a plane whose normal is a coordinate axis; for others the
+    projected vertices keep a rounding residue (~1e-15 mm). A kernel-side
+    test ``|n.x - o| <= tolerance`` in :func:`kernel.castability.face_geometry`
+    would be exact in every case.
+    """
+    unit = np.asarray(normal, dtype=np.float64)
+    length = float(np.linalg.norm(unit))
+    if not np.isfinite(length) or length == 0.0:
+        return vertices  # CastState names the bad normal
+    unit = unit / length
+    distances = vertices @ unit - offset
+    near = (np.abs(distances) <= ON_PLANE_DISTANCE) & (distances != 0.0)
+    if not near.any():
+        return vertices
+    snapped = vertices.copy()
+    snapped[near] -= distances[near, None] * unit
+    return snapped
+
+
+def plane_and_directions(obj) -> dict[str, object]:
+    """The state's inputs read from the properties: plane_normal, plane_offset (mm),
+    direction_1, direction_2 (3,) float arrays, tolerance (a cosine)."""
+    return {
+        "plane_normal": _vector_array(obj.PlaneNormal),
+        "plane_offset": _value(obj.PlaneOffset),
+        "direction_1": _vector_array(obj.Direction1),
+        "direction_2": _vector_array(obj.Direction2),
+        "tolerance": float(obj.Tolerance),
+    }
+
+
+def cast_state(obj, vertices: np.ndarray, faces: np.ndarray) -> CastState:
+    """The kernel state of analysis ``obj`` on the given triangles (see :data:`ON_PLANE_DISTANCE`).
+
+    Raises
+    ------
+    ValueError
+        A zero or non-finite vector, a tolerance outside [0, 1) (the kernel's message).
+    """
+    inputs = plane_and_directions(obj)
+    snapped = on_plane_snapped(vertices, inputs["plane_normal"], inputs["plane_offset"])
+    return CastState(snapped, faces, **inputs)
+
+
+def face_classes(state: CastState, geometry=None) -> np.ndarray:
+    """Class of each face (m,) int: 1 / 2 removable towards d1 / d2, 0 cut by the plane, -1 violating."""
+    geometry = geometry or face_geometry(state)
+    classes = face_sides(state, geometry)
+    classes[violating_faces(state, geometry)] = VIOLATING
+    return classes
+
+
+def class_colours() -> dict[int, tuple[float, float, float]]:
+    """Colour (r, g, b in 0..1) of each face class: those of :mod:`kernel.cast_analysis`."""
+    # Imported here: kernel.cast_analysis pulls in the renderer and the compiled
+    # visibility test (about 2 s), which documents that only open need not pay.
+    from kernel.cast_analysis import SIDE_COLOURS, VIOLATION_COLOUR
+
+    return {REMOVABLE_1: SIDE_COLOURS[1], REMOVABLE_2: SIDE_COLOURS[2], CUT_BY_PLANE: SIDE_COLOURS[0], VIOLATING: VIOLATION_COLOUR}
+
+
+def face_colours(classes) -> list[tuple[float, float, float]]:
+    """One colour per face class (as :func:`kernel.cast_analysis.removability_colours`)."""
+    colours = class_colours()
+    return [colours[int(value)] for value in classes]
+
+
+def _perpendicular(vector: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to the unit ``vector``."""
+    helper = np.eye(3)[int(np.argmin(np.abs(vector)))]
+    across = np.cross(vector, helper)
+    return across / np.linalg.norm(across)
+
+
+def _point(array) -> FreeCAD.Vector:
+    return FreeCAD.Vector(*(float(value) for value in array))
+
+
+def _arrow(start: np.ndarray, direction: np.ndarray, length: float, side: np.ndarray) -> list:
+    """Shaft and two head strokes (Part edges) of an arrow from ``start`` along the unit ``direction``."""
+    tip = start + length * direction
+    head_length, head_width = (factor * length for factor in ARROW_HEAD_FACTOR)
+    across = side - np.dot(side, direction) * direction
+    across = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-9 else _perpendicular(direction)
+    edges = [Part.makeLine(_point(start), _point(tip))]
+    for sign in (1.0, -1.0):
+        edges.append(Part.makeLine(_point(tip), _point(tip - head_length * direction + sign * head_width * across)))
+    return edges
+
+
+def state_visual(state: CastState) -> Part.Shape:
+    """The plane and the directions of ``state`` as one compound: a square face
+    (side :data:`PLANE_SIZE_FACTOR` x the bounding-box diagonal, centred at the
+    projection of the box centre onto the plane), then the d1 arrow and the d2
+    arrow (three edges each: shaft and head) from the square's centre."""
+    lower, upper = state.vertices.min(axis=0), state.vertices.max(axis=0)
+    centre, diagonal = (lower + upper) / 2, float(np.linalg.norm(upper - lower))
+    normal = state.plane_normal
+    plane_centre = centre - (np.dot(normal, centre) - state.plane_offset) * normal
+    first_axis = _perpendicular(normal)
+    second_axis = np.cross(normal, first_axis)
+    half_side = PLANE_SIZE_FACTOR * diagonal / 2
+    corners = [plane_centre + half_side * (a * first_axis + b * second_axis) for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+    square = Part.Face(Part.makePolygon([_point(corner) for corner in corners + corners[:1]]))
+    length = ARROW_LENGTH_FACTOR * diagonal
+    arrows = _arrow(plane_centre, state.direction_1, length, first_axis) + _arrow(plane_centre, state.direction_2, length, first_axis)
+    return Part.Compound([square, *arrows])
+
+
+class AnalysisResult:
+    """What :func:`analyse` found: energy (mm^2), violating area fraction (0..1),
+    face classes (m,) int and the visual (Part.Shape)."""
+
+    def __init__(self, state: CastState):
+        geometry = face_geometry(state)
+        self.state = state
+        self.energy = castability_energy(state)
+        self.violating_area_fraction = violating_area(state, geometry) / float(geometry.areas.sum())
+        self.face_classes = face_classes(state, geometry)
+        self.visual = state_visual(state)
+
+    @property
+    def violating_faces(self) -> int:
+        return int(np.count_nonzero(self.face_classes == VIOLATING))
+
+    @property
+    def castable(self) -> bool:
+        """E == 0 (2): every face removable on its side."""
+        return self.energy == 0.0
+
+
+def analyse(obj) -> AnalysisResult:
+    """Evaluate the state of analysis ``obj`` on its checked source.
+
+    Raises
+    ------
+    ValueError
+        The source is missing or not a valid cast, or an input breaks a kernel rule.
+    """
+    vertices, faces = checked_triangles(obj.Source)
+    return AnalysisResult(cast_state(obj, vertices, faces))
+
+
+def add_analysis_properties(obj) -> None:
+    """Add the inputs (group "Castability") and the read-only results (group "Result") to ``obj``."""
+    inputs = (
+        ("App::PropertyLink", "Source", "The mesh or solid to cast (a closed, outward-oriented surface)"),
+        ("App::PropertyVector", "PlaneNormal", "Normal n of the cut plane n.x = o (any length; used as a unit vector)"),
+        ("App::PropertyDistance", "PlaneOffset", "Offset o of the cut plane n.x = o along the unit normal (mm)"),
+        ("App::PropertyVector", "Direction1", "Removal direction d1 of the side n.x >= o (used as a unit vector)"),
+        ("App::PropertyVector", "Direction2", "Removal direction d2 of the side n.x < o (used as a unit vector)"),
+        ("App::PropertyFloat", "Tolerance", "tau of N.d >= tau, a cosine"),
+    )
+    for property_type, name, tooltip in inputs:
+        obj.addProperty(property_type, name, INPUT_GROUP, tooltip)
+    obj.PlaneNormal = FreeCAD.Vector(0, 0, 1)
+    obj.Direction1 = FreeCAD.Vector(0, 0, 1)
+    obj.Direction2 = FreeCAD.Vector(0, 0, -1)
+    obj.Tolerance = 0.0
+    results = (
+        ("App::PropertyFloat", "Energy", "Castability energy E of (2), mm^2: zero exactly when castable"),
+        ("App::PropertyFloat", "ViolatingAreaFraction", "Share of the surface area (0..1) breaking N.d >= tau on its side"),
+        ("App::PropertyInteger", "ViolatingFaces", "Triangles with a part breaking N.d >= tau on its side"),
+        (
+            "App::PropertyIntegerList",
+            "FaceClasses",
+            "Per triangle: 1 removable towards d1, 2 towards d2, 0 cut by the plane, -1 violating",
+        ),
+        ("App::PropertyBool", "Castable", "E == 0: every triangle is removable on its side"),
+    )
+    for property_type, name, tooltip in results:
+        obj.addProperty(property_type, name, RESULT_GROUP, tooltip)
+        obj.setEditorMode(name, READ_ONLY)
+    obj.setEditorMode("Placement", HIDDEN)  # the shape is drawn where the state is
+
+
+def write_results(obj, result: AnalysisResult) -> None:
+    """Fill the "Result" group of ``obj`` from ``result``."""
+    obj.Energy = result.energy
+    obj.ViolatingAreaFraction = result.violating_area_fraction
+    obj.ViolatingFaces = result.violating_faces
+    obj.FaceClasses = result.face_classes.tolist()
+    obj.Castable = result.castable
+
+
+class CastabilityAnalysis(StatelessProxy):
+    """Proxy of FabCastabilityAnalysis."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        add_analysis_properties(obj)
+
+    def execute(self, obj):
+        try:
+            result = analyse(obj)
+        except Exception as err:
+            FreeCAD.Console.PrintError(f"{obj.Label}: {err}\n")
+            raise
+        write_results(obj, result)
+        obj.Shape = result.visual
+
+
+class CastabilityColours(StatelessProxy):
+    """Proxy of FabCastabilityColours: the analysed triangles of ``Analysis``, one colour per class."""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        obj.addProperty("App::PropertyLink", "Analysis", "Colours", "The castability analysis whose face classes are shown")
+        obj.addProperty("App::PropertyColorList", "FaceColors", "Colours", "One colour per triangle, from the analysis's FaceClasses")
+        obj.setEditorMode("FaceColors", READ_ONLY)
+        obj.setEditorMode("Placement", HIDDEN)
+
+    def execute(self, obj):
+        try:
+            analysis = obj.Analysis
+            if analysis is None:
+                raise ValueError("no Analysis linked")
+            vertices, faces = source_triangles(analysis.Source)
+            classes = analysis.FaceClasses
+            if len(classes) != len(faces):
+                raise ValueError(f"{analysis.Label}: has {len(classes)} face classes for {len(faces)} triangles; recompute it")
+        except Exception as err:
+            FreeCAD.Console.PrintError(f"{obj.Label}: {err}\n")
+            raise
+        points = [FreeCAD.Vector(*row) for row in vertices.tolist()]
+        obj.Mesh = Mesh.Mesh((points, [tuple(row) for row in faces.tolist()]))
+        obj.FaceColors = face_colours(classes)
+
+
+def source_centre(source) -> FreeCAD.Vector:
+    """Centre of the bounding box of a mesh or shape (mm); the origin for anything else."""
+    if source is not None and source.isDerivedFrom("Mesh::Feature"):
+        return source.Mesh.BoundBox.Center
+    shape = getattr(source, "Shape", None)
+    if isinstance(shape, Part.Shape) and not shape.isNull():
+        return shape.BoundBox.Center
+    return FreeCAD.Vector(0, 0, 0)
+
+
+def make_castability_analysis(doc, source, name: str | None = None):
+    """Add a FabCastabilityAnalysis of ``source`` to ``doc``: the plane through the centre
+    of its bounding box with normal +z, d1 = +z, d2 = -z, tau = 0.
+
+    Parameters
+    ----------
+    doc : FreeCAD.Document
+    source : Mesh::Feature or an object with a Part shape
+    name : str, optional
+        Object name; default ``FabCastabilityAnalysis``.
+
+    The view provider is attached only when the GUI is up. The document is not recomputed.
+    """
+    obj = doc.addObject("Part::FeaturePython", name or ANALYSIS_NAME)
+    CastabilityAnalysis(obj)
+    obj.Source = source
+    obj.PlaneOffset = source_centre(source).z
+    if FreeCAD.GuiUp:
+        from fabkernel_freecad import castability_gui
+
+        castability_gui.attach_analysis_view_provider(obj.ViewObject)
+    return obj
+
+
+def make_colour_mesh(doc, analysis, name: str | None = None):
+    """Add a FabCastabilityColours mesh of ``analysis`` (label ``<label>_colours``) to ``doc``.
+
+    The view provider (per-face colouring on) is attached only when the GUI is up.
+    The document is not recomputed.
+    """
+    obj = doc.addObject("Mesh::FeaturePython", name or f"{analysis.Name}{COLOURS_SUFFIX}")
+    CastabilityColours(obj)
+    obj.Analysis = analysis
+    obj.Label = f"{analysis.Label}{COLOURS_SUFFIX}"
+    if FreeCAD.GuiUp:
+        from fabkernel_freecad import castability_gui
+
+        castability_gui.attach_colours_view_provider(obj.ViewObject)
+    return obj
+
+
+def colour_meshes(analysis) -> list:
+    """The FabCastabilityColours meshes showing ``analysis``."""
+    return [obj for obj in analysis.InList if is_colour_mesh(obj) and obj.Analysis == analysis]
+
+
+def _write_state(obj, state: CastState) -> None:
+    obj.PlaneNormal = _point(state.plane_normal)
+    obj.PlaneOffset = float(state.plane_offset)
+    _write_directions(obj, state)
+
+
+def _write_directions(obj, state: CastState) -> None:
+    obj.Direction1 = _point(state.direction_1)
+    obj.Direction2 = _point(state.direction_2)
+
+
+def find_optimal_plane(obj, progress: Progress | None = None) -> SearchResult:
+    """Search the globally optimal plane and directions of the source (§6.3) and write
+    PlaneNormal, PlaneOffset, Direction1 and Direction2; the caller recomputes.
+
+    Parameters
+    ----------
+    obj : FabCastabilityAnalysis
+    progress : callable, optional
+        ``progress(done, total, message)``, passed to the kernel.
+
+    Raises
+    ------
+    ValueError
+        The source is missing or not a valid cast, or the tolerance breaks a kernel rule.
+    """
+    vertices, faces = checked_triangles(obj.Source)
+    result = optimal_plane(vertices, faces, tolerance=float(obj.Tolerance), progress=progress)
+    _write_state(obj, result.state)
+    return result
+
+
+def find_optimal_directions(obj) -> SearchResult:
+    """Optimize d1 and d2 for the current plane (§5.1) and write Direction1 and Direction2;
+    the caller recomputes.
+
+    Raises
+    ------
+    ValueError
+        The source is missing or not a valid cast, or an input breaks a kernel rule.
+    """
+    vertices, faces = checked_triangles(obj.Source)
+    result = optimal_directions(cast_state(obj, vertices, faces))
+    _write_directions(obj, result.state)
+    return result
