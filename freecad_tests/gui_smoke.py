@@ -10,8 +10,9 @@ Writes into ``$FABKERNEL_GUI_OUTPUT`` (default ``/tmp/fabkernel_gui``):
 ``status.txt`` ("passed" or "failed", as FreeCAD's exit status does not
 carry the result), ``screenshot.png`` (the 3D view, isometric) and
 ``print.stl`` (export for print), and pictures of the task panels
-(``panel_<joint>.png``, ``panel_error.png``) and of the preferences page
-(``preferences.png``). Then it quits FreeCAD.
+(``panel_<joint>.png``, ``panel_error.png``, ``panel_castability.png``), of
+the preferences page (``preferences.png``) and of the reopened document
+(``reopened.png``). Then it quits FreeCAD.
 
 A step fails if it raises, or if an error reaches FreeCAD's console while it
 runs (a Python ``FreeCAD.Console.PrintError`` call, or a red line in the
@@ -41,7 +42,15 @@ SELECTION_COMMANDS = (
     "FabKernel_AttachSlider",
     "FabKernel_SplitBodies",
     "FabKernel_ExportForPrint",
+    "FabKernel_AnalyzeCastability",
 )
+CASTABILITY_COMMAND = "FabKernel_AnalyzeCastability"
+CASTABILITY_BOX = ((30.0, 40.0, 20.0), (-185.0, -20.0, 0.0))
+"""Size and base (mm) of the solid analysed in the GUI test, left of the joints."""
+CASTABILITY_SPHERE = (10.0, 40, (-155.0, 110.0, 10.0))
+"""Radius (mm), sampling and centre (mm) of the mesh sphere analysed in the GUI test."""
+RED_PIXELS_SHOWN = 20
+"""Fewest red pixels (every other pixel sampled) of the sphere's violating triangles in an 800x600 view."""
 BOX_SIZE = (30.0, 40.0, 10.0)
 """Length, width, height of each test part, mm; part B sits at +x of part A, touching."""
 INTERFACE_EDGE = "Edge6"
@@ -50,7 +59,17 @@ INTERFACE_VERTEX = "Vertex6"
 """Part A's corner (30, 0, 10) on the shared face."""
 LENGTH_TOLERANCE = 1e-9
 """Tolerance of point and direction comparisons, mm (unit vectors: dimensionless)."""
-OUTPUT_FILES = ("report.json", "status.txt", "screenshot.png", "print.stl", "joints.FCStd", "preferences.png", "panel_error.png")
+OUTPUT_FILES = (
+    "report.json",
+    "status.txt",
+    "screenshot.png",
+    "print.stl",
+    "joints.FCStd",
+    "preferences.png",
+    "panel_error.png",
+    "panel_castability.png",
+    "reopened.png",
+)
 
 os.environ["FABKERNEL_NO_DIALOGS"] = "1"
 
@@ -126,11 +145,16 @@ class ErrorWatch:
 # --- the GUI, as a user reaches it -------------------------------------------------------
 
 
-def task_form():
-    """The joint task panel's form widget shown in the task view, or None."""
-    forms = [form for form in FreeCADGui.getMainWindow().findChildren(QtGui.QWidget, "JointTaskPanel") if form.isVisible()]
-    require(len(forms) <= 1, f"{len(forms)} joint task panels are visible")
+def task_form(name: str = "JointTaskPanel"):
+    """The form widget of the task panel ``name`` shown in the task view, or None."""
+    forms = [form for form in FreeCADGui.getMainWindow().findChildren(QtGui.QWidget, name) if form.isVisible()]
+    require(len(forms) <= 1, f"{len(forms)} {name} panels are visible")
     return forms[0] if forms else None
+
+
+def castability_form():
+    """The castability task panel's form widget shown in the task view, or None."""
+    return task_form("CastabilityTaskPanel")
 
 
 def click_task_button(form, which) -> None:
@@ -144,7 +168,7 @@ def click_task_button(form, which) -> None:
                 process_events()
                 return
         widget = widget.parentWidget()
-    raise AssertionError("no task view button box around the joint panel")
+    raise AssertionError("no task view button box around the task panel")
 
 
 def type_value(form, property_name: str, text: str) -> None:
@@ -431,6 +455,200 @@ class Smoke:
         require(triangles > 0 and path.stat().st_size == 84 + 50 * triangles, "not a binary STL")
         return [f"asked with default {asked[0]}", f"{path}: {triangles} triangles"]
 
+    # --- castability ---------------------------------------------------------------
+
+    def castability_box(self):
+        size, base = CASTABILITY_BOX
+        box = self.document.addObject("Part::Box", "CastBox")
+        box.Length, box.Width, box.Height = size
+        box.Placement.Base = FreeCAD.Vector(*base)
+        self.document.recompute()
+        return box
+
+    def castability_sphere(self, name: str = "CastSphere", open_mesh: bool = False):
+        import Mesh
+
+        radius, sampling, centre = CASTABILITY_SPHERE
+        sphere = self.document.addObject("Mesh::Feature", name)
+        mesh = Mesh.createSphere(radius, sampling)
+        if open_mesh:
+            mesh.removeFacets([0])
+        sphere.Mesh = mesh
+        sphere.Placement.Base = FreeCAD.Vector(*centre)
+        self.document.recompute()
+        return sphere
+
+    def run_castability(self, source):
+        """Select ``source``, run the command; return the new analysis, its colours mesh and the panel."""
+        select(self.document, (source, ""))
+        require(command_active(CASTABILITY_COMMAND), f"{CASTABILITY_COMMAND} inactive on {source.Label}")
+        before = set(object_names(self.document))
+        FreeCADGui.runCommand(CASTABILITY_COMMAND)
+        process_events()
+        form = castability_form()
+        require(form is not None, "the castability panel did not open")
+        require(self.document.HasPendingTransaction, "no transaction while the panel is open")
+        require(not command_active(CASTABILITY_COMMAND), "the command is active while its panel is open")
+        added = [self.document.getObject(name) for name in set(object_names(self.document)) - before]
+        analyses = [obj for obj in added if hasattr(obj, "FaceClasses")]
+        colours = [obj for obj in added if hasattr(obj, "FaceColors")]
+        require(len(added) == 2 and len(analyses) == 1 and len(colours) == 1, f"added {sorted(obj.Name for obj in added)}")
+        analysis, colour_mesh = analyses[0], colours[0]
+        require(form.windowTitle() == f"New {analysis.Label}", f"panel title {form.windowTitle()!r}")
+        require(not source.Visibility, "the source is still shown over its colours")
+        require(analysis.ViewObject.Transparency == 70, f"plane transparency {analysis.ViewObject.Transparency}")
+        return analysis, colour_mesh, form
+
+    def check_colours(self, analysis, colour_mesh):
+        """The colours mesh shows the analysis: one colour per triangle, red where it violates."""
+        from fabkernel_freecad import castability_analysis
+
+        require("Invalid" not in colour_mesh.State, f"{colour_mesh.Label}: {colour_mesh.State}")
+        require(colour_mesh.ViewObject.Coloring, "per-face colouring is off")
+        facets = colour_mesh.Mesh.CountFacets
+        require(len(colour_mesh.FaceColors) == facets == len(analysis.FaceClasses), "colours, facets, classes differ in number")
+        red = castability_analysis.class_colours()[castability_analysis.VIOLATING]
+        shown_red = sum(1 for colour in colour_mesh.FaceColors if max(abs(a - b) for a, b in zip(colour, red)) < 1e-6)
+        require(shown_red == analysis.ViolatingFaces, f"{shown_red} red triangles, {analysis.ViolatingFaces} violating")
+        return shown_red
+
+    def shown_result(self, form, analysis) -> str:
+        energy = form.findChild(QtGui.QLabel, "Energy").text()
+        castable = form.findChild(QtGui.QLabel, "Castable").text()
+        require(energy == f"{analysis.Energy:.6g} mm\u00b2", f"energy label {energy!r} is stale ({analysis.Energy})")
+        require(castable.startswith("yes" if analysis.Castable else "no"), f"castable label {castable!r} is stale")
+        return f"E = {energy}, castable: {castable}"
+
+    def castability_box_plane(self):
+        box = self.castability_box()
+        select(self.document, (box, ""), (self.joints["hinge"], ""))
+        require(not command_active(CASTABILITY_COMMAND), "active with two objects selected")
+        analysis, colour_mesh, form = self.run_castability(box)
+        messages = [f"initial plane z = {analysis.PlaneOffset.UserString}: {self.shown_result(form, analysis)}"]
+        form.findChild(QtGui.QPushButton, "FindOptimalPlane").click()
+        process_events()
+        require(analysis.Castable and analysis.Energy == 0.0, f"optimal plane of a box: E = {analysis.Energy}")
+        normal, pull = analysis.PlaneNormal, analysis.Direction1
+        require(max(abs(pull.x), abs(pull.y), abs(pull.z)) == 1.0, f"a box is pulled along an axis, not {pull}")
+        shown_normal = [form.findChild(QtGui.QDoubleSpinBox, f"PlaneNormal_{axis}").value() for axis in "xyz"]
+        require(max(abs(a - b) for a, b in zip(shown_normal, normal)) < 1e-4, f"normal fields {shown_normal} != {normal}")
+        messages.append(
+            f"optimal plane n = ({normal.x:.3f}, {normal.y:.3f}, {normal.z:.3f}), d1 = ({pull.x:g}, {pull.y:g}, {pull.z:g}): "
+            f"{self.shown_result(form, analysis)}"
+        )
+        self.check_colours(analysis, colour_mesh)
+        require(len(analysis.ViewObject.LineColorArray) == len(analysis.Shape.Edges) == 10, "arrows not coloured")
+        field_z = form.findChild(QtGui.QDoubleSpinBox, "PlaneNormal_z")
+        shown_z = field_z.value()
+        field_z.setValue(shown_z + 0.1)  # one field typed: the others keep the search's digits
+        process_events()
+        require(analysis.PlaneNormal.x == normal.x and analysis.PlaneNormal.z == shown_z + 0.1, f"normal {analysis.PlaneNormal}")
+        field_z.setValue(shown_z)
+        process_events()
+        require(analysis.Castable, f"the box's optimal plane turned by 1e-4 is not castable: E = {analysis.Energy}")
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(castability_form() is None and not FreeCADGui.Control.activeDialog(), "the panel did not close on OK")
+        require(not self.document.HasPendingTransaction, "OK left the transaction open")
+        require(self.document.UndoNames[0] == "Analyze castability", f"undo stack {self.document.UndoNames}")
+        self.castability = analysis
+        return messages
+
+    def castability_mesh_cancel(self):
+        sphere = self.castability_sphere()
+        names = object_names(self.document)
+        analysis, colour_mesh, form = self.run_castability(sphere)
+        require(analysis.Castable, f"sphere cut at its centre: E = {analysis.Energy}")
+        form.findChild(QtGui.QDoubleSpinBox, "Direction2_z").setValue(1.0)  # both halves pulled up
+        process_events()
+        require(not analysis.Castable and analysis.ViolatingFaces > 0, "no live recompute of the directions")
+        red = self.check_colours(analysis, colour_mesh)
+        messages = [f"d2 = +z: {self.shown_result(form, analysis)}, {red} red triangles"]
+        form.findChild(QtGui.QPushButton, "OptimalDirections").click()
+        process_events()
+        require(analysis.Castable, f"optimal directions of a sphere cut at its centre: E = {analysis.Energy}")
+        red = self.check_colours(analysis, colour_mesh)
+        messages.append(f"optimal directions: {self.shown_result(form, analysis)}, {red} red triangles")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        require(castability_form() is None, "the panel did not close on Cancel")
+        require(object_names(self.document) == names, "Cancel left the analysis behind")
+        require(sphere.Visibility, "Cancel did not show the source again")
+        require(not self.document.HasPendingTransaction, "Cancel left the transaction open")
+        return messages
+
+    def castability_mesh_accept(self):
+        sphere = self.document.getObject("CastSphere")
+        analysis, colour_mesh, form = self.run_castability(sphere)
+        form.findChild(QtGui.QDoubleSpinBox, "Direction1_x").setValue(-1.0)  # d1 tilted 45 deg: red towards the camera
+        process_events()
+        red = self.check_colours(analysis, colour_mesh)
+        require(red > 0, "a 45 degree tilt of d1 shows no violating triangles")
+        form.grab().save(str(OUTPUT_DIR / "panel_castability.png"))
+        message = f"d1 = (-1, 0, 1): {self.shown_result(form, analysis)}, {red} red triangles"
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(not self.document.HasPendingTransaction, "OK left the transaction open")
+        require(not sphere.Visibility and colour_mesh.Visibility, "the colours are not what shows")
+        return [message]
+
+    def castability_edit_cancel(self):
+        analysis = self.document.getObject("FabCastabilityAnalysis001")
+        (colour_mesh,) = [obj for obj in analysis.InList if hasattr(obj, "FaceColors")]
+        before = (analysis.Tolerance, list(analysis.FaceClasses), list(colour_mesh.FaceColors))
+        analysis.ViewObject.Proxy.doubleClicked(analysis.ViewObject)
+        process_events()
+        form = castability_form()
+        require(form is not None and form.windowTitle() == f"Edit {analysis.Label}", "no edit panel for the analysis")
+        form.findChild(QtGui.QDoubleSpinBox, "Tolerance").setValue(0.2)
+        process_events()
+        require(analysis.Tolerance == 0.2 and list(analysis.FaceClasses) != before[1], "no live recompute of the tolerance")
+        self.check_colours(analysis, colour_mesh)
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        after = (analysis.Tolerance, list(analysis.FaceClasses), list(colour_mesh.FaceColors))
+        require(after == before, "Cancel did not restore the analysis and its colours")
+        require(not self.document.HasPendingTransaction, "Cancel left the transaction open")
+        return [f"tolerance 0.2 previewed, Cancel restored tau = {analysis.Tolerance}"]
+
+    def castability_delete(self):
+        box = self.document.addObject("Part::Box", "DeleteMe")
+        box.Placement.Base = FreeCAD.Vector(-185, -120, 0)
+        self.document.recompute()
+        analysis, colour_mesh, form = self.run_castability(box)
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        names = analysis.Name, colour_mesh.Name
+        select(self.document, (analysis, ""))
+        asked = []
+
+        def confirm(attempts_left=50):  # FreeCAD asks, as the colours mesh links the analysis
+            dialog = QtGui.QApplication.activeModalWidget()
+            if dialog is None:
+                if attempts_left:
+                    QtCore.QTimer.singleShot(100, lambda: confirm(attempts_left - 1))
+                return
+            asked.append(dialog.text() if isinstance(dialog, QtGui.QMessageBox) else type(dialog).__name__)
+            yes = dialog.button(QtGui.QMessageBox.Yes) if isinstance(dialog, QtGui.QMessageBox) else None
+            yes.click() if yes is not None else dialog.reject()
+
+        QtCore.QTimer.singleShot(100, confirm)
+        FreeCADGui.runCommand("Std_Delete")
+        process_events()
+        require(all(self.document.getObject(name) is None for name in names), f"deleting left {names}; asked {asked}")
+        require(box.Visibility, "deleting the analysis did not show its source again")
+        self.document.removeObject(box.Name)
+        question = " ".join(asked[0].split()) if asked else "nothing"
+        return [f"asked: {question!r}", "analysis and its colours deleted, source shown"]
+
+    def castability_open_mesh(self):
+        opened = self.castability_sphere("OpenSphere", open_mesh=True)
+        names = object_names(self.document)
+        select(self.document, (opened, ""))
+        FreeCADGui.runCommand(CASTABILITY_COMMAND)
+        process_events()
+        require(castability_form() is None, "a panel opened for an open mesh")
+        require(object_names(self.document) == names, "the failed analysis left objects behind")
+        require(opened.Visibility, "the failed analysis hid the mesh")
+        require(not self.document.HasPendingTransaction, "the transaction is still open")
+        self.document.removeObject(opened.Name)
+        return ["open mesh refused, nothing added"]
+
     def preferences_page(self):
         from fabkernel_freecad import preferences
 
@@ -511,7 +729,24 @@ class Smoke:
         type_value(form, "Length", "50 mm")
         click_task_button(form, QtGui.QDialogButtonBox.Cancel)
         require(input_values(hinge) == before, "Cancel did not restore the reopened joint")
-        return [f"{path}: {len(self.document.Objects)} objects; joints keep their view provider"]
+        analyses = [obj for obj in self.document.Objects if hasattr(obj, "FaceClasses")]
+        colour_meshes = [obj for obj in self.document.Objects if hasattr(obj, "FaceColors")]
+        require(len(analyses) == len(colour_meshes) == 2, f"{len(analyses)} analyses, {len(colour_meshes)} colours meshes")
+        for obj in analyses + colour_meshes:
+            proxy_name = type(obj.ViewObject.Proxy).__name__
+            require(proxy_name.startswith("ViewProviderCastability"), f"{obj.Label}: view provider lost ({proxy_name})")
+        for colour_mesh in colour_meshes:
+            require(colour_mesh.ViewObject.Coloring, f"{colour_mesh.Label}: colouring off after reopening")
+        FreeCADGui.ActiveDocument.ActiveView.viewIsometric()
+        FreeCADGui.SendMsgToActiveView("ViewFit")
+        process_events()
+        FreeCADGui.ActiveDocument.ActiveView.saveImage(str(OUTPUT_DIR / "reopened.png"), 800, 600, "White")
+        red = red_pixels(OUTPUT_DIR / "reopened.png")
+        require(red > RED_PIXELS_SHOWN, f"{red} red pixels: the violating triangles do not show after reopening")
+        return [
+            f"{path}: {len(self.document.Objects)} objects; joints and castability analyses keep their view provider",
+            f"{OUTPUT_DIR / 'reopened.png'}: {red} red pixels of violating triangles",
+        ]
 
     def final_state(self):
         self.document.recompute()
@@ -520,6 +755,18 @@ class Smoke:
         require(not FreeCADGui.Control.activeDialog(), "a task dialog is still open")
         require(not self.document.HasPendingTransaction, "a transaction is still open")
         return [f"{len(self.document.Objects)} objects, none invalid"]
+
+
+def red_pixels(path) -> int:
+    """Pixels of ``path`` (a PNG) in the red of violating triangles, however lit:
+    strong red, weak green and blue (no other object in the test is red)."""
+    image = QtGui.QImage(str(path))
+    count = 0
+    for y in range(0, image.height(), 2):
+        for x in range(0, image.width(), 2):
+            colour = QtGui.QColor(image.pixel(x, y))
+            count += colour.red() > 150 and colour.green() < 80 and colour.blue() < 80
+    return count
 
 
 def _shown(value) -> str:
@@ -564,6 +811,12 @@ def steps(smoke: Smoke) -> list[tuple[str, object, str | None]]:
         ("edge axis of a circle and a line", smoke.circle_axis, None),
         ("FabKernel_SplitBodies", smoke.split_bodies, None),
         ("FabKernel_ExportForPrint", smoke.export_for_print, None),
+        ("FabKernel_AnalyzeCastability on a box + Find optimal plane + OK", smoke.castability_box_plane, None),
+        ("FabKernel_AnalyzeCastability on a mesh, live edit, optimal directions + Cancel", smoke.castability_mesh_cancel, None),
+        ("FabKernel_AnalyzeCastability on a mesh, tilted d1 + OK", smoke.castability_mesh_accept, None),
+        ("edit castability analysis + Cancel", smoke.castability_edit_cancel, None),
+        ("delete a castability analysis", smoke.castability_delete, None),
+        ("FabKernel_AnalyzeCastability on an open mesh fails", smoke.castability_open_mesh, "not closed"),
         ("preferences page", smoke.preferences_page, None),
         ("screenshot", smoke.screenshot, None),
         ("save, reopen, edit + Cancel", smoke.save_and_reopen, None),
@@ -573,9 +826,9 @@ def steps(smoke: Smoke) -> list[tuple[str, object, str | None]]:
 
 def close_open_panel() -> None:
     """Cancel a task panel a failed step left open, so that later steps can run."""
-    form = task_form()
-    if form is not None:
-        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+    for form in (task_form(), castability_form()):
+        if form is not None:
+            click_task_button(form, QtGui.QDialogButtonBox.Cancel)
 
 
 def run_step(watch: ErrorWatch, name: str, function, expected_error: str | None) -> dict:

@@ -30,6 +30,7 @@ FreeCAD marks the feature as failed and it keeps its last shape and results.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import FreeCAD
 import Mesh
@@ -55,16 +56,24 @@ REMOVABLE_1, REMOVABLE_2, CUT_BY_PLANE, VIOLATING = 1, 2, 0, -1
 cut by the plane (removable on both its parts), breaking N.d >= tau on a side."""
 
 TESSELLATION_DEFLECTION = 0.1
-"""Largest distance (mm) between the triangles of a Part shape and its surface:
-a tenth of a millimetre keeps curved walls within the draft resolution that
-matters for a mold while a 40 mm torus stays near 30k triangles."""
+"""Largest distance (mm) between the triangles of a Part shape and its surface.
+``Part.makeTorus(20, 5)`` gives 31,752 triangles in 0.3 s (0.02 s once OCCT
+has cached the triangulation), which the analysis evaluates in ~0.2 s."""
 ON_PLANE_DISTANCE = TOLERANCES.distance
 """Vertices closer to the cut plane than this (mm) are moved onto it before the
 energy is evaluated. A mesh stores float32 coordinates, so a vertex ring that
 lies on the plane by construction (a sphere's equator) sits ~1e-16 mm off it,
 and the kernel would count the ring's faces as cut with a sliver on the wrong
-side: 170 "violating" faces and E ~ 1e-16 on a castable sphere. (The kernel
-should do this itself; see :func:`on_plane_snapped`.)"""
+side: ``Mesh.createSphere(10, 50)`` cut at z = 0 with d = +-z had 172 of its
+4,900 faces "violating" and E = 3e-16. (The kernel should do this itself;
+see :func:`on_plane_snapped`.)"""
+SEARCH_DECIMALS = 6
+"""The plane and directions a search finds are written back rounded to this many
+decimals (unit-vector components; the offset in mm, i.e. to TOLERANCES.distance)
+when that does not raise E. L-BFGS stops with ~1e-11 of noise in its vectors,
+so a state that is castable in exact arithmetic (a box pulled along an axis)
+came back with E ~ 1e-20 and every wall "violating" by 1e-11; rounded to
+1e-6 (0.2 arc seconds) it is exact again: E = 0 for a box, a cylinder, a torus."""
 PLANE_SIZE_FACTOR = 1.2
 """Side of the plane square shown, as a multiple of the mesh's bounding-box diagonal."""
 ARROW_LENGTH_FACTOR = 0.5
@@ -223,6 +232,29 @@ def cast_state(obj, vertices: np.ndarray, faces: np.ndarray) -> CastState:
     return CastState(snapped, faces, **inputs)
 
 
+def _snapped(state: CastState, vertices: np.ndarray) -> CastState:
+    """``state`` on ``vertices`` (n, 3), mm, snapped to its plane as :func:`cast_state` does."""
+    return state.with_(vertices=on_plane_snapped(vertices, state.plane_normal, state.plane_offset))
+
+
+def rounded_if_no_worse(state: CastState, vertices: np.ndarray, with_plane: bool = True) -> CastState:
+    """``state`` with its directions (and, ``with_plane``, its plane) rounded to
+    :data:`SEARCH_DECIMALS`, unless that raises the energy as the analysis
+    evaluates it (on ``vertices``, (n, 3) mm, snapped to the plane)."""
+    rounded = state.with_(
+        direction_1=np.round(state.direction_1, SEARCH_DECIMALS),
+        direction_2=np.round(state.direction_2, SEARCH_DECIMALS),
+    )
+    if with_plane:
+        rounded = rounded.with_(
+            plane_normal=np.round(state.plane_normal, SEARCH_DECIMALS),
+            plane_offset=round(float(state.plane_offset), SEARCH_DECIMALS),
+        )
+    if castability_energy(_snapped(rounded, vertices)) <= castability_energy(_snapped(state, vertices)):
+        return rounded
+    return state
+
+
 def face_classes(state: CastState, geometry=None) -> np.ndarray:
     """Class of each face (m,) int: 1 / 2 removable towards d1 / d2, 0 cut by the plane, -1 violating."""
     geometry = geometry or face_geometry(state)
@@ -233,11 +265,16 @@ def face_classes(state: CastState, geometry=None) -> np.ndarray:
 
 def class_colours() -> dict[int, tuple[float, float, float]]:
     """Colour (r, g, b in 0..1) of each face class: those of :mod:`kernel.cast_analysis`."""
-    # Imported here: kernel.cast_analysis pulls in the renderer and the compiled
-    # visibility test (about 2 s), which documents that only open need not pay.
+    # Imported here, not at the top: kernel.cast_analysis loads the renderer and the
+    # compiled visibility test (about 2 s), which opening a document need not wait for.
     from kernel.cast_analysis import SIDE_COLOURS, VIOLATION_COLOUR
 
-    return {REMOVABLE_1: SIDE_COLOURS[1], REMOVABLE_2: SIDE_COLOURS[2], CUT_BY_PLANE: SIDE_COLOURS[0], VIOLATING: VIOLATION_COLOUR}
+    return {
+        REMOVABLE_1: SIDE_COLOURS[1],
+        REMOVABLE_2: SIDE_COLOURS[2],
+        CUT_BY_PLANE: SIDE_COLOURS[0],
+        VIOLATING: VIOLATION_COLOUR,
+    }
 
 
 def face_colours(classes) -> list[tuple[float, float, float]]:
@@ -281,24 +318,37 @@ def state_visual(state: CastState) -> Part.Shape:
     first_axis = _perpendicular(normal)
     second_axis = np.cross(normal, first_axis)
     half_side = PLANE_SIZE_FACTOR * diagonal / 2
-    corners = [plane_centre + half_side * (a * first_axis + b * second_axis) for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+    signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+    corners = [plane_centre + half_side * (first * first_axis + second * second_axis) for first, second in signs]
     square = Part.Face(Part.makePolygon([_point(corner) for corner in corners + corners[:1]]))
     length = ARROW_LENGTH_FACTOR * diagonal
-    arrows = _arrow(plane_centre, state.direction_1, length, first_axis) + _arrow(plane_centre, state.direction_2, length, first_axis)
+    arrows = _arrow(plane_centre, state.direction_1, length, first_axis)
+    arrows += _arrow(plane_centre, state.direction_2, length, first_axis)
     return Part.Compound([square, *arrows])
 
 
+@dataclass(frozen=True)
 class AnalysisResult:
-    """What :func:`analyse` found: energy (mm^2), violating area fraction (0..1),
-    face classes (m,) int and the visual (Part.Shape)."""
+    """What one evaluation of a state found.
 
-    def __init__(self, state: CastState):
-        geometry = face_geometry(state)
-        self.state = state
-        self.energy = castability_energy(state)
-        self.violating_area_fraction = violating_area(state, geometry) / float(geometry.areas.sum())
-        self.face_classes = face_classes(state, geometry)
-        self.visual = state_visual(state)
+    Attributes
+    ----------
+    state : CastState
+    energy : float, mm^2
+        E of (2).
+    violating_area_fraction : float
+        Share of the surface area (0..1) breaking N.d >= tau on its side.
+    face_classes : (m,) int
+        :func:`face_classes`.
+    visual : Part.Shape
+        :func:`state_visual`.
+    """
+
+    state: CastState
+    energy: float
+    violating_area_fraction: float
+    face_classes: np.ndarray
+    visual: Part.Shape
 
     @property
     def violating_faces(self) -> int:
@@ -310,6 +360,13 @@ class AnalysisResult:
         return self.energy == 0.0
 
 
+def evaluate(state: CastState) -> AnalysisResult:
+    """Energy, violating area share, face classes and visual of ``state``."""
+    geometry = face_geometry(state)
+    fraction = violating_area(state, geometry) / float(geometry.areas.sum())
+    return AnalysisResult(state, castability_energy(state), fraction, face_classes(state, geometry), state_visual(state))
+
+
 def analyse(obj) -> AnalysisResult:
     """Evaluate the state of analysis ``obj`` on its checked source.
 
@@ -319,7 +376,7 @@ def analyse(obj) -> AnalysisResult:
         The source is missing or not a valid cast, or an input breaks a kernel rule.
     """
     vertices, faces = checked_triangles(obj.Source)
-    return AnalysisResult(cast_state(obj, vertices, faces))
+    return evaluate(cast_state(obj, vertices, faces))
 
 
 def add_analysis_properties(obj) -> None:
@@ -387,7 +444,7 @@ class CastabilityColours(StatelessProxy):
     def __init__(self, obj):
         obj.Proxy = self
         obj.addProperty("App::PropertyLink", "Analysis", "Colours", "The castability analysis whose face classes are shown")
-        obj.addProperty("App::PropertyColorList", "FaceColors", "Colours", "One colour per triangle, from the analysis's FaceClasses")
+        obj.addProperty("App::PropertyColorList", "FaceColors", "Colours", "One colour per triangle, from the analysis's classes")
         obj.setEditorMode("FaceColors", READ_ONLY)
         obj.setEditorMode("Placement", HIDDEN)
 
@@ -399,7 +456,7 @@ class CastabilityColours(StatelessProxy):
             vertices, faces = source_triangles(analysis.Source)
             classes = analysis.FaceClasses
             if len(classes) != len(faces):
-                raise ValueError(f"{analysis.Label}: has {len(classes)} face classes for {len(faces)} triangles; recompute it")
+                raise ValueError(f"{analysis.Label}: {len(classes)} face classes for {len(faces)} triangles; recompute it")
         except Exception as err:
             FreeCAD.Console.PrintError(f"{obj.Label}: {err}\n")
             raise
@@ -477,7 +534,8 @@ def _write_directions(obj, state: CastState) -> None:
 
 def find_optimal_plane(obj, progress: Progress | None = None) -> SearchResult:
     """Search the globally optimal plane and directions of the source (§6.3) and write
-    PlaneNormal, PlaneOffset, Direction1 and Direction2; the caller recomputes.
+    PlaneNormal, PlaneOffset, Direction1 and Direction2 (see :data:`SEARCH_DECIMALS`);
+    return the kernel's result. The caller recomputes.
 
     Parameters
     ----------
@@ -492,13 +550,13 @@ def find_optimal_plane(obj, progress: Progress | None = None) -> SearchResult:
     """
     vertices, faces = checked_triangles(obj.Source)
     result = optimal_plane(vertices, faces, tolerance=float(obj.Tolerance), progress=progress)
-    _write_state(obj, result.state)
+    _write_state(obj, rounded_if_no_worse(result.state, vertices))
     return result
 
 
 def find_optimal_directions(obj) -> SearchResult:
-    """Optimize d1 and d2 for the current plane (§5.1) and write Direction1 and Direction2;
-    the caller recomputes.
+    """Optimize d1 and d2 for the current plane (§5.1) and write Direction1 and Direction2
+    (see :data:`SEARCH_DECIMALS`); return the kernel's result. The caller recomputes.
 
     Raises
     ------
@@ -507,5 +565,5 @@ def find_optimal_directions(obj) -> SearchResult:
     """
     vertices, faces = checked_triangles(obj.Source)
     result = optimal_directions(cast_state(obj, vertices, faces))
-    _write_directions(obj, result.state)
+    _write_directions(obj, rounded_if_no_worse(result.state, vertices, with_plane=False))
     return result

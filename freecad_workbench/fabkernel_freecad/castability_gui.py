@@ -1,0 +1,563 @@
+"""Castability in the GUI: view providers, the task panel and the Analyze castability command.
+
+Gui side of :mod:`fabkernel_freecad.castability_analysis` (seed
+000_4a6205648933b786 §3-5.1, §6.3). The analysis draws its cut plane
+translucent with the d1 and d2 arrows in the colours of their sides; its
+colours mesh draws the analysed triangles one colour per face class (blue:
+removable towards d1, green: towards d2, yellow: cut by the plane, red:
+violating), through FreeCAD's own per-face mesh colouring (a
+``PropertyColorList`` on the mesh object and the view's ``Coloring``), which
+recolours a 20k-triangle mesh in a few hundredths of a second.
+
+The task panel edits the plane, the directions and the tolerance with a live
+recompute, runs the optimal plane (§6.3) and optimal directions (§5.1)
+searches, and shows the energy, the violating area and whether the state is
+castable. OK commits the transaction the panel runs in; Cancel aborts it, so
+a new analysis disappears and an edited one gets its old values back.
+
+No geometry here: states, classes and shapes come from the App side.
+"""
+
+from __future__ import annotations
+
+import FreeCAD
+import FreeCADGui
+from PySide import QtCore, QtGui
+
+from fabkernel_freecad import castability_analysis
+from fabkernel_freecad.commands_gui import report_error, wait_cursor
+from fabkernel_freecad.joint_gui import COMPACT_MARGIN, ERROR_STYLE, icon_path
+from fabkernel_freecad.stateless import StatelessProxy
+
+COMMAND_NAME = "FabKernel_AnalyzeCastability"
+PANEL_NAME = "CastabilityTaskPanel"
+PLANE_TRANSPARENCY = 70
+"""Transparency (%) of the plane square, so the part shows through it."""
+PLANE_COLOUR = (0.75, 0.75, 0.8)
+PLANE_EDGE_COLOUR = (0.35, 0.35, 0.4)
+ARROW_LINE_WIDTH = 3.0
+"""Line width (pixels) of the plane's outline and the direction arrows."""
+VECTOR_RANGE = 1.0e3
+"""Largest component a vector field accepts; vectors are used as unit vectors."""
+VECTOR_DECIMALS = 4
+TOLERANCE_RANGE = (0.0, 0.99)
+"""tau in [0, 1): a cosine (the kernel refuses 1 and above)."""
+TOLERANCE_STEP = 0.01
+OFFSET_RANGE = 1.0e5
+"""Largest |offset| (mm) the offset field accepts."""
+CLASS_LEGEND = (
+    (castability_analysis.REMOVABLE_1, "removable towards d1"),
+    (castability_analysis.REMOVABLE_2, "removable towards d2"),
+    (castability_analysis.CUT_BY_PLANE, "cut by the plane"),
+    (castability_analysis.VIOLATING, "violating N.d >= tau"),
+)
+AXES = ("x", "y", "z")
+
+
+def _hex(colour) -> str:
+    return QtGui.QColor.fromRgbF(*colour[:3]).name()
+
+
+def _form_layout(box: QtGui.QGroupBox) -> QtGui.QFormLayout:
+    """A form layout for ``box`` with the joint panels' small margins: the task view is narrow."""
+    form_layout = QtGui.QFormLayout(box)
+    form_layout.setContentsMargins(COMPACT_MARGIN, 2 * COMPACT_MARGIN, COMPACT_MARGIN, COMPACT_MARGIN)
+    form_layout.setHorizontalSpacing(COMPACT_MARGIN)
+    return form_layout
+
+
+def edge_colours(shape) -> list[tuple[float, float, float]] | None:
+    """Per-edge colours of an analysis visual: the square's 4 edges, then 3 per arrow
+    (d1 in the d1-side colour, d2 in the d2-side colour); None for any other shape."""
+    classes = castability_analysis.class_colours()
+    arrow_1, arrow_2 = classes[castability_analysis.REMOVABLE_1], classes[castability_analysis.REMOVABLE_2]
+    colours = [PLANE_EDGE_COLOUR] * 4 + [arrow_1] * 3 + [arrow_2] * 3
+    return colours if len(shape.Faces) == 1 and len(shape.Edges) == len(colours) else None
+
+
+def colour_edges(document_name: str, object_name: str) -> None:
+    """Colour the outline and arrows of an analysis (if it still exists) by :func:`edge_colours`."""
+    document = FreeCAD.listDocuments().get(document_name)
+    obj = document.getObject(object_name) if document is not None else None
+    if obj is None or obj.ViewObject is None:
+        return
+    colours = edge_colours(obj.Shape)
+    if colours is not None:
+        obj.ViewObject.LineColorArray = colours
+
+
+def start_editing(obj, is_new: bool = False, hidden_sources=()) -> None:
+    """Open the task panel of analysis ``obj``; it runs in a transaction (see :class:`CastabilityTaskPanel`).
+
+    ``hidden_sources`` are shown again if the panel is cancelled (the command
+    hides the source behind its colours; an aborted transaction does not
+    restore visibility). Only a warning if another task dialog is open.
+    """
+    if FreeCADGui.Control.activeDialog():
+        FreeCAD.Console.PrintWarning(f"Edit {obj.Label}: close the open task dialog first\n")
+        return
+    proxy = obj.ViewObject.Proxy
+    proxy.next_edit_is_new = is_new
+    proxy.next_edit_hidden_sources = list(hidden_sources)
+    FreeCADGui.getDocument(obj.Document.Name).setEdit(obj.Name, 0)
+
+
+class ViewProviderCastabilityAnalysis(StatelessProxy):
+    """View provider proxy of FabCastabilityAnalysis: translucent plane, coloured arrows."""
+
+    def __init__(self, view_object):
+        self.next_edit_is_new = False
+        self.next_edit_hidden_sources = []
+        view_object.Proxy = self
+        view_object.ShapeColor = PLANE_COLOUR
+        view_object.Transparency = PLANE_TRANSPARENCY
+        view_object.LineWidth = ARROW_LINE_WIDTH
+        view_object.PointSize = 1.0
+
+    def attach(self, view_object):
+        self.Object = view_object.Object
+
+    def updateData(self, obj, property_name):
+        if property_name == "Shape":
+            # After the event: the Python proxy hears of the new shape before FreeCAD
+            # rebuilds the edges, and colours set now would go to the old ones.
+            QtCore.QTimer.singleShot(0, lambda: colour_edges(obj.Document.Name, obj.Name))
+
+    def getIcon(self):
+        return icon_path(COMMAND_NAME)
+
+    def setupContextMenu(self, view_object, menu):
+        action = menu.addAction(QtGui.QIcon(self.getIcon()), f"Edit {view_object.Object.Label}")
+        action.triggered.connect(lambda: start_editing(view_object.Object))
+        return False
+
+    def doubleClicked(self, view_object):
+        start_editing(view_object.Object)
+        return True
+
+    def setEdit(self, view_object, mode=0):
+        if mode != 0:
+            return None
+        is_new, self.next_edit_is_new = getattr(self, "next_edit_is_new", False), False
+        hidden, self.next_edit_hidden_sources = getattr(self, "next_edit_hidden_sources", []), []
+        FreeCADGui.Control.showDialog(CastabilityTaskPanel(view_object.Object, is_new, hidden))
+        return True
+
+    def unsetEdit(self, view_object, mode=0):
+        if mode != 0:
+            return None
+        FreeCADGui.Control.closeDialog()
+        return True
+
+    def onDelete(self, view_object, subelements):
+        """Delete the analysis's colours meshes with it; show its source again unless
+        another analysis of it remains."""
+        obj = view_object.Object
+        for colours in castability_analysis.colour_meshes(obj):
+            obj.Document.removeObject(colours.Name)
+        source = obj.Source
+        analyses = filter(castability_analysis.is_castability_analysis, getattr(source, "InList", []))
+        others = [other for other in analyses if other != obj]
+        if source is not None and not others:
+            source.Visibility = True
+        return True
+
+
+class ViewProviderCastabilityColours(StatelessProxy):
+    """View provider proxy of FabCastabilityColours: FreeCAD's mesh view with per-face colouring."""
+
+    def __init__(self, view_object):
+        view_object.Proxy = self
+        view_object.Coloring = True
+        view_object.Lighting = "Two side"
+
+    def attach(self, view_object):
+        self.Object = view_object.Object
+        # A reopened document restores Coloring before the mesh is drawn, so the
+        # colours would not show: apply them once the restore is over.
+        obj = view_object.Object
+        QtCore.QTimer.singleShot(0, lambda: refresh_face_colours(obj.Document.Name, obj.Name))
+
+    def getDisplayModes(self, view_object):
+        return []  # the mesh view provider's own
+
+    def getDefaultDisplayMode(self):
+        return "Shaded"
+
+    def updateData(self, obj, property_name):
+        if property_name in ("FaceColors", "Mesh"):
+            apply_face_colours(obj.ViewObject)
+
+    def getIcon(self):
+        return icon_path(COMMAND_NAME)
+
+    def doubleClicked(self, view_object):
+        analysis = view_object.Object.Analysis
+        if analysis is not None and analysis.ViewObject is not None:
+            start_editing(analysis)
+        return True
+
+
+def apply_face_colours(view_object) -> None:
+    """Draw a colours mesh with its ``FaceColors`` (one per facet).
+
+    FreeCAD's mesh view reads the colour list when ``Coloring`` turns on, not
+    when the list changes, so it is switched off and on again.
+    """
+    obj = view_object.Object
+    if len(obj.FaceColors) != obj.Mesh.CountFacets:
+        return
+    view_object.Coloring = False
+    view_object.Coloring = True
+
+
+def refresh_face_colours(document_name: str, object_name: str) -> None:
+    """:func:`apply_face_colours` of a colours mesh, if it still exists."""
+    document = FreeCAD.listDocuments().get(document_name)
+    obj = document.getObject(object_name) if document is not None else None
+    if obj is not None and obj.ViewObject is not None and hasattr(obj, "FaceColors"):
+        apply_face_colours(obj.ViewObject)
+
+
+def attach_analysis_view_provider(view_object) -> ViewProviderCastabilityAnalysis:
+    """Give an analysis's view object its proxy (called by ``make_castability_analysis``)."""
+    return ViewProviderCastabilityAnalysis(view_object)
+
+
+def attach_colours_view_provider(view_object) -> ViewProviderCastabilityColours:
+    """Give a colours mesh's view object its proxy (called by ``make_colour_mesh``)."""
+    return ViewProviderCastabilityColours(view_object)
+
+
+def _vector_widget(obj, property_name: str, on_changed) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
+    """Three spin boxes (x, y, z) in a row for a vector property."""
+    row = QtGui.QWidget()
+    layout = QtGui.QHBoxLayout(row)
+    layout.setContentsMargins(0, 0, 0, 0)
+    layout.setSpacing(2)
+    boxes = []
+    value = getattr(obj, property_name)
+    for axis in AXES:
+        box = QtGui.QDoubleSpinBox()
+        box.setObjectName(f"{property_name}_{axis}")
+        box.setRange(-VECTOR_RANGE, VECTOR_RANGE)
+        box.setDecimals(VECTOR_DECIMALS)
+        box.setSingleStep(0.1)
+        box.setValue(getattr(value, axis))
+        box.setKeyboardTracking(False)
+        box.setToolTip(f"{axis} of {obj.getDocumentationOfProperty(property_name)}")
+        box.valueChanged.connect(lambda _, name=property_name: on_changed(name))
+        layout.addWidget(box)
+        boxes.append(box)
+    return row, boxes
+
+
+class ProgressBar:
+    """A kernel ``progress(done, total, message)`` callback driving FreeCAD's status-bar progress."""
+
+    def __init__(self):
+        self.indicator = None
+        self.done = 0
+
+    def __call__(self, done: int, total: int, message: str) -> None:
+        if self.indicator is None:
+            self.indicator = FreeCAD.Base.ProgressIndicator()
+            self.indicator.start(f"Castability: {message}", total)
+        for _ in range(done - self.done):
+            self.indicator.next()
+        self.done = done
+
+    def stop(self) -> None:
+        if self.indicator is not None:
+            self.indicator.stop()
+            self.indicator = None
+
+
+class CastabilityTaskPanel:
+    """Task panel of an analysis: plane, directions, tolerance, the searches and the results.
+
+    Parameters
+    ----------
+    obj : FabCastabilityAnalysis
+    is_new : bool
+        The analysis was just created (the title says "New"); Cancel then removes it.
+    hidden_sources : list
+        Objects to show again on Cancel.
+
+    The panel runs in the document's pending transaction (the command opens
+    "Analyze castability") and opens "Edit <label>" if there is none.
+    """
+
+    def __init__(self, obj, is_new: bool, hidden_sources=()):
+        self.obj = obj
+        self.document = obj.Document
+        self.hidden_sources = list(hidden_sources)
+        if not self.document.HasPendingTransaction:
+            self.document.openTransaction(f"Edit {obj.Label}")
+        self.vector_boxes = {}
+        self.result_labels = {}
+        self.form = QtGui.QWidget()
+        self.form.setObjectName(PANEL_NAME)
+        self.form.setWindowTitle(f"{'New' if is_new else 'Edit'} {obj.Label}")
+        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
+        layout = QtGui.QVBoxLayout(self.form)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self._plane_box())
+        layout.addWidget(self._directions_box())
+        layout.addLayout(self._search_buttons())
+        layout.addWidget(self._results_box())
+        self.error_label = QtGui.QLabel()
+        self.error_label.setObjectName("KernelError")
+        self.error_label.setWordWrap(True)
+        self.error_label.setStyleSheet(ERROR_STYLE)
+        layout.addWidget(self.error_label)
+        self._show_state()
+
+    # --- widgets ---------------------------------------------------------------------
+
+    def _add_vector(self, form_layout, label: str, property_name: str) -> None:
+        row, boxes = _vector_widget(self.obj, property_name, self._on_vector_changed)
+        self.vector_boxes[property_name] = boxes
+        form_layout.addRow(label, row)
+
+    def _plane_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Cut plane n.x = o")
+        form_layout = _form_layout(box)
+        self._add_vector(form_layout, "Normal n:", "PlaneNormal")
+        self.offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
+        self.offset_box.setObjectName("PlaneOffset")
+        self.offset_box.setProperty("unit", "mm")
+        self.offset_box.setProperty("minimum", -OFFSET_RANGE)
+        self.offset_box.setProperty("maximum", OFFSET_RANGE)
+        self.offset_box.setProperty("singleStep", 1.0)
+        self.offset_box.setProperty("rawValue", self.obj.PlaneOffset.Value)
+        self.offset_box.setKeyboardTracking(False)
+        self.offset_box.setToolTip(self.obj.getDocumentationOfProperty("PlaneOffset"))
+        FreeCADGui.ExpressionBinding(self.offset_box).bind(self.obj, "PlaneOffset")
+        self.offset_box.valueChanged.connect(lambda _: self._on_offset_changed())
+        form_layout.addRow("Offset o:", self.offset_box)
+        return box
+
+    def _directions_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Removal directions")
+        form_layout = _form_layout(box)
+        self._add_vector(form_layout, "d1 (n.x >= o):", "Direction1")
+        self._add_vector(form_layout, "d2 (n.x < o):", "Direction2")
+        self.tolerance_box = QtGui.QDoubleSpinBox()
+        self.tolerance_box.setObjectName("Tolerance")
+        self.tolerance_box.setRange(*TOLERANCE_RANGE)
+        self.tolerance_box.setDecimals(3)
+        self.tolerance_box.setSingleStep(TOLERANCE_STEP)
+        self.tolerance_box.setValue(self.obj.Tolerance)
+        self.tolerance_box.setKeyboardTracking(False)
+        self.tolerance_box.setToolTip(self.obj.getDocumentationOfProperty("Tolerance"))
+        self.tolerance_box.valueChanged.connect(self._on_tolerance_changed)
+        form_layout.addRow("Tolerance tau:", self.tolerance_box)
+        return box
+
+    def _search_buttons(self) -> QtGui.QHBoxLayout:
+        row = QtGui.QHBoxLayout()
+        self.plane_button = QtGui.QPushButton("Find optimal plane")
+        self.plane_button.setObjectName("FindOptimalPlane")
+        self.plane_button.setToolTip(
+            "Search the cut plane and directions of least energy (seed 000 §6.3): sampled planes, "
+            "then local optimization. Seconds on a 20k-triangle mesh."
+        )
+        self.plane_button.clicked.connect(self.find_optimal_plane)
+        self.directions_button = QtGui.QPushButton("Optimal directions")
+        self.directions_button.setObjectName("OptimalDirections")
+        self.directions_button.setToolTip("d1 and d2 of least energy for the current plane (seed 000 §5.1)")
+        self.directions_button.clicked.connect(self.find_optimal_directions)
+        row.addWidget(self.plane_button)
+        row.addWidget(self.directions_button)
+        return row
+
+    def _results_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Result")
+        form_layout = _form_layout(box)
+        for name, label in (
+            ("Energy", "Energy E:"),
+            ("ViolatingArea", "Violating area:"),
+            ("ViolatingFaces", "Violating triangles:"),
+            ("Castable", "Castable:"),
+        ):
+            value_label = QtGui.QLabel()
+            value_label.setObjectName(name)
+            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+            self.result_labels[name] = value_label
+            form_layout.addRow(label, value_label)
+        colours = castability_analysis.class_colours()
+        legend = " ".join(
+            f'<span style="color:{_hex(colours[value])}">&#9632;</span>&nbsp;{text}' for value, text in CLASS_LEGEND
+        )
+        legend_label = QtGui.QLabel(legend)
+        legend_label.setObjectName("Legend")
+        legend_label.setWordWrap(True)
+        form_layout.addRow(legend_label)
+        return box
+
+    # --- edits -------------------------------------------------------------------------
+
+    def _on_vector_changed(self, property_name: str) -> None:
+        current = getattr(self.obj, property_name)
+        components = []
+        for axis, box in zip(AXES, self.vector_boxes[property_name]):
+            exact = getattr(current, axis)  # a search's result has more digits than the field shows
+            components.append(exact if box.value() == round(exact, VECTOR_DECIMALS) else box.value())
+        value = FreeCAD.Vector(*components)
+        if (current - value).Length != 0.0:
+            setattr(self.obj, property_name, value)
+            self._recompute()
+
+    def _on_offset_changed(self) -> None:
+        value = self.offset_box.property("rawValue")
+        if self.obj.PlaneOffset.Value != value:
+            self.obj.PlaneOffset = value
+            self._recompute()
+
+    def _on_tolerance_changed(self, value: float) -> None:
+        if self.obj.Tolerance != value:
+            self.obj.Tolerance = value
+            self._recompute()
+
+    def _recompute(self) -> None:
+        self.document.recompute()
+        self._show_state()
+
+    def _run_search(self, title: str, search) -> None:
+        """Run a search with the wait cursor, write its state back (the App function
+        does), recompute and show the result; a kernel error goes to the panel."""
+        progress = ProgressBar()
+        try:
+            with wait_cursor():
+                search(progress)
+        except ValueError as error:
+            FreeCAD.Console.PrintError(f"{title}: {error}\n")
+            self.error_label.setText(f"{title}: {error}")
+            self.error_label.setVisible(True)
+            return
+        finally:
+            progress.stop()
+        self._show_inputs()
+        self._recompute()
+
+    def find_optimal_plane(self) -> None:
+        """Search the optimal plane and directions (seed 000 §6.3) and show them."""
+        self._run_search("Find optimal plane", lambda progress: castability_analysis.find_optimal_plane(self.obj, progress))
+
+    def find_optimal_directions(self) -> None:
+        """Optimize the directions for the current plane (seed 000 §5.1) and show them."""
+        self._run_search("Optimal directions", lambda progress: castability_analysis.find_optimal_directions(self.obj))
+
+    # --- display -------------------------------------------------------------------------
+
+    def _show_inputs(self) -> None:
+        """Put the property values into the fields without triggering recomputes."""
+        for property_name, boxes in self.vector_boxes.items():
+            value = getattr(self.obj, property_name)
+            for axis, box in zip(AXES, boxes):
+                box.blockSignals(True)
+                box.setValue(getattr(value, axis))
+                box.blockSignals(False)
+        self.offset_box.blockSignals(True)
+        self.offset_box.setProperty("rawValue", self.obj.PlaneOffset.Value)
+        self.offset_box.blockSignals(False)
+        self.tolerance_box.blockSignals(True)
+        self.tolerance_box.setValue(self.obj.Tolerance)
+        self.tolerance_box.blockSignals(False)
+
+    def failed(self) -> bool:
+        """True while the analysis's last recompute failed (it keeps its last results)."""
+        return "Invalid" in self.obj.State
+
+    def _show_state(self) -> None:
+        self.error_label.setText(self.obj.getStatusString() if self.failed() else "")
+        self.error_label.setVisible(self.failed())
+        obj = self.obj
+        triangles = len(obj.FaceClasses)
+        self.result_labels["Energy"].setText(f"{obj.Energy:.6g} mm\u00b2")
+        self.result_labels["ViolatingArea"].setText(f"{100.0 * obj.ViolatingAreaFraction:.4g} %")
+        self.result_labels["ViolatingFaces"].setText(f"{obj.ViolatingFaces} of {triangles}")
+        self.result_labels["Castable"].setText("yes (E = 0)" if obj.Castable else "no (E > 0)")
+
+    # --- OK / Cancel ---------------------------------------------------------------------
+
+    def accept(self):
+        """Commit the transaction and close; refused (the panel stays) while the analysis is in error."""
+        self.document.recompute()
+        if self.failed():
+            self._show_state()
+            return False
+        self.document.commitTransaction()
+        FreeCADGui.getDocument(self.document.Name).resetEdit()
+        return True
+
+    def reject(self):
+        """Abort the transaction (a new analysis disappears, an edited one gets its old values),
+        show the hidden sources again and close."""
+        object_name = self.obj.Name
+        self.document.abortTransaction()
+        for source in self.hidden_sources:
+            if self.document.getObject(source.Name) is not None:
+                source.Visibility = True
+        restored = self.document.getObject(object_name)
+        if restored is not None and "Invalid" in restored.State:
+            restored.touch()
+        self.document.recompute()
+        FreeCADGui.getDocument(self.document.Name).resetEdit()
+        return True
+
+
+def selected_source():
+    """The one selected object if it can be analysed (a mesh or a solid), else None."""
+    selection = FreeCADGui.Selection.getSelection()
+    if len(selection) != 1 or not castability_analysis.can_analyse(selection[0]):
+        return None
+    return selection[0]
+
+
+class AnalyzeCastabilityCommand:
+    """Add a castability analysis of the selected mesh or solid, with its colours, and open its panel."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": icon_path(COMMAND_NAME),
+            "MenuText": "Analyze castability",
+            "ToolTip": "Select one mesh or solid: adds a castability analysis for a two-piece mold (seed 000 "
+            "§3-6): a cut plane n.x = o, removal directions d1 and d2, and the energy E (mm^2), zero "
+            "exactly when every face is removable (N.d >= tau) on its side. Colours the triangles: blue / "
+            "green removable towards d1 / d2, yellow cut by the plane, red violating. Opens its task panel "
+            "with the optimal plane and direction searches.",
+            "CmdType": "AlterDoc:Alter3DView",
+        }
+
+    def IsActive(self):
+        return not FreeCADGui.Control.activeDialog() and selected_source() is not None
+
+    def Activated(self):
+        source = selected_source()
+        document = source.Document
+        title = "Analyze castability"
+        document.openTransaction(title)
+        try:
+            analysis = castability_analysis.make_castability_analysis(document, source)
+            castability_analysis.make_colour_mesh(document, analysis)
+        except Exception:
+            document.abortTransaction()
+            raise
+        with wait_cursor():
+            document.recompute()
+        if "Invalid" in analysis.State:  # the source is no valid cast: nothing to edit
+            message = analysis.getStatusString()
+            document.abortTransaction()
+            document.recompute()
+            report_error(title, ValueError(message))
+            return
+        source.Visibility = False
+        FreeCADGui.Selection.clearSelection()
+        start_editing(analysis, is_new=True, hidden_sources=[source])
+
+
+def register_commands() -> None:
+    """Register FabKernel_AnalyzeCastability with FreeCAD."""
+    FreeCADGui.addCommand(COMMAND_NAME, AnalyzeCastabilityCommand())
