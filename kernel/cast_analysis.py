@@ -99,7 +99,7 @@ def analyze(
         "direction_2": state.direction_2.tolist(),
         "tolerance": state.tolerance,
         "energy": result.energy,
-        "castable": bool(result.energy == 0.0),
+        "castable": not bool(result.violating.any()),  # no face violates beyond TOLERANCES.removability
         "violating_faces": int(result.violating.sum()),
         "violating_area_fraction": result.violating_area_fraction,
         "minimum_draft_degrees": minimum_draft(state),

@@ -27,6 +27,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
+from kernel.tolerances import TOLERANCES
+
 
 def _frozen(array, dtype) -> np.ndarray:
     value = np.array(array, dtype=dtype)
@@ -111,8 +113,14 @@ def face_geometry(state: CastState) -> FaceGeometry:
     cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     double_areas = np.linalg.norm(cross, axis=1)
     normals = cross / np.where(double_areas > 0, double_areas, 1.0)[:, None]
-    distances = corners @ state.plane_normal - state.plane_offset
+    distances = _on_plane_snapped(corners @ state.plane_normal - state.plane_offset)
     return FaceGeometry(0.5 * double_areas, normals, distances, _side_1_fractions(distances))
+
+
+def _on_plane_snapped(distances: np.ndarray) -> np.ndarray:
+    """Distances within ``TOLERANCES.distance`` of the plane set to 0: a vertex on the
+    plane (1e-16 off in a tessellated sphere's equator) splits nothing."""
+    return np.where(np.abs(distances) <= TOLERANCES.distance, 0.0, distances)
 
 
 def removability_margins(state: CastState, geometry: FaceGeometry | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -130,19 +138,20 @@ def face_sides(state: CastState, geometry: FaceGeometry | None = None) -> np.nda
     return sides
 
 
-def violating_faces(state: CastState, geometry: FaceGeometry | None = None) -> np.ndarray:
-    """Boolean mask (m,): faces with a part that breaks (1) on its side."""
+def violating_faces(state: CastState, geometry: FaceGeometry | None = None, slack: float = 0.0) -> np.ndarray:
+    """Boolean mask (m,): faces with a part that breaks (1) on its side by more than ``slack``."""
     geometry = geometry or face_geometry(state)
     margin_1, margin_2 = removability_margins(state, geometry)
-    return ((geometry.fraction_1 > 0) & (margin_1 < 0)) | ((geometry.fraction_1 < 1) & (margin_2 < 0))
+    return ((geometry.fraction_1 > 0) & (margin_1 < -slack)) | ((geometry.fraction_1 < 1) & (margin_2 < -slack))
 
 
-def violating_area(state: CastState, geometry: FaceGeometry | None = None) -> float:
-    """Area (mm^2) of the surface that breaks (1) on its side (split faces counted by part)."""
+def violating_area(state: CastState, geometry: FaceGeometry | None = None, slack: float = 0.0) -> float:
+    """Area (mm^2) of the surface that breaks (1) on its side by more than ``slack``
+    (faces cut by the plane counted by part)."""
     geometry = geometry or face_geometry(state)
     margin_1, margin_2 = removability_margins(state, geometry)
-    part_1 = geometry.fraction_1 * (margin_1 < 0)
-    part_2 = (1 - geometry.fraction_1) * (margin_2 < 0)
+    part_1 = geometry.fraction_1 * (margin_1 < -slack)
+    part_2 = (1 - geometry.fraction_1) * (margin_2 < -slack)
     return float(np.dot(geometry.areas, part_1 + part_2))
 
 
@@ -185,7 +194,7 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, tolerance, with_gradient):
+def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, tolerance, on_plane, with_gradient):
     """E of (2) and, if ``with_gradient``, its gradients; one pass over the faces, no allocation inside."""
     energy = 0.0
     vertex_gradient = np.zeros(vertices.shape)
@@ -207,7 +216,8 @@ def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, to
         n0, n1, n2 = n0 / double_area, n1 / double_area, n2 / double_area
         area = 0.5 * double_area
         for corner in range(3):
-            distances[corner] = normal[0] * corners[corner, 0] + normal[1] * corners[corner, 1] + normal[2] * corners[corner, 2] - offset
+            distance = normal[0] * corners[corner, 0] + normal[1] * corners[corner, 1] + normal[2] * corners[corner, 2] - offset
+            distances[corner] = 0.0 if abs(distance) <= on_plane else distance  # as _on_plane_snapped
         fraction, lone, sign, d_lone, d_a, d_b = _split_fraction(distances)
         shortfall_1 = min(n0 * direction_1[0] + n1 * direction_1[1] + n2 * direction_1[2] - tolerance, 0.0)
         shortfall_2 = min(n0 * direction_2[0] + n1 * direction_2[1] + n2 * direction_2[2] - tolerance, 0.0)
@@ -252,7 +262,7 @@ def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, to
 def _run_kernel(state: CastState, with_gradient: bool):
     return _energy_kernel(
         state.vertices, state.faces, state.plane_normal, state.plane_offset,
-        state.direction_1, state.direction_2, state.tolerance, with_gradient,
+        state.direction_1, state.direction_2, state.tolerance, TOLERANCES.distance, with_gradient,
     )
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from kernel.tolerances import TOLERANCES
 from kernel.castability import (
     CastState,
     castability_energy,
@@ -39,9 +40,11 @@ class SearchResult:
 
 
 def _result(state: CastState) -> SearchResult:
+    """The state's figures; violations count beyond the numerical slack ``TOLERANCES.removability``."""
     geometry = face_geometry(state)
-    fraction = violating_area(state, geometry) / float(geometry.areas.sum())
-    return SearchResult(state, castability_energy(state), violating_faces(state, geometry), fraction)
+    slack = TOLERANCES.removability
+    fraction = violating_area(state, geometry, slack) / float(geometry.areas.sum())
+    return SearchResult(state, castability_energy(state), violating_faces(state, geometry, slack), fraction)
 
 
 def _through_unit(vector: np.ndarray, gradient: np.ndarray) -> np.ndarray:

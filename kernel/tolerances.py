@@ -30,12 +30,18 @@ class Tolerances:
         hinge STL volume within 0.1 % of the B-rep.
     stl_angular_deflection : float, radians
         Largest angle between adjacent STL facets along a curved edge.
+    removability : float
+        Slack of the removability condition N.d >= tau (a cosine): a face
+        counts as violating only below tau - removability. Unit vectors out of
+        the L-BFGS searches carry ~1e-11 of noise (a box's optimal direction
+        comes back as (4e-14, -1, 1e-11)); 1e-9 is a hundred times that.
     """
 
     distance: float = 1e-6
     interference_volume: float = 1e-6
     stl_linear_deflection: float = 0.01
     stl_angular_deflection: float = 0.1
+    removability: float = 1e-9
 
 
 TOLERANCES = Tolerances()

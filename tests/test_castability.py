@@ -152,3 +152,25 @@ def test_face_indices_out_of_range_are_refused():
     box = trimesh.creation.box()
     with pytest.raises(ValueError, match="faces: indices"):
         CastState(box.vertices, np.array([[0, 1, 99]]), UP, 0.0, UP, DOWN)
+
+
+def test_vertices_on_the_plane_split_nothing():
+    """A box cut at its top face, whose corners lie 2e-16 above and below the plane: the top
+    face is on the d1 side, not split into a part that violates on the d2 side."""
+    box = trimesh.creation.box()
+    lifted = box.vertices.copy()
+    top = np.flatnonzero(lifted[:, 2] > 0)
+    lifted[top, 2] += np.where(np.arange(len(top)) % 2, 2e-16, -2e-16)
+    assert (lifted[top, 2] != 0.5).all()
+    state = CastState(lifted, box.faces, UP, 0.5, UP, DOWN)
+    assert castability_energy(state) == 0.0
+    assert not violating_faces(state).any()
+    assert energy_and_gradient(state).energy == 0.0
+
+
+def test_slack_ignores_numerical_noise_only():
+    box = trimesh.creation.box()
+    noisy = _state(box, direction_1=(4e-14, 1e-11, 1.0), direction_2=(1e-11, 0.0, -1.0))
+    assert violating_faces(noisy).any()  # walls at N.d = -1e-11
+    assert not violating_faces(noisy, slack=1e-9).any()
+    assert violating_faces(_state(box, direction_1=(0.0, 1e-6, 1.0)), slack=1e-9).any()
