@@ -13,6 +13,8 @@ or the seed's published figure (marked as such).
    Target: at least 1,000 directions/s.
 3. Optimal directions for a fixed plane on Spot, next to seed 000 Table 1
    (0.0529 s on a 14k-vertex bunny, 2012 iMac).
+4. The optimal plane of every closed mesh in ../shared/meshes: its energy,
+   violating area fraction and search time.
 
     .venv/bin/python benchmarks/castability.py [--meshes ../shared/meshes]
 """
@@ -28,8 +30,8 @@ import numpy as np
 import trimesh
 
 from kernel.castability import CastState, energy_and_gradient
-from kernel.castability_search import optimal_directions, sphere_directions
-from kernel.mesh_io import read_mesh
+from kernel.castability_search import optimal_directions, optimal_plane, sphere_directions
+from kernel.mesh_io import MeshError, read_mesh
 from kernel.parting import DEFAULT_RESOLUTION, DirectionTester
 
 SEED_002_DIRECTIONS_PER_SECOND = 1040.0
@@ -80,6 +82,21 @@ def optimal_directions_benchmark(spot: trimesh.Trimesh) -> None:
           f"ratio {seconds / SEED_000_OPTIMAL_DIRECTIONS_SECONDS:.1f}x")
 
 
+def shared_meshes_table(meshes: Path) -> None:
+    print("4. optimal plane of every closed shared mesh (energy mm^2, violating area, time)")
+    for path in sorted(meshes.glob("*/*.obj")):
+        try:
+            mesh = read_mesh(path)
+        except MeshError as err:
+            print(f"   {path.name:28s} skipped: {err}")
+            continue
+        start = time.perf_counter()
+        result = optimal_plane(mesh.vertices, mesh.faces)
+        seconds = time.perf_counter() - start
+        print(f"   {path.name:28s} {len(mesh.faces):6d} faces  E = {result.energy:10.4g}  "
+              f"violating {100 * result.violating_area_fraction:6.2f} %  {seconds:5.1f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default_meshes = Path(__file__).resolve().parents[2] / "shared" / "meshes"
@@ -89,6 +106,7 @@ def main() -> None:
     energy_benchmark(spot)
     directions_benchmark(spot)
     optimal_directions_benchmark(spot)
+    shared_meshes_table(arguments.meshes)
 
 
 if __name__ == "__main__":

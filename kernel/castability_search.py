@@ -132,9 +132,11 @@ def optimal_plane(
     tolerance : float
         tau of (1).
     samples : int
-        Plane normals sampled (half a Fibonacci sphere: n and -n are one plane).
+        Plane normals sampled (half a Fibonacci sphere: n and -n are one plane),
+        besides the three coordinate and three principal axes.
     offsets : int
-        Offsets per normal, spread over the middle 80 % of the mesh's extent along it.
+        Offsets per normal, spread over the middle 80 % of the mesh's extent
+        along it, besides the offset through the vertex centroid.
     refined : int
         The best samples refined by local optimization of plane and directions.
     seed : int
@@ -144,14 +146,18 @@ def optimal_plane(
     """
     vertices = np.asarray(vertices, dtype=np.float64)
     rotation = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))[0]
-    normals = sphere_directions(2 * samples) @ rotation.T
-    normals = normals[normals @ rotation[:, 2] >= 0][:samples]
+    sampled = sphere_directions(2 * samples) @ rotation.T
+    sampled = sampled[sampled @ rotation[:, 2] >= 0][:samples]
+    # Designed parts are often cast along their own axes: try the coordinate and principal axes too.
+    principal = np.linalg.svd(vertices - vertices.mean(axis=0), full_matrices=False)[2]
+    normals = np.vstack([np.eye(3), principal, sampled])
+    centre = vertices.mean(axis=0)
     total = len(normals) * offsets + refined
     scored = []
     for index, normal in enumerate(normals):
         heights = vertices @ normal
         low, high = np.percentile(heights, [10, 90])
-        for offset in np.linspace(low, high, offsets):
+        for offset in np.unique(np.append(np.linspace(low, high, offsets), normal @ centre)):
             start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
             scored.append(optimal_directions(start, iterations=30, both_starts=False))
         if progress is not None:

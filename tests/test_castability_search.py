@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
 
 from kernel.castability import CastState, castability_energy
 from kernel.castability_search import optimal_directions, optimal_plane, sphere_directions
+from kernel.mesh_io import read_mesh
 
 
 def _ellipsoid(axes) -> trimesh.Trimesh:
@@ -51,3 +54,22 @@ def test_optimal_plane_of_a_torus_is_its_equatorial_plane():
     assert result.energy < 1e-4 * torus.area
     away = CastState(torus.vertices, torus.faces, (1, 0, 0), 0.0, (1, 0, 0), (-1, 0, 0))
     assert optimal_directions(away).energy > 100 * result.energy  # a vertical cut can't compete
+
+
+MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
+CLOSED_MESHES = sorted(str(path.relative_to(MESHES)) for path in MESHES.glob("*/*.obj") if path.name != "hand_lowres.obj") if MESHES.is_dir() else []
+
+
+@pytest.mark.skipif(not CLOSED_MESHES, reason="../shared/meshes is not beside the checkout")
+@pytest.mark.parametrize("name", CLOSED_MESHES)
+def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name):
+    """On each closed shared mesh the search's energy is at most that of the three
+    planes through the centroid normal to x, y and z with their optimal directions."""
+    mesh = read_mesh(MESHES / name)
+    result = optimal_plane(mesh.vertices, mesh.faces, samples=16)
+    assert np.isfinite(result.energy) and result.energy >= 0.0
+    assert 0.0 <= result.violating_area_fraction <= 1.0
+    centre = mesh.vertices.mean(axis=0)
+    for axis in np.eye(3):
+        start = CastState(mesh.vertices, mesh.faces, axis, float(axis @ centre), axis, -axis)
+        assert result.energy <= optimal_directions(start).energy * (1 + 1e-9) + 1e-12
