@@ -26,15 +26,26 @@ SIDE_COLOURS = {1: (0.35, 0.6, 0.9), 2: (0.45, 0.8, 0.45), 0: (0.95, 0.85, 0.3)}
 VIOLATION_COLOUR = (0.9, 0.15, 0.1)
 
 
-def candidate_directions(vertices: np.ndarray, sphere_samples: int = 64) -> np.ndarray:
-    """Principal axes of the vertex cloud and a sampled half sphere, (k, 3) unit.
+def candidate_directions(vertices: np.ndarray, faces: np.ndarray, sphere_samples: int = 64, face_samples: int = 256) -> np.ndarray:
+    """Candidate casting directions (k, 3), unit (seed 002 §4): the principal axes of
+    the vertex cloud, the normals of the largest faces (the most area-weighted
+    ``face_samples``, duplicates merged) and a sampled half sphere.
 
-    A direction and its opposite test the same two-part mold, so only one of each.
+    A direction and its opposite test the same two-part mold, so only one of each is kept.
     """
     centred = vertices - vertices.mean(axis=0)
     principal = np.linalg.svd(centred, full_matrices=False)[2]
+    corners = vertices[faces]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    largest = np.argsort(-np.linalg.norm(cross, axis=1))[:face_samples]
+    normals = cross[largest] / np.linalg.norm(cross[largest], axis=1)[:, None]
     sampled = sphere_directions(2 * sphere_samples)
-    return np.vstack([principal, sampled[sampled[:, 2] >= 0]])
+    candidates = np.vstack([principal, normals, sampled[sampled[:, 2] >= 0]])
+    # One of each +-pair, then merge directions closer than 1e-6 rad.
+    flip = (candidates[:, 2] < 0) | ((candidates[:, 2] == 0) & ((candidates[:, 1] < 0) | ((candidates[:, 1] == 0) & (candidates[:, 0] < 0))))
+    candidates[flip] *= -1
+    _, first = np.unique(np.round(candidates, 6), axis=0, return_index=True)
+    return candidates[np.sort(first)]
 
 
 def minimum_draft(state: CastState) -> float:
@@ -70,7 +81,7 @@ def analyze(
         tau of the removability condition (1).
     directions : (k, 3) float, optional
         Directions to test for castability (seed 002); default
-        :func:`candidate_directions`.
+        :func:`candidate_directions` (principal axes, largest faces' normals, sampled sphere).
     resolution : int
         Pixels of the visibility test along the part's projection.
     progress : callable, optional
@@ -87,7 +98,7 @@ def analyze(
         normal, offset = np.asarray(plane[:3], dtype=np.float64), float(plane[3])
         start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
         result = optimal_directions(start)
-    tested = candidate_directions(vertices) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    tested = candidate_directions(vertices, faces) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
     castable_mask = DirectionTester(vertices, faces, resolution).castable_directions(tested)
     if progress is not None:
         progress(1, 1, f"tested {len(tested)} directions")

@@ -24,11 +24,14 @@ def test_a_box_cut_at_half_height_is_castable_with_its_side_walls_at_zero_draft(
     assert result.state.direction_1 == pytest.approx([0, 0, 1], abs=1e-4)
 
 
-def test_candidate_directions_hold_the_principal_axes():
-    points = np.random.default_rng(0).normal(size=(500, 3)) * (5.0, 1.0, 0.2)
-    directions = candidate_directions(points)
+def test_candidate_directions_hold_the_principal_axes_and_face_normals():
+    box = trimesh.creation.box(extents=(5.0, 1.0, 0.2))
+    directions = candidate_directions(box.vertices, box.faces)
     assert abs(directions[0] @ (1, 0, 0)) > 0.99
     assert np.linalg.norm(directions, axis=1) == pytest.approx(1.0)
+    for axis in np.eye(3):  # the box's face normals, each once (+-pairs merged)
+        assert (np.abs(directions @ axis) > 1 - 1e-9).sum() == 1
+    assert len(np.unique(np.round(directions, 6), axis=0)) == len(directions)
 
 
 def test_analyze_command_writes_the_report(tmp_path, capsys):
