@@ -27,6 +27,7 @@ from PySide import QtCore, QtGui
 from fabkernel_freecad import castability_analysis
 from fabkernel_freecad.commands_gui import report_error, wait_cursor
 from fabkernel_freecad.joint_gui import COMPACT_MARGIN, ERROR_STYLE, icon_path
+from fabkernel_freecad.editing_gui import EditableViewProvider
 from fabkernel_freecad.stateless import StatelessProxy
 
 COMMAND_NAME = "FabKernel_AnalyzeCastability"
@@ -102,8 +103,10 @@ def start_editing(obj, is_new: bool = False, hidden_sources=()) -> None:
     FreeCADGui.getDocument(obj.Document.Name).setEdit(obj.Name, 0)
 
 
-class ViewProviderCastabilityAnalysis(StatelessProxy):
+class ViewProviderCastabilityAnalysis(EditableViewProvider):
     """View provider proxy of FabCastabilityAnalysis: translucent plane, coloured arrows."""
+
+    edit_object = staticmethod(start_editing)
 
     def __init__(self, view_object):
         self.next_edit_is_new = False
@@ -126,14 +129,6 @@ class ViewProviderCastabilityAnalysis(StatelessProxy):
     def getIcon(self):
         return icon_path(COMMAND_NAME)
 
-    def setupContextMenu(self, view_object, menu):
-        action = menu.addAction(QtGui.QIcon(self.getIcon()), f"Edit {view_object.Object.Label}")
-        action.triggered.connect(lambda: start_editing(view_object.Object))
-        return False
-
-    def doubleClicked(self, view_object):
-        start_editing(view_object.Object)
-        return True
 
     def setEdit(self, view_object, mode=0):
         if mode != 0:
@@ -143,11 +138,6 @@ class ViewProviderCastabilityAnalysis(StatelessProxy):
         FreeCADGui.Control.showDialog(CastabilityTaskPanel(view_object.Object, is_new, hidden))
         return True
 
-    def unsetEdit(self, view_object, mode=0):
-        if mode != 0:
-            return None
-        FreeCADGui.Control.closeDialog()
-        return True
 
     def onDelete(self, view_object, subelements):
         """Delete the analysis's colours meshes with it; show its source again unless

@@ -22,7 +22,7 @@ import FreeCADGui
 from PySide import QtCore, QtGui
 
 from fabkernel_freecad import joint_features
-from fabkernel_freecad.stateless import StatelessProxy
+from fabkernel_freecad.editing_gui import EditableViewProvider
 
 RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Resources")
 JOINT_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
@@ -79,8 +79,10 @@ def start_editing(obj, is_new: bool = False) -> None:
     FreeCADGui.getDocument(obj.Document.Name).setEdit(obj.Name, 0)
 
 
-class ViewProviderJoint(StatelessProxy):
+class ViewProviderJoint(EditableViewProvider):
     """View provider proxy of FabHinge, FabBallSocket and FabSlider."""
+
+    edit_object = staticmethod(start_editing)
 
     def __init__(self, view_object):
         self.next_edit_is_new = False
@@ -102,14 +104,6 @@ class ViewProviderJoint(StatelessProxy):
             return icon_path("FabKernel")
         return icon_path(JOINT_COMMANDS[obj.Proxy.spec.joint_name])
 
-    def setupContextMenu(self, view_object, menu):
-        action = menu.addAction(QtGui.QIcon(self.getIcon()), f"Edit {view_object.Object.Label}")
-        action.triggered.connect(lambda: start_editing(view_object.Object))
-        return False
-
-    def doubleClicked(self, view_object):
-        start_editing(view_object.Object)
-        return True
 
     def setEdit(self, view_object, mode=0):
         if mode != 0:
@@ -118,11 +112,6 @@ class ViewProviderJoint(StatelessProxy):
         FreeCADGui.Control.showDialog(JointTaskPanel(view_object.Object, is_new))
         return True
 
-    def unsetEdit(self, view_object, mode=0):
-        if mode != 0:
-            return None
-        FreeCADGui.Control.closeDialog()
-        return True
 
 
 def attach_view_provider(view_object) -> ViewProviderJoint:
