@@ -99,7 +99,7 @@ def _add_analyze_parser(commands) -> None:
     analyze.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
     analyze.add_argument("-o", "--output", type=Path, help="report file (default: <mesh stem>_analysis.json here)")
     analyze.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
-    analyze.add_argument("--direction", type=_numbers(3, "direction"), action="append", help="x,y,z to test for castability; repeat; default: principal axes and 64 sampled directions")
+    analyze.add_argument("--direction", type=_numbers(3, "direction"), action="append", help="x,y,z to test for castability; repeat; default: principal axes, the largest faces' normals and 64 sampled directions")
     analyze.add_argument("--tolerance", type=_number("tolerance"), default=0.0, help="tau of the removability condition N.d >= tau (default: 0)")
     analyze.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before analysing")
     analyze.set_defaults(handler=_run_analyze)
