@@ -26,7 +26,6 @@ from fabkernel_freecad.castability_analysis import (
     find_optimal_plane,
     make_castability_analysis,
     make_colour_mesh,
-    on_plane_snapped,
     rounded_if_no_worse,
     source_triangles,
 )
@@ -177,7 +176,7 @@ class CastableStatesTest(CastabilityCase):
         vertices, faces = source_triangles(box)
         noisy = CastState(vertices, faces, (0, 0, 1), 17.0, (3e-11, -2e-11, 1), (-1e-11, 4e-12, -1))
         self.assertGreater(castability_energy(noisy), 0.0)
-        rounded = rounded_if_no_worse(noisy, vertices)
+        rounded = rounded_if_no_worse(noisy)
         self.assertEqual(castability_energy(rounded), 0.0)
         np.testing.assert_array_equal(rounded.direction_1, (0, 0, 1))
         # the box turned by 3e-7 rad about y, pulled along its turned axis: rounding the
@@ -190,7 +189,7 @@ class CastableStatesTest(CastabilityCase):
         exact = CastState(turned, faces, up, float(centre @ up), up, -up)
         naive = exact.with_(direction_1=np.round(up, 6), direction_2=np.round(-up, 6))
         self.assertGreater(castability_energy(naive), castability_energy(exact))
-        self.assertIs(rounded_if_no_worse(exact, turned, with_plane=False), exact)
+        self.assertIs(rounded_if_no_worse(exact, with_plane=False), exact)
 
 
 class VisualTest(CastabilityCase):
@@ -354,15 +353,6 @@ class SourcesTest(CastabilityCase):
         verdicts = {obj.Name: castability_analysis.can_analyse(obj) for obj in (box, sphere, sheet, analysis, colours)}
         expected = {box.Name: True, sphere.Name: True, sheet.Name: False, analysis.Name: False, colours.Name: False}
         self.assertEqual(verdicts, expected)
-
-    def test_vertices_near_the_plane_are_moved_onto_it_and_no_others(self):
-        tolerance = castability_analysis.ON_PLANE_DISTANCE
-        vertices = np.array([[0, 0, 0.5 * tolerance], [1, 0, -0.5 * tolerance], [0, 1, 2 * tolerance], [1, 1, 0.0]])
-        snapped = on_plane_snapped(vertices, np.array([0, 0, 2.0]), 0.0)
-        np.testing.assert_array_equal(snapped[:, 2], [0.0, 0.0, 2 * tolerance, 0.0])
-        np.testing.assert_array_equal(snapped[:, :2], vertices[:, :2])
-        far = vertices[2:]
-        self.assertIs(on_plane_snapped(far, np.array([0, 0, 1.0]), 0.0), far)  # nothing moved: no copy
 
 
 class SaveAndReopenTest(CastabilityCase):

@@ -59,17 +59,9 @@ TESSELLATION_DEFLECTION = 0.1
 """Largest distance (mm) between the triangles of a Part shape and its surface.
 ``Part.makeTorus(20, 5)`` gives 31,752 triangles in 0.3 s (0.02 s once OCCT
 has cached the triangulation), which the analysis evaluates in ~0.2 s."""
-ON_PLANE_DISTANCE = TOLERANCES.distance
-"""Vertices closer to the cut plane than this (mm) are moved onto it before the
-energy is evaluated. A mesh stores float32 coordinates, so a vertex ring that
-lies on the plane by construction (a sphere's equator) sits ~1e-16 mm off it,
-and the kernel would count the ring's faces as cut with a sliver on the wrong
-side: ``Mesh.createSphere(10, 50)`` cut at z = 0 with d = +-z had 172 of its
-4,900 faces "violating" and E = 3e-16. (The kernel should do this itself;
-see :func:`on_plane_snapped`.)"""
 SEARCH_DECIMALS = 6
 """The plane and directions a search finds are written back rounded to this many
-decimals (unit-vector components; the offset in mm, i.e. to TOLERANCES.distance)
+decimals (unit-vector components; the offset in mm, i.e. to 1e-6 mm, the kernel's distance tolerance)
 when that does not raise E. L-BFGS stops with ~1e-11 of noise in its vectors,
 so a state that is castable in exact arithmetic (a box pulled along an axis)
 came back with E ~ 1e-20 and every wall "violating" by 1e-11; rounded to
@@ -184,29 +176,6 @@ def checked_triangles(source) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces
 
 
-def on_plane_snapped(vertices: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray:
-    """``vertices`` (n, 3), mm, with those within :data:`ON_PLANE_DISTANCE` of the
-    plane ``normal . x = offset`` projected onto it (a copy if any moved).
-
-    Exact for a plane whose normal is a coordinate axis; for others the
-    projected vertices keep a rounding residue (~1e-15 mm). A kernel-side
-    test ``|n.x - o| <= tolerance`` in :func:`kernel.castability.face_geometry`
-    would be exact in every case.
-    """
-    unit = np.asarray(normal, dtype=np.float64)
-    length = float(np.linalg.norm(unit))
-    if not np.isfinite(length) or length == 0.0:
-        return vertices  # CastState names the bad normal
-    unit = unit / length
-    distances = vertices @ unit - offset
-    near = (np.abs(distances) <= ON_PLANE_DISTANCE) & (distances != 0.0)
-    if not near.any():
-        return vertices
-    snapped = vertices.copy()
-    snapped[near] -= distances[near, None] * unit
-    return snapped
-
-
 def plane_and_directions(obj) -> dict[str, object]:
     """The state's inputs read from the properties: plane_normal, plane_offset (mm),
     direction_1, direction_2 (3,) float arrays, tolerance (a cosine)."""
@@ -220,27 +189,22 @@ def plane_and_directions(obj) -> dict[str, object]:
 
 
 def cast_state(obj, vertices: np.ndarray, faces: np.ndarray) -> CastState:
-    """The kernel state of analysis ``obj`` on the given triangles (see :data:`ON_PLANE_DISTANCE`).
+    """The kernel state of analysis ``obj`` on the given triangles.
+
+    Vertices within ``TOLERANCES.distance`` of the plane count as on it (the
+    kernel's rule), so a tessellated sphere's equator ring splits nothing.
 
     Raises
     ------
     ValueError
         A zero or non-finite vector, a tolerance outside [0, 1) (the kernel's message).
     """
-    inputs = plane_and_directions(obj)
-    snapped = on_plane_snapped(vertices, inputs["plane_normal"], inputs["plane_offset"])
-    return CastState(snapped, faces, **inputs)
+    return CastState(vertices, faces, **plane_and_directions(obj))
 
 
-def _snapped(state: CastState, vertices: np.ndarray) -> CastState:
-    """``state`` on ``vertices`` (n, 3), mm, snapped to its plane as :func:`cast_state` does."""
-    return state.with_(vertices=on_plane_snapped(vertices, state.plane_normal, state.plane_offset))
-
-
-def rounded_if_no_worse(state: CastState, vertices: np.ndarray, with_plane: bool = True) -> CastState:
+def rounded_if_no_worse(state: CastState, with_plane: bool = True) -> CastState:
     """``state`` with its directions (and, ``with_plane``, its plane) rounded to
-    :data:`SEARCH_DECIMALS`, unless that raises the energy as the analysis
-    evaluates it (on ``vertices``, (n, 3) mm, snapped to the plane)."""
+    :data:`SEARCH_DECIMALS`, unless that raises the energy."""
     rounded = state.with_(
         direction_1=np.round(state.direction_1, SEARCH_DECIMALS),
         direction_2=np.round(state.direction_2, SEARCH_DECIMALS),
@@ -250,7 +214,7 @@ def rounded_if_no_worse(state: CastState, vertices: np.ndarray, with_plane: bool
             plane_normal=np.round(state.plane_normal, SEARCH_DECIMALS),
             plane_offset=round(float(state.plane_offset), SEARCH_DECIMALS),
         )
-    if castability_energy(_snapped(rounded, vertices)) <= castability_energy(_snapped(state, vertices)):
+    if castability_energy(rounded) <= castability_energy(state):
         return rounded
     return state
 
@@ -259,7 +223,7 @@ def face_classes(state: CastState, geometry=None) -> np.ndarray:
     """Class of each face (m,) int: 1 / 2 removable towards d1 / d2, 0 cut by the plane, -1 violating."""
     geometry = geometry or face_geometry(state)
     classes = face_sides(state, geometry)
-    classes[violating_faces(state, geometry)] = VIOLATING
+    classes[violating_faces(state, geometry, TOLERANCES.removability)] = VIOLATING
     return classes
 
 
@@ -356,14 +320,14 @@ class AnalysisResult:
 
     @property
     def castable(self) -> bool:
-        """E == 0 (2): every face removable on its side."""
-        return self.energy == 0.0
+        """Every face removable on its side (beyond the kernel's numerical slack)."""
+        return self.violating_faces == 0
 
 
 def evaluate(state: CastState) -> AnalysisResult:
     """Energy, violating area share, face classes and visual of ``state``."""
     geometry = face_geometry(state)
-    fraction = violating_area(state, geometry) / float(geometry.areas.sum())
+    fraction = violating_area(state, geometry, TOLERANCES.removability) / float(geometry.areas.sum())
     return AnalysisResult(state, castability_energy(state), fraction, face_classes(state, geometry), state_visual(state))
 
 
@@ -404,7 +368,7 @@ def add_analysis_properties(obj) -> None:
             "FaceClasses",
             "Per triangle: 1 removable towards d1, 2 towards d2, 0 cut by the plane, -1 violating",
         ),
-        ("App::PropertyBool", "Castable", "E == 0: every triangle is removable on its side"),
+        ("App::PropertyBool", "Castable", "every triangle is removable on its side (by more than the 1e-9 numerical slack)"),
     )
     for property_type, name, tooltip in results:
         obj.addProperty(property_type, name, RESULT_GROUP, tooltip)
@@ -550,7 +514,7 @@ def find_optimal_plane(obj, progress: Progress | None = None) -> SearchResult:
     """
     vertices, faces = checked_triangles(obj.Source)
     result = optimal_plane(vertices, faces, tolerance=float(obj.Tolerance), progress=progress)
-    _write_state(obj, rounded_if_no_worse(result.state, vertices))
+    _write_state(obj, rounded_if_no_worse(result.state))
     return result
 
 
@@ -565,5 +529,5 @@ def find_optimal_directions(obj) -> SearchResult:
     """
     vertices, faces = checked_triangles(obj.Source)
     result = optimal_directions(cast_state(obj, vertices, faces))
-    _write_directions(obj, rounded_if_no_worse(result.state, vertices, with_plane=False))
+    _write_directions(obj, rounded_if_no_worse(result.state, with_plane=False))
     return result

@@ -468,7 +468,7 @@ class CastabilityTaskPanel:
         self.result_labels["Energy"].setText(f"{obj.Energy:.6g} mm\u00b2")
         self.result_labels["ViolatingArea"].setText(f"{100.0 * obj.ViolatingAreaFraction:.4g} %")
         self.result_labels["ViolatingFaces"].setText(f"{obj.ViolatingFaces} of {triangles}")
-        self.result_labels["Castable"].setText("yes (E = 0)" if obj.Castable else "no (E > 0)")
+        self.result_labels["Castable"].setText("yes" if obj.Castable else "no")
 
     # --- OK / Cancel ---------------------------------------------------------------------
 
