@@ -16,7 +16,7 @@ from pathlib import Path
 
 from kernel.castability import CastState, face_sides, violating_faces
 from kernel.render import gauss_sphere_image, render_mesh, side_by_side, write_png
-from kernel.castability_search import SearchResult, optimal_directions, optimal_plane, sphere_directions
+from kernel.castability_search import SearchResult, best_state, sphere_directions
 from kernel.parting import DEFAULT_RESOLUTION, DirectionTester, draft_angles
 
 Progress = Callable[[int, int, str], None]
@@ -92,12 +92,7 @@ def analyze(
     (SearchResult, dict)
         The state with its energy, and the report.
     """
-    if plane is None:
-        result = optimal_plane(vertices, faces, tolerance=tolerance, progress=progress)
-    else:
-        normal, offset = np.asarray(plane[:3], dtype=np.float64), float(plane[3])
-        start = CastState(vertices, faces, normal, offset, normal, -normal, tolerance)
-        result = optimal_directions(start)
+    result = best_state(vertices, faces, plane, tolerance, progress)
     tested = candidate_directions(vertices, faces) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
     castable_mask = DirectionTester(vertices, faces, resolution).castable_directions(tested)
     if progress is not None:

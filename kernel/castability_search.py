@@ -171,3 +171,18 @@ def optimal_plane(
         if progress is not None:
             progress(len(normals) * offsets + rank + 1, total, "refining")
     return best
+
+
+def best_state(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    plane: tuple[float, float, float, float] | None = None,
+    tolerance: float = 0.0,
+    progress: Progress | None = None,
+) -> SearchResult:
+    """The optimal directions for ``plane`` (nx, ny, nz, offset: n.x = offset, mm),
+    or without it the globally optimal plane with its directions."""
+    if plane is None:
+        return optimal_plane(vertices, faces, tolerance=tolerance, progress=progress)
+    normal, offset = np.asarray(plane[:3], dtype=np.float64), float(plane[3])
+    return optimal_directions(CastState(vertices, faces, normal, offset, normal, -normal, tolerance))

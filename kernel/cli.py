@@ -3,6 +3,7 @@
     fabkernel joint hinge --radius 5 --length 40 --clearance 0.3 \\
         --min-angle -90 --max-angle 90 -o hinge.step -o hinge.stl
     fabkernel analyze part.obj --plane 0,0,1,0 -o part_analysis.json
+    fabkernel mold part.obj -o part_mold --wall 8 --keys 4 --cavities 2x2
     fabkernel demo -o demo_out
 
 Bad parameters print the rule they break and exit with status 2 before
@@ -22,10 +23,14 @@ from kernel import __version__
 from kernel.booleans import GeometryError
 from kernel.cast_analysis import analyze, write_pictures
 from kernel.export import atomic_write
+from kernel.castability_search import best_state
 from kernel.demo import format_table, run_demo
+from kernel.demolding import mold_demolding
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
 from kernel.joints import JOINT_TYPES
 from kernel.mesh_io import read_mesh
+from kernel.mold_box import MoldBox, build_mold
+from kernel.mold_output import mold_report, write_mold
 from kernel.parameters import field_info
 from kernel.scad import OpenScadError
 
@@ -105,6 +110,51 @@ def _add_analyze_parser(commands) -> None:
     analyze.set_defaults(handler=_run_analyze)
 
 
+def _whole_number(field_name: str):
+    """argparse type that names the parameter when a value is not a whole number."""
+
+    def parse(text: str) -> int:
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{field_name} = {text!r}: must be a whole number") from None
+
+    return parse
+
+
+def _grid(text: str) -> tuple[int, int]:
+    """argparse type for ``COLUMNSxROWS``, e.g. ``2x2``."""
+    try:
+        columns, rows = (int(part) for part in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"cavities = {text!r}: must be COLUMNSxROWS, e.g. 2x2") from None
+    return columns, rows
+
+
+MOLD_GRID_FIELDS = ("columns", "rows")
+"""MoldBox fields set together by ``--cavities``."""
+
+
+def _add_mold_parser(commands) -> None:
+    mold = commands.add_parser("mold", help="two-piece mold box of a castable mesh (STL, 3MF, JSON report)")
+    mold.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
+    mold.add_argument("-o", "--output", type=Path, help="output folder, created if missing (default: <mesh stem>_mold)")
+    mold.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
+    mold.add_argument("--cavities", type=_grid, default=(1, 1), metavar="CxR", help="cavities: C side by side, R stacked along the pour direction (default: 1x1)")
+    mold.add_argument("--pour", type=_numbers(3, "pour"), help="pour direction x,y,z (projected on the plane); default: +z, or the longest in-plane axis for a horizontal plane")
+    mold.add_argument("--spout", type=_numbers(3, "spout"), help="x,y,z (mm) near which the spout leaves the parting line; default: its highest point")
+    mold.add_argument("--proof-step", type=_number("proof_step"), default=0.5, help="step (mm) of the demolding proof by translation (default: 0.5)")
+    mold.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before building")
+    for name, default, meta in field_info(MoldBox):
+        if name in MOLD_GRID_FIELDS:
+            continue
+        unit = f" [{meta['unit']}]" if meta["unit"] else ""
+        parse = _whole_number(name) if meta["unit"] == "" else _number(name)
+        mold.add_argument(_option(name), dest=name, type=parse, default=default, metavar="VALUE",
+                          help=f"{meta['description']}{unit} (default: {default})")
+    mold.set_defaults(handler=_run_mold)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``fabkernel``."""
     parser = argparse.ArgumentParser(prog="fabkernel", description="Turns shapes into things that can be made.")
@@ -115,6 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     for command, joint_name in JOINT_COMMANDS.items():
         _add_joint_parser(joints, command, joint_name)
     _add_analyze_parser(commands)
+    _add_mold_parser(commands)
     demo = commands.add_parser("demo", help="write every joint in every format and print their figures")
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)
@@ -149,6 +200,32 @@ def _run_analyze(arguments: argparse.Namespace) -> int:
           f"minimum draft {report['minimum_draft_degrees']:.2f} deg, "
           f"{len(report['castable_directions'])} of {report['directions_tested']} directions castable")
     for path in (*pictures, output):
+        print(path)
+    return 0
+
+
+def _run_mold(arguments: argparse.Namespace) -> int:
+    values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
+    box = MoldBox(**values, columns=arguments.cavities[0], rows=arguments.cavities[1])
+    output = arguments.output or Path(f"{arguments.mesh.stem}_mold")
+    if not output.parent.is_dir():
+        raise ValueError(f"output {output}: folder {output.parent} does not exist")
+    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    result = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=_report_progress)
+    mold = build_mold(result.state, box, up=arguments.pour, spout_at=arguments.spout, progress=_report_progress)
+    traces = mold_demolding(mold, arguments.proof_step)
+    locked = [name for name, trace in traces.items() if not trace.clear]
+    if locked:
+        worst = max(traces[name].largest_interference for name in locked)
+        raise GeometryError(f"the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm^3 of interference); no mold written")
+    report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **mold_report(mold, traces)}
+    output.mkdir(exist_ok=True)
+    written = write_mold(mold, output, arguments.mesh.stem, report)
+    volumes = report["volumes_mm3"]
+    print(f"block {' x '.join(f'{size:.1f}' for size in report['block_size_mm'])} mm, halves {volumes['half_1']:.0f} + "
+          f"{volumes['half_2']:.0f} mm3, cavities {volumes['cavities']:.0f} mm3, minimum wall {report['minimum_wall_mm']:.2f} mm, "
+          f"{len(mold.keys)} keys, {len(mold.slits)} slits, {len(report['vents'])} vents; demolding proof clear")
+    for path in written:
         print(path)
     return 0
 

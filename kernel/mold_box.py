@@ -1,0 +1,428 @@
+"""Two-piece rigid mold boxes: a block minus the cast, split at the cut plane.
+
+Seed ``000_4a6205648933b786`` §7 made its molds by hand: a cube block minus
+the cast, cut at the plane, with spouts (an inlet and an overflow), wedge
+slits to pry the halves open (its Fig. 14) and, in its Fig. 3, several
+cavities in one block. :func:`build_mold` does it from a castable state of
+:mod:`kernel.castability`, with manifold3d booleans:
+
+- the block is aligned to the plane's frame (:mod:`kernel.parting_line`) and
+  encloses the cavities with a wall margin;
+- the cavities are the cast (scaled for shrinkage about a point of the
+  plane), laid out in a grid in the plane with a minimum wall between them;
+- a pour spout (a funnel) runs up from the parting line's highest point of
+  each column's top cavity to the top face; the cavities of a column are
+  joined by runners, and optional vents leave from other local maxima;
+- wedge slits are notched into the side faces at the plane, keys (bumps on
+  half 2, sockets in half 1) sit in the wall outside the cavities.
+
+Why the halves come off: when no face violates the removability condition
+on its side and d1 points away from the plane (d1 . n > 0), every line
+parallel to d1 meets the cast's part above the plane in one interval that
+starts at the plane (above the plane it can only enter the part through the
+section, whose outward normal -n faces against d1). So half 1, moving along
+d1, never meets the cast again; the drafted channels keep that property
+(:mod:`kernel.mold_features`) and so does their union with the cast. Keys
+release because both d1 and -d2 lie within their taper of the normal.
+:mod:`kernel.demolding` checks all of it by translation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields, replace
+
+import manifold3d
+import numpy as np
+
+from kernel.booleans import GeometryError
+from kernel.castability import CastState, castability_energy, face_geometry, violating_area, violating_faces
+from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
+from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_frustum, drafted_half
+from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, check_positive, parameter, require
+from kernel.parting_line import MoldFrame, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
+from kernel.tolerances import TOLERANCES
+
+Progress = Callable[[int, int, str], None]
+
+MINIMUM_LIFT_DEGREES = 80.0
+"""A removal direction may lean at most this far from the plane normal (without
+keys): beyond it, drafted channels and the lift off the plane get too flat."""
+
+
+class NotCastableError(ValueError):
+    """The state can't be demolded: no mold is built.
+
+    Attributes
+    ----------
+    energy : float, mm^2
+        Castability energy (2) of the state.
+    violating_area_fraction : float
+        Share (0..1) of the surface that violates the removability condition.
+    """
+
+    def __init__(self, energy: float, violating_area_fraction: float, faces: int):
+        self.energy = energy
+        self.violating_area_fraction = violating_area_fraction
+        super().__init__(
+            f"not castable in a two-piece mold: energy {energy:.6g} mm^2, {faces} faces "
+            f"({100 * violating_area_fraction:.2f} % of the area) violate N.d >= 0 on their side; "
+            "no mold written. Try another cut plane (`fabkernel analyze` finds the optimal one) "
+            "or deform the shape until its energy is 0 (seed 000 §5)."
+        )
+
+
+@dataclass(frozen=True)
+class MoldBox:
+    """Parameters of a two-piece mold box (mm, degrees, percent).
+
+    Defaults are common practice for printed molds of resin, foam or candy.
+    """
+
+    wall: float = parameter(8.0, UNIT_LENGTH, "", "wall between the cavities and the block's outer faces")
+    cavity_wall: float = parameter(6.0, UNIT_LENGTH, "", "minimum wall between two cavities")
+    columns: int = parameter(1, "", "", "cavities side by side (across the pour direction)")
+    rows: int = parameter(1, "", "", "cavities stacked along the pour direction, joined by runners")
+    shrinkage: float = parameter(0.0, "%", "", "scale of the cavity for the material's shrinkage")
+    spout_radius: float = parameter(2.5, UNIT_LENGTH, "", "pour spout radius at the cavity (runners too)")
+    spout_outer_radius: float = parameter(4.0, UNIT_LENGTH, "", "pour spout radius at the outside (a funnel)")
+    vents: int = parameter(0, "", "", "vents per cavity, at the parting line's other local maxima")
+    vent_radius: float = parameter(1.0, UNIT_LENGTH, "", "vent radius")
+    slits: int = parameter(2, "", "", "wedge slits on the side faces at the plane")
+    slit_width: float = parameter(4.0, UNIT_LENGTH, "", "wedge slit opening across the plane")
+    slit_depth: float = parameter(3.0, UNIT_LENGTH, "", "wedge slit depth into the block")
+    slit_length: float = parameter(12.0, UNIT_LENGTH, "", "wedge slit length along the face")
+    slit_clearance: float = parameter(3.0, UNIT_LENGTH, "", "minimum distance from a wedge slit to the cavities")
+    keys: int = parameter(4, "", "", "registration keys")
+    key_radius: float = parameter(3.0, UNIT_LENGTH, "", "key bump radius at the plane")
+    key_height: float = parameter(2.5, UNIT_LENGTH, "", "key bump height")
+    key_taper: float = parameter(45.0, UNIT_ANGLE, "", "key slant faces' angle to the plane normal")
+    key_clearance: float = parameter(0.3, UNIT_LENGTH, "", "gap between key bump and socket")
+    key_wall: float = parameter(2.0, UNIT_LENGTH, "", "minimum wall between a key socket and the cavities or edges")
+    channel_sides: int = parameter(32, "", "", "polygon sides of channels (rounded up to a multiple of 4)")
+    key_sides: int = parameter(24, "", "", "polygon sides of keys")
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if item.metadata["unit"] == "":
+                require(isinstance(value, int) and not isinstance(value, bool), item.name, value, "must be a whole number")
+                require(value >= 0, item.name, value, "must be >= 0")
+            elif item.name != "shrinkage":
+                check_positive(item.name, value)
+        require(self.columns >= 1 and self.rows >= 1, "cavities", (self.columns, self.rows), "needs at least 1 x 1")
+        require(self.channel_sides >= 8 and self.key_sides >= 6, "sides", (self.channel_sides, self.key_sides), "channels need >= 8, keys >= 6")
+        require(-50.0 < check_number("shrinkage", self.shrinkage) < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
+        require(self.spout_outer_radius >= self.spout_radius, "spout_outer_radius", self.spout_outer_radius, f"must be >= spout_radius = {self.spout_radius}")
+        require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
+                f"plus slit_clearance ({self.slit_clearance}) must fit in the wall ({self.wall})")
+        require(self.key_taper < 90.0, "key_taper", self.key_taper, "must be < 90 degrees")
+        top = self.key_radius * math.cos(math.pi / self.key_sides) - self.key_height * math.tan(math.radians(self.key_taper))
+        require(top > 0, "key_height", self.key_height, f"the key would end in a point below it: at most "
+                f"{self.key_radius * math.cos(math.pi / self.key_sides) / math.tan(math.radians(self.key_taper)):.3g} mm for this radius and taper")
+        socket = RegistrationKey(np.zeros(2), self.key_radius, self.key_height, self.key_taper, self.key_clearance, self.key_sides).socket_radius
+        require(socket + self.key_wall <= self.wall, "key_radius", self.key_radius,
+                f"the socket (radius {socket:.3g} with clearance {self.key_clearance}) plus key_wall ({self.key_wall}) must fit in the wall ({self.wall})")
+
+
+@dataclass(frozen=True)
+class Mold:
+    """A built mold: both halves, what is poured, and where every feature is.
+
+    Attributes
+    ----------
+    state : CastState
+        The (shrinkage-scaled) state the mold was built for.
+    frame : MoldFrame
+    box : MoldBox
+    block_low, block_high : (3,) float, mm
+        Corners of the block in frame coordinates (across, up, height).
+    half_1, half_2 : manifold3d.Manifold
+        Half 1 (the normal's side, removal direction d1, key sockets) and
+        half 2 (removal direction d2, key bumps).
+    cavities : tuple of manifold3d.Manifold
+        The cast copies.
+    casting : manifold3d.Manifold
+        What sets in the mold: cavities and channels, inside the block.
+    channels, slits, keys : tuples of Channel, WedgeSlit, RegistrationKey
+    cavity_offsets : (k, 2) float, mm
+        (across, up) offset of each cavity.
+    """
+
+    state: CastState
+    frame: MoldFrame
+    box: MoldBox
+    block_low: np.ndarray
+    block_high: np.ndarray
+    half_1: manifold3d.Manifold
+    half_2: manifold3d.Manifold
+    cavities: tuple
+    casting: manifold3d.Manifold
+    channels: tuple
+    slits: tuple
+    keys: tuple
+    cavity_offsets: np.ndarray
+    minimum_wall: dict = field(default_factory=dict)
+
+    @property
+    def block_size(self) -> np.ndarray:
+        """(3,) mm: across, up, along the normal."""
+        return self.block_high - self.block_low
+
+    @property
+    def block(self) -> manifold3d.Manifold:
+        """The uncut block (world coordinates)."""
+        return _block_solid(self.frame, self.block_low, self.block_high)
+
+
+def check_castable(state: CastState) -> None:
+    """Raise :class:`NotCastableError` unless no face violates (1) beyond
+    ``TOLERANCES.removability`` on its side."""
+    geometry = face_geometry(state)
+    slack = TOLERANCES.removability
+    violating = violating_faces(state, geometry, slack)
+    if violating.any():
+        fraction = violating_area(state, geometry, slack) / float(geometry.areas.sum())
+        raise NotCastableError(castability_energy(state), fraction, int(violating.sum()))
+
+
+def _check_directions(state: CastState, box: MoldBox) -> None:
+    limit = box.key_taper if box.keys else MINIMUM_LIFT_DEGREES
+    for name, direction, side in (("direction_1", state.direction_1, 1.0), ("direction_2", state.direction_2, -1.0)):
+        lean = math.degrees(math.acos(float(np.clip(side * direction @ state.plane_normal, -1.0, 1.0))))
+        if lean >= limit:
+            reason = f"the keys' taper ({box.key_taper} deg) would lock; raise key_taper or use no keys" if box.keys else "it must point away from the plane"
+            raise ParameterError(name, np.round(direction, 6).tolist(), f"leans {lean:.1f} deg from the plane normal: {reason}")
+
+
+def _scaled_state(state: CastState, frame: MoldFrame, shrinkage: float) -> CastState:
+    factor = 1.0 + shrinkage / 100.0
+    return state.with_(vertices=frame.origin + (state.vertices - frame.origin) * factor)
+
+
+def _cavity_offsets(local: np.ndarray, box: MoldBox) -> np.ndarray:
+    """(columns * rows, 2) mm offsets in the plane, row by row from the bottom."""
+    extent = np.ptp(local[:, :2], axis=0) + box.cavity_wall
+    columns = (np.arange(box.columns) - (box.columns - 1) / 2) * extent[0]
+    rows = (np.arange(box.rows) - (box.rows - 1) / 2) * extent[1]
+    return np.array([(across, up) for up in rows for across in columns])
+
+
+def _block_solid(frame: MoldFrame, low: np.ndarray, high: np.ndarray) -> manifold3d.Manifold:
+    cube = manifold3d.Manifold.cube(tuple(high - low))
+    matrix = np.column_stack([frame.across, frame.up, frame.normal, frame.to_world(low[None])[0]])
+    return cube.transform(matrix)
+
+
+def _column_channels(segments: np.ndarray, offsets: np.ndarray, box: MoldBox, top: float, spout_at) -> list[Channel]:
+    """Spout and runners of every column: up from each cavity's start point to the next cavity, the top one out."""
+    if spout_at is None:
+        start = highest_point(segments)
+    else:
+        start = nearest_point(segments, spout_at)
+        if first_crossing_above(segments, start) is not None:
+            raise ParameterError("spout point", np.round(spout_at, 4).tolist(),
+                                 "the channel up from the nearest parting-line point would run through the cast; pick a point on its top")
+    channels = []
+    for column in range(box.columns):
+        for row in range(box.rows):
+            offset = offsets[row * box.columns + column]
+            begin = start + offset - (0.0, box.spout_radius)
+            if row + 1 < box.rows:
+                above = offsets[(row + 1) * box.columns + column]
+                meets = first_crossing_above(segments + above, start + offset)
+                channels.append(Channel("runner", begin, np.array([begin[0], meets + box.spout_radius]), box.spout_radius, box.spout_radius))
+            else:
+                channels.append(Channel("spout", begin, np.array([begin[0], top + EMBED]), box.spout_radius, box.spout_outer_radius))
+    return channels
+
+
+def _vents(segments: np.ndarray, offsets: np.ndarray, box: MoldBox, top: float, taken: list[Channel]) -> list[Channel]:
+    """Up to ``box.vents`` vents per cavity whose way up leaves the block without meeting a cavity."""
+    everything = np.concatenate([segments + offset for offset in offsets])
+    spacing = box.spout_outer_radius + box.vent_radius + 2.0
+    vents: list[Channel] = []
+    for offset in offsets:
+        added = 0
+        for point in local_maxima(segments + offset, spacing):
+            if added == box.vents:
+                break
+            starts = [channel.start + (0.0, channel.start_radius) for channel in taken + vents]
+            if any(abs(point[0] - other[0]) < spacing and point[1] <= other[1] + spacing for other in starts):
+                continue
+            if first_crossing_above(everything, point) is not None:
+                continue
+            begin = point - (0.0, box.vent_radius)
+            vents.append(Channel("vent", begin, np.array([begin[0], top + EMBED]), box.vent_radius, box.vent_radius))
+            added += 1
+    return vents
+
+
+def _slits(box: MoldBox, low: np.ndarray, high: np.ndarray) -> list[WedgeSlit]:
+    """``box.slits`` wedge slits, alternately on the +across and -across faces, spread along up."""
+    slits = []
+    for face_side, count in ((1, (box.slits + 1) // 2), (-1, box.slits // 2)):
+        if count == 0:
+            continue
+        pitch = (high[1] - low[1]) / count
+        require(box.slit_length < pitch, "slit_length", box.slit_length, f"{count} slits on a face need at most {pitch:.3g} mm each")
+        face = high[0] if face_side > 0 else low[0]
+        for index in range(count):
+            centre = low[1] + (index + 0.5) * pitch
+            slits.append(WedgeSlit(face_side, float(face), float(centre), box.slit_width, box.slit_depth, box.slit_length))
+    return slits
+
+
+def _key_candidates(low: np.ndarray, high: np.ndarray, inset: float, spacing: float = 1.0) -> np.ndarray:
+    """Points (k, 2) on rectangles inset from the block outline by ``inset`` and more, 1 mm apart."""
+    points = []
+    for ring in np.arange(inset, inset + 4.0, spacing):
+        a0, a1, u0, u1 = low[0] + ring, high[0] - ring, low[1] + ring, high[1] - ring
+        if a1 <= a0 or u1 <= u0:
+            break
+        for x in np.arange(a0, a1 + 1e-9, spacing):
+            points += [(x, u0), (x, u1)]
+        for y in np.arange(u0, u1 + 1e-9, spacing):
+            points += [(a0, y), (a1, y)]
+    return np.unique(np.array(points).reshape(-1, 2), axis=0)
+
+
+def _keys(box: MoldBox, frame: MoldFrame, low, high, obstacles: manifold3d.Manifold) -> list[RegistrationKey]:
+    """``box.keys`` keys as far apart as possible, each at least ``key_wall`` from
+    the cavities, channels, slits and edges (exact distance query)."""
+    if box.keys == 0:
+        return []
+    template = RegistrationKey(np.zeros(2), box.key_radius, box.key_height, box.key_taper, box.key_clearance, box.key_sides)
+    reach = template.socket_radius + box.key_wall
+    candidates = _key_candidates(low, high, reach)
+    vertices = frame.to_local(to_arrays(obstacles)[0])
+    slab = (vertices[:, 2] > -EMBED - box.key_wall) & (vertices[:, 2] < box.key_height + box.key_clearance + box.key_wall)
+    near = vertices[slab, :2]
+    if len(near):
+        gaps = np.array([np.min(np.linalg.norm(near - point, axis=1)) for point in candidates])
+        candidates = candidates[gaps >= reach]
+    chosen: list[RegistrationKey] = []
+    centre = 0.5 * (low[:2] + high[:2])
+    spread = np.linalg.norm(candidates - centre, axis=1)
+    while len(chosen) < box.keys and len(candidates):
+        key = replace(template, centre=candidates[int(np.argmax(spread))])
+        solid = union([key.socket(frame), key.bump(frame)])
+        if solid.min_gap(obstacles, box.key_wall) >= box.key_wall:
+            chosen.append(key)
+            spread = np.minimum(spread, np.linalg.norm(candidates - key.centre, axis=1))
+            spread[spread < 2 * template.socket_radius + box.key_wall] = -np.inf
+        else:
+            spread[int(np.argmax(spread))] = -np.inf
+        if not np.isfinite(spread.max()):
+            break
+    if len(chosen) < box.keys:
+        raise ParameterError("keys", box.keys, f"only {len(chosen)} keys of radius {box.key_radius} mm fit in the "
+                             f"{box.wall} mm wall; use a thicker wall, smaller keys or fewer keys")
+    return chosen
+
+
+def _minimum_wall(cavities: list, frame: MoldFrame, low, high, cutters: manifold3d.Manifold, search: float) -> dict:
+    """Thinnest wall (mm) from each cavity to the block faces, the key sockets and
+    slits, and the other cavities (exact distance queries, capped at ``search``)."""
+    to_faces, to_features, between = [], [], []
+    for index, cavity in enumerate(cavities):
+        local = frame.to_local(to_arrays(cavity)[0])
+        to_faces.append(float(min((local - low).min(), (high - local).min())))
+        if not cutters.is_empty():
+            to_features.append(cavity.min_gap(cutters, search))
+        between += [cavity.min_gap(other, search) for other in cavities[index + 1:]]
+    walls = {"to_block_faces": min(to_faces)}
+    if to_features:
+        walls["to_keys_and_slits"] = min(to_features)
+    if between:
+        walls["between_cavities"] = min(between)
+    return walls
+
+
+def _one_piece(half: manifold3d.Manifold, what: str) -> manifold3d.Manifold:
+    """The one solid piece of a half, without the zero-volume slivers booleans can
+    leave where the cast touches the cut plane."""
+    pieces = solid_pieces(checked(half, what), TOLERANCES.interference_volume)
+    if len(pieces) != 1:
+        raise GeometryError(f"{what} came out in {len(pieces)} pieces: the cavity cuts through the block; use a thicker wall")
+    return pieces[0]
+
+
+def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=None, progress: Progress | None = None) -> Mold:
+    """Build the two-piece mold of a castable state.
+
+    Parameters
+    ----------
+    state : CastState
+        Closed outward cast (mm), cut plane and removal directions; its
+        tolerance is ignored (demolding needs N.d >= 0).
+    box : MoldBox, optional
+        Parameters; default :class:`MoldBox`.
+    up : (3,) float, optional
+        Pour direction (projected on the plane); default
+        :func:`kernel.parting_line.default_up`.
+    spout_at : (3,) float, optional
+        Point (mm) near which the spout leaves the parting line; default its
+        highest point along ``up``.
+    progress : callable, optional
+        ``progress(done, total, message)``.
+
+    Raises
+    ------
+    NotCastableError
+        Some face violates the removability condition on its side.
+    ParameterError
+        A removal direction leans too far from the normal, or the features
+        don't fit (the message says which and how to fix it).
+    GeometryError
+        A boolean failed, or a half came out in several pieces.
+    """
+    box = box or MoldBox()
+    steps = 6
+    report = progress or (lambda done, total, message: None)
+    report(0, steps, "checking castability")
+    state = state.with_(tolerance=0.0)
+    check_castable(state)
+    _check_directions(state, box)
+    frame = mold_frame(state.vertices, state.plane_normal, state.plane_offset, up)
+    state = _scaled_state(state, frame, box.shrinkage)
+    local = frame.to_local(state.vertices)
+    offsets = _cavity_offsets(local, box)
+    extents = np.array([local.min(axis=0), local.max(axis=0)])
+    low = np.append(extents[0, :2] + offsets.min(axis=0), extents[0, 2]) - box.wall
+    high = np.append(extents[1, :2] + offsets.max(axis=0), extents[1, 2]) + box.wall
+
+    report(1, steps, "cavities and channels")
+    cast = to_manifold(state.vertices, state.faces, "cast")
+    cavities = [translated(cast, frame.to_world(offset[None])[0] - frame.origin) for offset in offsets]
+    segments = parting_segments(state.vertices, state.faces, frame)
+    spout_local = None if spout_at is None else frame.to_local(np.asarray(spout_at, dtype=np.float64)[None])[0, :2]
+    channels = _column_channels(segments, offsets, box, high[1], spout_local)
+    channels += _vents(segments, offsets, box, high[1], list(channels)) if box.vents else []
+    drafted = []
+    for channel in channels:
+        frustum = channel_frustum(channel, frame, 4 * math.ceil(box.channel_sides / 4))
+        reach = max(channel.start_radius, channel.end_radius)
+        drafted += [drafted_half(frustum, frame, 1, state.direction_1, reach), drafted_half(frustum, frame, -1, state.direction_2, reach)]
+    void = checked(union(cavities + drafted), "cavities and channels")
+
+    report(2, steps, "slits and keys")
+    slits = _slits(box, low, high)
+    slit_solids = [slit.solid(frame) for slit in slits]
+    keys = _keys(box, frame, low, high, union([void, *slit_solids]))
+    sockets = [key.socket(frame) for key in keys]
+    bumps = [key.bump(frame) for key in keys]
+
+    report(3, steps, "halves")
+    block = _block_solid(frame, low, high)
+    offset = float(frame.normal @ frame.origin)
+    block_1, block_2 = block.split_by_plane(tuple(frame.normal), offset)
+    half_1 = _one_piece(block_1 - union([void, *sockets, *slit_solids]), "mold half 1")
+    half_2 = _one_piece(union([block_2, *bumps]) - union([void, *slit_solids]), "mold half 2")
+
+    report(4, steps, "measuring walls")
+    walls = _minimum_wall(cavities, frame, low, high, union([*sockets, *slit_solids]), 2 * box.wall)
+    casting = manifold3d.Manifold.compose(solid_pieces(checked(void ^ block, "casting"), TOLERANCES.interference_volume))
+    report(steps, steps, "done")
+    return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), casting, tuple(channels), tuple(slits), tuple(keys), offsets, walls)

@@ -1,0 +1,165 @@
+"""The mold's frame and the parting line: where the cut plane meets the cast.
+
+A two-piece mold is laid out in a frame of the cut plane: ``normal`` (the
+plane normal, towards the side of removal direction d1), ``up`` (the pour
+direction, in the plane: the mold stands on its bottom face while it is
+filled) and ``across`` = up x normal. The parting line is the section of
+the cast by the plane, kept as 2D segments in (across, up) coordinates;
+spouts start at its highest point and vents at its other local maxima
+(seed ``000_4a6205648933b786`` §7).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from kernel.booleans import GeometryError
+
+HORIZONTAL_PLANE_COSINE = 0.5
+"""When the world's +z lies within 30 degrees of the plane (its projection on the
+plane is at least this long), it is the default pour direction ("up")."""
+
+
+@dataclass(frozen=True)
+class MoldFrame:
+    """Orthonormal frame of the cut plane.
+
+    Attributes
+    ----------
+    origin : (3,) float, mm
+        A point of the plane (the cast's vertex centroid projected on it).
+    across, up, normal : (3,) float
+        Right-handed unit axes: ``across x up = normal``; ``up`` and
+        ``across`` lie in the plane.
+    """
+
+    origin: np.ndarray
+    across: np.ndarray
+    up: np.ndarray
+    normal: np.ndarray
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """(3, 3) rows across, up, normal: local = rotation @ (world - origin)."""
+        return np.array([self.across, self.up, self.normal])
+
+    def to_local(self, points: np.ndarray) -> np.ndarray:
+        """World points (k, 3) mm in frame coordinates (across, up, height above the plane)."""
+        return (np.asarray(points, dtype=np.float64) - self.origin) @ self.rotation.T
+
+    def to_world(self, local: np.ndarray) -> np.ndarray:
+        """Frame coordinates (k, 3) or (k, 2) (on the plane) back to world points (k, 3) mm."""
+        local = np.asarray(local, dtype=np.float64)
+        if local.shape[-1] == 2:
+            local = np.concatenate([local, np.zeros(local.shape[:-1] + (1,))], axis=-1)
+        return self.origin + local @ self.rotation
+
+
+def _unit(vector, name: str) -> np.ndarray:
+    vector = np.asarray(vector, dtype=np.float64).reshape(3)
+    length = float(np.linalg.norm(vector))
+    if not np.isfinite(length) or length == 0.0:
+        raise ValueError(f"{name} = {vector.tolist()}: must be a finite non-zero vector")
+    return vector / length
+
+
+def default_up(vertices: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """The default pour direction in the plane of ``normal``.
+
+    The world's +z projected on the plane when the plane is within 60 degrees
+    of vertical; for a (nearly) horizontal plane, the cast's longest principal
+    direction in the plane, signed so that its largest component is positive.
+    """
+    normal = _unit(normal, "plane normal")
+    vertical = np.array([0.0, 0.0, 1.0]) - normal * normal[2]
+    if np.linalg.norm(vertical) >= HORIZONTAL_PLANE_COSINE:
+        return vertical / np.linalg.norm(vertical)
+    centred = np.asarray(vertices, dtype=np.float64) - np.mean(vertices, axis=0)
+    in_plane = centred - np.outer(centred @ normal, normal)
+    longest = np.linalg.svd(in_plane, full_matrices=False)[2][0]
+    return longest * np.sign(longest[np.argmax(np.abs(longest))])
+
+
+def mold_frame(vertices: np.ndarray, normal, offset: float, up=None) -> MoldFrame:
+    """The frame of the plane ``normal . x = offset`` for a cast, with pour direction ``up``.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, mm
+    normal : (3,) float
+        Plane normal (normalized here).
+    offset : float, mm
+    up : (3,) float, optional
+        Pour direction; projected on the plane. Default :func:`default_up`.
+
+    Raises
+    ------
+    ValueError
+        ``up`` is (nearly, within 1 degree) along the plane normal.
+    """
+    normal = _unit(normal, "plane normal")
+    if up is None:
+        up = default_up(vertices, normal)
+    given = _unit(up, "pour direction")
+    in_plane = given - normal * (given @ normal)
+    if np.linalg.norm(in_plane) < np.sin(np.radians(1.0)):
+        raise ValueError(f"pour direction = {given.tolist()}: must not be along the plane normal (it is projected on the plane)")
+    up = in_plane / np.linalg.norm(in_plane)
+    centroid = np.mean(np.asarray(vertices, dtype=np.float64), axis=0)
+    origin = centroid - normal * (centroid @ normal - offset)
+    return MoldFrame(origin, np.cross(up, normal), up, normal)
+
+
+def parting_segments(vertices: np.ndarray, faces: np.ndarray, frame: MoldFrame) -> np.ndarray:
+    """The parting line as 2D segments (k, 2, 2): (across, up) mm of both ends.
+
+    Raises
+    ------
+    GeometryError
+        The plane misses the cast.
+    """
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    segments = trimesh.intersections.mesh_plane(mesh, frame.normal, frame.origin)
+    if len(segments) == 0:
+        raise GeometryError("the cut plane does not meet the cast: move it through the part")
+    return frame.to_local(segments.reshape(-1, 3)).reshape(-1, 2, 3)[:, :, :2]
+
+
+def highest_point(segments: np.ndarray) -> np.ndarray:
+    """The parting line's highest point along ``up``: (2,) mm (across, up)."""
+    points = segments.reshape(-1, 2)
+    return points[int(np.argmax(points[:, 1]))]
+
+
+def nearest_point(segments: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The parting-line end point nearest to ``target`` (2,) mm; (2,) mm."""
+    points = segments.reshape(-1, 2)
+    return points[int(np.argmin(np.linalg.norm(points - target, axis=1)))]
+
+
+def first_crossing_above(segments: np.ndarray, point: np.ndarray, clearance: float = 1e-6) -> float | None:
+    """Height (mm, along up) where the vertical line above ``point`` first meets
+    a segment, at least ``clearance`` above it; ``None`` if it meets none."""
+    start, end = segments[:, 0], segments[:, 1]
+    low, high = np.minimum(start[:, 0], end[:, 0]), np.maximum(start[:, 0], end[:, 0])
+    spans = (low <= point[0]) & (point[0] <= high) & (high > low)
+    along = (point[0] - start[spans, 0]) / (end[spans, 0] - start[spans, 0])
+    heights = start[spans, 1] + along * (end[spans, 1] - start[spans, 1])
+    heights = heights[heights > point[1] + clearance]
+    return float(heights.min()) if len(heights) else None
+
+
+def local_maxima(segments: np.ndarray, radius: float) -> np.ndarray:
+    """Parting-line points (k, 2) highest within ``radius`` mm of themselves
+    (in the plane), highest first; ties keep the first point."""
+    points = np.unique(segments.reshape(-1, 2), axis=0)
+    order = np.argsort(-points[:, 1], kind="stable")
+    kept: list[np.ndarray] = []
+    for point in points[order]:
+        near = np.linalg.norm(points - point, axis=1) <= radius
+        if point[1] >= points[near, 1].max() and all(np.linalg.norm(point - other) > radius for other in kept):
+            kept.append(point)
+    return np.array(kept).reshape(-1, 2)
