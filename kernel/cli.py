@@ -24,7 +24,7 @@ from kernel.booleans import GeometryError
 from kernel.cast_analysis import analyze, write_pictures
 from kernel.export import atomic_write
 from kernel.castability_search import best_state
-from kernel.demo import format_table, run_demo
+from kernel.demo import format_mold, format_table, run_demo, run_mold_demo
 from kernel.demolding import mold_demolding
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
 from kernel.joints import JOINT_TYPES
@@ -166,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
         _add_joint_parser(joints, command, joint_name)
     _add_analyze_parser(commands)
     _add_mold_parser(commands)
-    demo = commands.add_parser("demo", help="write every joint in every format and print their figures")
+    demo = commands.add_parser("demo", help="write every joint in every format and the sample figurine's mold, and print their figures")
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)
     return parser
@@ -240,9 +240,12 @@ def _report_progress(done: int, total: int, message: str) -> None:
 
 def _run_demo(arguments: argparse.Namespace) -> int:
     rows = run_demo(arguments.output, progress=_report_progress)
-    print(f"wrote {sum(len(row.files) for row in rows)} files to {arguments.output}")
+    mold = run_mold_demo(arguments.output, progress=_report_progress)
+    print(f"wrote {sum(len(row.files) for row in rows) + len(mold.files)} files to {arguments.output}")
     print(format_table(rows))
-    return 0
+    print()
+    print(format_mold(mold))
+    return 0 if mold.demolding_clear else EXIT_FAILURE
 
 
 def main(argv: Sequence[str] | None = None) -> int:

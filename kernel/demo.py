@@ -1,9 +1,14 @@
-"""``fabkernel demo``: every joint in every format, with its measured figures.
+"""``fabkernel demo``: every joint in every format, and a mold, with their measured figures.
 
 Builds the three joints of thesis ch. 2 at demonstration parameters, writes
 each as STEP, BREP, STL (one file and one per body) and OpenSCAD, and
 measures what a designer checks first: body volumes, the minimum clearance
 between the bodies (OCCT distance query) and the motion range.
+
+Then it makes the two-piece mold of the built-in sample figurine
+(:mod:`kernel.figurine`): the optimal cut plane from the castability
+analysis, the mold box with spout, vents, slits and keys, the demolding
+proof, and the halves as STL and 3MF with the JSON report and a picture.
 """
 
 from __future__ import annotations
@@ -12,9 +17,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import trimesh
+
+from kernel.castability_search import best_state
 from kernel.clearance import minimum_distance
+from kernel.demolding import mold_demolding
+from kernel.export import atomic_write
+from kernel.figurine import figurine
 from kernel.joint_output import write_joint
 from kernel.joints import BallSocket, Hinge, Motion, Slider
+from kernel.mold_box import MoldBox, build_mold
+from kernel.mold_output import mold_report, write_mold
 
 Progress = Callable[[int, int, str], None]
 """``progress(done, total, message)``: called before each step of a long job."""
@@ -78,3 +91,46 @@ def format_table(rows: list[DemoRow]) -> str:
     ]
     widths = [max(len(line[column]) for line in [header, *lines]) for column in range(len(header))]
     return "\n".join("  ".join(cell.ljust(width) for cell, width in zip(line, widths)).rstrip() for line in [header, *lines])
+
+
+DEMO_MOLD_BOX = MoldBox(vents=2)
+"""The demonstration mold: default walls, spout, slits and 4 keys, plus 2 vents."""
+
+
+@dataclass(frozen=True)
+class MoldDemo:
+    """Figures of the demonstrated mold (mm, mm^3) and its files."""
+
+    energy: float
+    block_size: tuple[float, float, float]
+    volume_half_1: float
+    volume_half_2: float
+    cavity_volume: float
+    minimum_wall: float
+    demolding_clear: bool
+    files: tuple[Path, ...]
+
+
+def run_mold_demo(out_dir: Path, progress: Progress | None = None) -> MoldDemo:
+    """Mold the sample figurine at its optimal plane into ``out_dir`` (created if missing)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    vertices, faces = figurine()
+    cast_file = atomic_write(out_dir / "figurine.stl", lambda temporary: trimesh.Trimesh(vertices, faces).export(temporary))
+    result = best_state(vertices, faces, progress=progress)
+    mold = build_mold(result.state, DEMO_MOLD_BOX, progress=progress)
+    traces = mold_demolding(mold)
+    report = mold_report(mold, traces)
+    files = (cast_file, *write_mold(mold, out_dir, "figurine", report))
+    volumes = report["volumes_mm3"]
+    return MoldDemo(result.energy, tuple(report["block_size_mm"]), volumes["half_1"], volumes["half_2"], volumes["cavities"],
+                    report["minimum_wall_mm"], all(trace.clear for trace in traces.values()), files)
+
+
+def format_mold(demo: MoldDemo) -> str:
+    """Two plain-text lines about the demonstrated mold."""
+    size = " x ".join(f"{value:.1f}" for value in demo.block_size)
+    return (f"figurine mold: energy {demo.energy:.3g}, block {size} mm, halves {demo.volume_half_1:.0f} + {demo.volume_half_2:.0f} mm3, "
+            f"cavity {demo.cavity_volume:.0f} mm3, minimum wall {demo.minimum_wall:.2f} mm, "
+            f"demolding proof {'clear' if demo.demolding_clear else 'FAILED'}\n"
+            f"files: {' '.join(path.name for path in demo.files)}")

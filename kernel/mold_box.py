@@ -100,7 +100,7 @@ class MoldBox:
     key_taper: float = parameter(45.0, UNIT_ANGLE, "", "key slant faces' angle to the plane normal")
     key_clearance: float = parameter(0.3, UNIT_LENGTH, "", "gap between key bump and socket")
     key_wall: float = parameter(2.0, UNIT_LENGTH, "", "minimum wall between a key socket and the cavities or edges")
-    channel_sides: int = parameter(32, "", "", "polygon sides of channels (rounded up to a multiple of 4)")
+    channel_sides: int = parameter(32, "", "", "polygon sides of channels (rounded up to an even number)")
     key_sides: int = parameter(24, "", "", "polygon sides of keys")
 
     def __post_init__(self) -> None:
@@ -402,7 +402,7 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
     channels += _vents(segments, offsets, box, high[1], list(channels)) if box.vents else []
     drafted = []
     for channel in channels:
-        frustum = channel_frustum(channel, frame, 4 * math.ceil(box.channel_sides / 4))
+        frustum = channel_frustum(channel, frame, 2 * math.ceil(box.channel_sides / 2))
         reach = max(channel.start_radius, channel.end_radius)
         drafted += [drafted_half(frustum, frame, 1, state.direction_1, reach), drafted_half(frustum, frame, -1, state.direction_2, reach)]
     void = checked(union(cavities + drafted), "cavities and channels")
@@ -416,10 +416,12 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
 
     report(3, steps, "halves")
     block = _block_solid(frame, low, high)
-    offset = float(frame.normal @ frame.origin)
-    block_1, block_2 = block.split_by_plane(tuple(frame.normal), offset)
-    half_1 = _one_piece(block_1 - union([void, *sockets, *slit_solids]), "mold half 1")
-    half_2 = _one_piece(union([block_2, *bumps]) - union([void, *slit_solids]), "mold half 2")
+    # Cut the block first and split it after: the split then crosses faces of the
+    # cut block instead of meeting the channels' faces in the plane (coplanar
+    # booleans leave zero-thickness fins).
+    part_1, part_2 = checked(block - union([void, *slit_solids]), "mold body").split_by_plane(tuple(frame.normal), float(frame.normal @ frame.origin))
+    half_1 = _one_piece(part_1 - union(sockets), "mold half 1")
+    half_2 = _one_piece(union([part_2, *bumps]), "mold half 2")
 
     report(4, steps, "measuring walls")
     walls = _minimum_wall(cavities, frame, low, high, union([*sockets, *slit_solids]), 2 * box.wall)

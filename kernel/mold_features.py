@@ -61,12 +61,20 @@ class Channel:
 
 
 def channel_frustum(channel: Channel, frame: MoldFrame, segments: int) -> manifold3d.Manifold:
-    """The channel's frustum (world coordinates); a vertex ring lies on the plane
-    when ``segments`` is a multiple of 4."""
+    """The channel's frustum (world coordinates), mirror-symmetric about the plane.
+
+    With an even number of ``segments``, turned by half a segment from the
+    normal, no edge along the channel lies in the plane: the plane crosses
+    faces, never runs along an edge, so the halves' meshes have no
+    coincident vertices there (which STL readers would merge into
+    non-manifold edges).
+    """
     start, end = frame.to_world(np.array([channel.start, channel.end]))
     length = float(np.linalg.norm(end - start))
     frustum = manifold3d.Manifold.cylinder(length, channel.start_radius, channel.end_radius, segments)
-    return placed(frustum, start, frame.up, frame.normal)
+    half_segment = math.pi / segments
+    first_vertex = math.cos(half_segment) * frame.normal + math.sin(half_segment) * frame.across
+    return placed(frustum, start, frame.up, first_vertex)
 
 
 def drafted_half(solid: manifold3d.Manifold, frame: MoldFrame, side: int, direction: np.ndarray, reach: float) -> manifold3d.Manifold:

@@ -15,10 +15,12 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from kernel.booleans import GeometryError
 from kernel.castability import castability_energy, face_geometry, violating_area
 from kernel.demolding import DemoldingTrace
 from kernel.export import atomic_write
 from kernel.manifold_mesh import to_arrays
+from kernel.mesh_io import check_mesh, merged
 from kernel.mold_box import Mold
 from kernel.render import render_mesh, side_by_side, write_png
 from kernel.tolerances import TOLERANCES
@@ -98,9 +100,16 @@ def mold_report(mold: Mold, demolding: dict[str, DemoldingTrace] | None = None) 
 
 
 def _posed_mesh(mold: Mold, half: int) -> trimesh.Trimesh:
+    """Half 1 or 2 in its print pose, checked to stay a closed manifold when STL
+    and 3MF round it to single precision and readers merge vertices by position."""
     vertices, faces = to_arrays(mold.half_1 if half == 1 else mold.half_2)
     transform = print_pose(mold, half)
-    return trimesh.Trimesh(vertices @ transform[:3, :3].T + transform[:3, 3], faces, process=False)
+    posed = vertices @ transform[:3, :3].T + transform[:3, 3]
+    rounded = merged(posed.astype(np.float32).astype(np.float64), faces)
+    problems = check_mesh(rounded.vertices, rounded.faces).problems()
+    if problems:
+        raise GeometryError(f"mold half {half} does not survive single precision (STL, 3MF): {'; '.join(problems)}")
+    return trimesh.Trimesh(posed, faces, process=False)
 
 
 def _picture(mold: Mold, path: Path) -> Path:

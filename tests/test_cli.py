@@ -84,13 +84,18 @@ def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, 
     for joint in ("hinge", "ball_socket", "slider"):
         for suffix in (".step", ".brep", ".stl", "_A.stl", "_B.stl", ".scad"):
             assert f"{joint}{suffix}" in names
-    table = capsys.readouterr().out.splitlines()
+    output = capsys.readouterr().out
+    table, mold = output.split("\n\n")
+    table = table.splitlines()
     assert table[1].split()[:2] == ["joint", "volume"]
     rows = {line.split()[0]: line.split() for line in table[2:]}
     assert set(rows) == {"hinge", "ball_socket", "slider"}
     for row in rows.values():
         assert float(row[1]) > 0 and float(row[2]) > 0
         assert float(row[3]) >= 0.3 - 1e-6  # measured clearance of the demo joints, c = 0.3
+    assert "figurine mold: energy 0," in mold and "demolding proof clear" in mold
+    for name in ("figurine.stl", "figurine_half_1.stl", "figurine_half_2.3mf", "figurine_mold.json", "figurine_mold.png"):
+        assert name in names
 
 
 def test_module_and_console_script_run(tmp_path):
@@ -102,3 +107,78 @@ def test_module_and_console_script_run(tmp_path):
         pytest.skip("console script not installed in this environment")
     ran = subprocess.run([str(script), "joint", "hinge", "-o", str(tmp_path / "h.step")], capture_output=True, text=True)
     assert ran.returncode == 0 and (tmp_path / "h.step").is_file()
+
+
+MESHES = ROOT.parent / "shared" / "meshes"
+
+
+@pytest.fixture(scope="module")
+def figurine_file(tmp_path_factory):
+    import trimesh
+
+    from kernel.figurine import figurine
+
+    path = tmp_path_factory.mktemp("cast") / "bear.stl"
+    trimesh.Trimesh(*figurine(scale=0.7, segments=32)).export(path)
+    return path
+
+
+def test_mold_command_writes_halves_report_and_picture(figurine_file, tmp_path, capsys):
+    import json
+
+    from kernel.mesh_io import read_mesh
+
+    out = tmp_path / "bear_mold"
+    assert main(["mold", str(figurine_file), "-o", str(out), "--plane", "0,0,1,0", "--vents", "1", "--keys", "3", "--wall", "9"]) == 0
+    assert "demolding proof clear" in capsys.readouterr().out
+    names = sorted(path.name for path in out.iterdir())
+    assert names == ["bear_half_1.3mf", "bear_half_1.stl", "bear_half_2.3mf", "bear_half_2.stl", "bear_mold.json", "bear_mold.png"]
+    report = json.loads((out / "bear_mold.json").read_text())
+    assert report["plane"] == {"normal": [0.0, 0.0, 1.0], "offset": 0.0}
+    assert report["energy"] == 0.0 and report["violating_area_fraction"] == 0.0
+    assert report["direction_1"] == pytest.approx([0, 0, 1]) and report["direction_2"] == pytest.approx([0, 0, -1])
+    assert len(report["keys"]) == 3 and len(report["slits"]) == 2 and len(report["spouts"]) == 1 and len(report["vents"]) == 1
+    assert report["parameters"]["wall"] == 9.0 and report["minimum_wall_mm"] > 0
+    assert all(trace["clear"] for trace in report["demolding"].values())
+    for half in (1, 2):
+        for suffix in (".stl", ".3mf"):
+            mesh = read_mesh(out / f"bear_half_{half}{suffix}")  # closed, manifold, outward or it raises
+            assert mesh.volume == pytest.approx(report["volumes_mm3"][f"half_{half}"], rel=1e-5)
+            assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-4)  # print pose: on the bed
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["--plane", "1,0,0,0"], "not castable in a two-piece mold: energy"),
+        (["--wall", "-1"], "wall = -1.0: must be > 0"),
+        (["--key-clearance", "1000"], "must fit in the wall"),
+        (["--cavities", "0x1"], "cavities = (0, 1): needs at least 1 x 1"),
+        (["--keys", "2.5"], "keys = '2.5': must be a whole number"),
+    ],
+)
+def test_mold_command_refuses_with_exit_2_and_writes_nothing(figurine_file, tmp_path, capsys, arguments, message):
+    out = tmp_path / "never"
+    with pytest.raises(SystemExit) if "whole number" in message else _no_exit() as exited:
+        status = main(["mold", str(figurine_file), "-o", str(out), *arguments])
+    status = exited.value.code if exited is not None and hasattr(exited, "value") else status
+    assert status == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+class _no_exit:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+@pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
+@pytest.mark.parametrize("mesh, message", [("hand/hand_lowres.obj", "not closed"), ("spot/spot.obj", "not castable")])
+def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys, mesh, message):
+    out = tmp_path / "never"
+    plane = ["--plane", "0,0,1,0"] if "spot" in mesh else []
+    assert main(["mold", str(MESHES / mesh), "-o", str(out), *plane]) == 2
+    assert message in capsys.readouterr().err and not out.exists()

@@ -30,7 +30,7 @@ from kernel.castability_search import best_state
 from kernel.demolding import demolding_trace, mold_demolding
 from kernel.figurine import FIGURINE_PLANE, figurine
 from kernel.manifold_mesh import to_arrays, union
-from kernel.mesh_io import read_mesh
+from kernel.mesh_io import check_mesh, merged, read_mesh
 from kernel.mold_box import MoldBox, NotCastableError, build_mold
 from kernel.parameters import ParameterError
 from kernel.tolerances import TOLERANCES
@@ -82,6 +82,9 @@ def assert_sound_mold(mold) -> None:
         assert len(half.decompose()) == 1
         mesh = trimesh.Trimesh(*to_arrays(half), process=False)
         assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+        # Still closed and manifold in single precision, vertices merged by position (as STL readers do).
+        rounded = merged(mesh.vertices.astype(np.float32).astype(np.float64), mesh.faces)
+        assert check_mesh(rounded.vertices, rounded.faces).problems() == []
     assert mold.casting.volume() >= sum(cavity.volume() for cavity in mold.cavities)
     # Keys: the bump-socket gap is at least the clearance; free play within it, locked beyond.
     if mold.keys:
