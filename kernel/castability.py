@@ -114,7 +114,7 @@ def face_geometry(state: CastState) -> FaceGeometry:
     double_areas = np.linalg.norm(cross, axis=1)
     normals = cross / np.where(double_areas > 0, double_areas, 1.0)[:, None]
     distances = _on_plane_snapped(corners @ state.plane_normal - state.plane_offset)
-    return FaceGeometry(0.5 * double_areas, normals, distances, _side_1_fractions(distances))
+    return FaceGeometry(0.5 * double_areas, normals, distances, _side_1_fractions(distances, normals @ state.plane_normal))
 
 
 def _on_plane_snapped(distances: np.ndarray) -> np.ndarray:
@@ -156,12 +156,18 @@ def violating_area(state: CastState, geometry: FaceGeometry | None = None, slack
 
 
 @njit(cache=True)
-def _split_fraction(distances: np.ndarray) -> tuple[float, int, float, float, float, float]:
+def _split_fraction(distances: np.ndarray, facing: float) -> tuple[float, int, float, float, float, float]:
     """Side-1 area fraction phi of a face from its vertex distances (3,), and for a
     face cut by the plane: the lone vertex, the sign of phi in psi (+1: phi = psi,
-    -1: phi = 1 - psi) and the partials of psi by the lone and the two other distances."""
+    -1: phi = 1 - psi) and the partials of psi by the lone and the two other distances.
+
+    A face lying in the plane belongs to the side it faces (``facing`` = N.n):
+    the flat back of a relief, facing -n, is molded by the half of side 2.
+    """
     above = (distances[0] > 0.0) + (distances[1] > 0.0) + (distances[2] > 0.0)
     below = (distances[0] < 0.0) + (distances[1] < 0.0) + (distances[2] < 0.0)
+    if above == 0 and below == 0:
+        return (1.0 if facing >= 0.0 else 0.0), -1, 0.0, 0.0, 0.0, 0.0
     if below == 0:
         return 1.0, -1, 0.0, 0.0, 0.0, 0.0
     if above == 0:
@@ -180,11 +186,11 @@ def _split_fraction(distances: np.ndarray) -> tuple[float, int, float, float, fl
 
 
 @njit(cache=True)
-def _side_1_fractions(distances: np.ndarray) -> np.ndarray:
-    """phi of every face (m,) from the vertex distances (m, 3)."""
+def _side_1_fractions(distances: np.ndarray, facing: np.ndarray) -> np.ndarray:
+    """phi of every face (m,) from the vertex distances (m, 3) and N.n (m,)."""
     fractions = np.empty(distances.shape[0])
     for face in range(distances.shape[0]):
-        fractions[face] = _split_fraction(distances[face])[0]
+        fractions[face] = _split_fraction(distances[face], facing[face])[0]
     return fractions
 
 
@@ -218,7 +224,8 @@ def _energy_kernel(vertices, faces, normal, offset, direction_1, direction_2, to
         for corner in range(3):
             distance = normal[0] * corners[corner, 0] + normal[1] * corners[corner, 1] + normal[2] * corners[corner, 2] - offset
             distances[corner] = 0.0 if abs(distance) <= on_plane else distance  # as _on_plane_snapped
-        fraction, lone, sign, d_lone, d_a, d_b = _split_fraction(distances)
+        facing = n0 * normal[0] + n1 * normal[1] + n2 * normal[2]
+        fraction, lone, sign, d_lone, d_a, d_b = _split_fraction(distances, facing)
         shortfall_1 = min(n0 * direction_1[0] + n1 * direction_1[1] + n2 * direction_1[2] - tolerance, 0.0)
         shortfall_2 = min(n0 * direction_2[0] + n1 * direction_2[1] + n2 * direction_2[2] - tolerance, 0.0)
         density = fraction * shortfall_1**2 + (1 - fraction) * shortfall_2**2

@@ -31,15 +31,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import cached_property
 from dataclasses import dataclass, field, fields, replace
 
 import manifold3d
 import numpy as np
+from scipy.spatial import cKDTree
 
 from kernel.booleans import GeometryError
 from kernel.castability import CastState, castability_energy, face_geometry, violating_area, violating_faces
 from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
-from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_frustum, drafted_half
+from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_frustum, drafted_channel
 from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, check_positive, parameter, require
 from kernel.parting_line import MoldFrame, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 from kernel.tolerances import TOLERANCES
@@ -80,7 +82,7 @@ class MoldBox:
     Defaults are common practice for printed molds of resin, foam or candy.
     """
 
-    wall: float = parameter(8.0, UNIT_LENGTH, "", "wall between the cavities and the block's outer faces")
+    wall: float = parameter(10.0, UNIT_LENGTH, "", "wall between the cavities and the block's outer faces")
     cavity_wall: float = parameter(6.0, UNIT_LENGTH, "", "minimum wall between two cavities")
     columns: int = parameter(1, "", "", "cavities side by side (across the pour direction)")
     rows: int = parameter(1, "", "", "cavities stacked along the pour direction, joined by runners")
@@ -95,11 +97,11 @@ class MoldBox:
     slit_length: float = parameter(12.0, UNIT_LENGTH, "", "wedge slit length along the face")
     slit_clearance: float = parameter(3.0, UNIT_LENGTH, "", "minimum distance from a wedge slit to the cavities")
     keys: int = parameter(4, "", "", "registration keys")
-    key_radius: float = parameter(3.0, UNIT_LENGTH, "", "key bump radius at the plane")
-    key_height: float = parameter(2.5, UNIT_LENGTH, "", "key bump height")
+    key_radius: float = parameter(2.5, UNIT_LENGTH, "", "key bump radius at the plane")
+    key_height: float = parameter(2.0, UNIT_LENGTH, "", "key bump height")
     key_taper: float = parameter(45.0, UNIT_ANGLE, "", "key slant faces' angle to the plane normal")
     key_clearance: float = parameter(0.3, UNIT_LENGTH, "", "gap between key bump and socket")
-    key_wall: float = parameter(2.0, UNIT_LENGTH, "", "minimum wall between a key socket and the cavities or edges")
+    key_wall: float = parameter(1.5, UNIT_LENGTH, "", "minimum wall between a key socket and the cavities or edges")
     channel_sides: int = parameter(32, "", "", "polygon sides of channels (rounded up to an even number)")
     key_sides: int = parameter(24, "", "", "polygon sides of keys")
 
@@ -143,8 +145,8 @@ class Mold:
         half 2 (removal direction d2, key bumps).
     cavities : tuple of manifold3d.Manifold
         The cast copies.
-    casting : manifold3d.Manifold
-        What sets in the mold: cavities and channels, inside the block.
+    channel_solids : tuple of manifold3d.Manifold
+        What the channels cut, drafted (:func:`kernel.mold_features.drafted_channel`).
     channels, slits, keys : tuples of Channel, WedgeSlit, RegistrationKey
     cavity_offsets : (k, 2) float, mm
         (across, up) offset of each cavity.
@@ -158,7 +160,7 @@ class Mold:
     half_1: manifold3d.Manifold
     half_2: manifold3d.Manifold
     cavities: tuple
-    casting: manifold3d.Manifold
+    channel_solids: tuple
     channels: tuple
     slits: tuple
     keys: tuple
@@ -174,6 +176,12 @@ class Mold:
     def block(self) -> manifold3d.Manifold:
         """The uncut block (world coordinates)."""
         return _block_solid(self.frame, self.block_low, self.block_high)
+
+    @cached_property
+    def casting(self) -> manifold3d.Manifold:
+        """What sets in the mold: cavities and channels, inside the block."""
+        void = union([*self.cavities, *self.channel_solids]) ^ self.block
+        return manifold3d.Manifold.compose(solid_pieces(checked(void, "casting"), TOLERANCES.interference_volume))
 
 
 def check_castable(state: CastState) -> None:
@@ -288,55 +296,62 @@ def _key_candidates(low: np.ndarray, high: np.ndarray, inset: float, spacing: fl
     return np.unique(np.array(points).reshape(-1, 2), axis=0)
 
 
-def _keys(box: MoldBox, frame: MoldFrame, low, high, obstacles: manifold3d.Manifold) -> list[RegistrationKey]:
+def _gap(solid: manifold3d.Manifold, obstacles: list[manifold3d.Manifold], search: float) -> float:
+    """Exact distance (mm, capped at ``search``) from ``solid`` to the union of
+    ``obstacles``: the smallest distance to any of them."""
+    return min((solid.min_gap(obstacle, search) for obstacle in obstacles), default=search)
+
+
+def _keys(box: MoldBox, frame: MoldFrame, low, high, obstacles: list[manifold3d.Manifold], obstacle_points: np.ndarray) -> list[RegistrationKey]:
     """``box.keys`` keys as far apart as possible, each at least ``key_wall`` from
-    the cavities, channels, slits and edges (exact distance query)."""
+    the ``obstacles`` (cavities, channels, slits) and the edges.
+
+    Candidates closer than that to an obstacle vertex (``obstacle_points``,
+    (k, 3) mm in frame coordinates) are dropped first; each chosen key is
+    then checked by exact distance queries.
+    """
     if box.keys == 0:
         return []
     template = RegistrationKey(np.zeros(2), box.key_radius, box.key_height, box.key_taper, box.key_clearance, box.key_sides)
     reach = template.socket_radius + box.key_wall
     candidates = _key_candidates(low, high, reach)
-    vertices = frame.to_local(to_arrays(obstacles)[0])
-    slab = (vertices[:, 2] > -EMBED - box.key_wall) & (vertices[:, 2] < box.key_height + box.key_clearance + box.key_wall)
-    near = vertices[slab, :2]
-    if len(near):
-        gaps = np.array([np.min(np.linalg.norm(near - point, axis=1)) for point in candidates])
+    slab = (obstacle_points[:, 2] > -EMBED - box.key_wall) & (obstacle_points[:, 2] < box.key_height + box.key_clearance + box.key_wall)
+    if slab.any():
+        gaps, _ = cKDTree(obstacle_points[slab, :2]).query(candidates)
         candidates = candidates[gaps >= reach]
     chosen: list[RegistrationKey] = []
     centre = 0.5 * (low[:2] + high[:2])
     spread = np.linalg.norm(candidates - centre, axis=1)
-    while len(chosen) < box.keys and len(candidates):
-        key = replace(template, centre=candidates[int(np.argmax(spread))])
-        solid = union([key.socket(frame), key.bump(frame)])
-        if solid.min_gap(obstacles, box.key_wall) >= box.key_wall:
+    while len(chosen) < box.keys and len(candidates) and np.isfinite(spread.max()):
+        best = int(np.argmax(spread))
+        key = replace(template, centre=candidates[best])
+        if _gap(union([key.socket(frame), key.bump(frame)]), obstacles, box.key_wall) >= box.key_wall:
             chosen.append(key)
             spread = np.minimum(spread, np.linalg.norm(candidates - key.centre, axis=1))
             spread[spread < 2 * template.socket_radius + box.key_wall] = -np.inf
         else:
-            spread[int(np.argmax(spread))] = -np.inf
-        if not np.isfinite(spread.max()):
-            break
+            spread[best] = -np.inf
     if len(chosen) < box.keys:
         raise ParameterError("keys", box.keys, f"only {len(chosen)} keys of radius {box.key_radius} mm fit in the "
                              f"{box.wall} mm wall; use a thicker wall, smaller keys or fewer keys")
     return chosen
 
 
-def _minimum_wall(cavities: list, frame: MoldFrame, low, high, cutters: manifold3d.Manifold, search: float) -> dict:
-    """Thinnest wall (mm) from each cavity to the block faces, the key sockets and
-    slits, and the other cavities (exact distance queries, capped at ``search``)."""
-    to_faces, to_features, between = [], [], []
-    for index, cavity in enumerate(cavities):
-        local = frame.to_local(to_arrays(cavity)[0])
-        to_faces.append(float(min((local - low).min(), (high - local).min())))
-        if not cutters.is_empty():
-            to_features.append(cavity.min_gap(cutters, search))
-        between += [cavity.min_gap(other, search) for other in cavities[index + 1:]]
-    walls = {"to_block_faces": min(to_faces)}
-    if to_features:
-        walls["to_keys_and_slits"] = min(to_features)
-    if between:
-        walls["between_cavities"] = min(between)
+def _minimum_wall(cast_local: np.ndarray, offsets: np.ndarray, cavities: list, low, high, cutters: list, search: float) -> dict:
+    """Thinnest wall (mm) from the cavities to the block faces, the key sockets and
+    slits, and each other (exact distance queries, capped at ``search``).
+
+    ``cast_local`` (n, 3) mm holds the cast's vertices in frame coordinates;
+    the block faces are planes, so the vertices are where the cavity comes
+    closest to them.
+    """
+    shifted = cast_local[None, :, :2] + offsets[:, None, :]
+    across_up = min((shifted - low[:2]).min(), (high[:2] - shifted).min())
+    walls = {"to_block_faces": float(min(across_up, (cast_local[:, 2] - low[2]).min(), (high[2] - cast_local[:, 2]).min()))}
+    if cutters:
+        walls["to_keys_and_slits"] = min(_gap(cavity, cutters, search) for cavity in cavities)
+    if len(cavities) > 1:
+        walls["between_cavities"] = min(_gap(cavity, list(cavities[index + 1:]), search) for index, cavity in enumerate(cavities[:-1]))
     return walls
 
 
@@ -379,12 +394,23 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
         A boolean failed, or a half came out in several pieces.
     """
     box = box or MoldBox()
-    steps = 6
-    report = progress or (lambda done, total, message: None)
-    report(0, steps, "checking castability")
     state = state.with_(tolerance=0.0)
     check_castable(state)
     _check_directions(state, box)
+    return build_mold_unchecked(state, box, up, spout_at, progress)
+
+
+def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None, progress: Progress | None = None) -> Mold:
+    """:func:`build_mold` without the castability and direction checks.
+
+    The same geometry for any state, castable or not: for benchmarks on
+    meshes that are not castable as they are (Spot) and for callers that
+    checked the state themselves. A mold built from a state that is not
+    castable does not open.
+    """
+    steps = 6
+    report = progress or (lambda done, total, message: None)
+    report(0, steps, "layout")
     frame = mold_frame(state.vertices, state.plane_normal, state.plane_offset, up)
     state = _scaled_state(state, frame, box.shrinkage)
     local = frame.to_local(state.vertices)
@@ -404,13 +430,14 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
     for channel in channels:
         frustum = channel_frustum(channel, frame, 2 * math.ceil(box.channel_sides / 2))
         reach = max(channel.start_radius, channel.end_radius)
-        drafted += [drafted_half(frustum, frame, 1, state.direction_1, reach), drafted_half(frustum, frame, -1, state.direction_2, reach)]
-    void = checked(union(cavities + drafted), "cavities and channels")
+        drafted += drafted_channel(frustum, frame, state.direction_1, state.direction_2, reach)
 
     report(2, steps, "slits and keys")
     slits = _slits(box, low, high)
     slit_solids = [slit.solid(frame) for slit in slits]
-    keys = _keys(box, frame, low, high, union([void, *slit_solids]))
+    points = [local[None] + np.append(offset, 0.0) for offset in offsets]
+    points += [frame.to_local(to_arrays(solid)[0])[None] for solid in drafted + slit_solids]
+    keys = _keys(box, frame, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
     sockets = [key.socket(frame) for key in keys]
     bumps = [key.bump(frame) for key in keys]
 
@@ -419,12 +446,12 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
     # Cut the block first and split it after: the split then crosses faces of the
     # cut block instead of meeting the channels' faces in the plane (coplanar
     # booleans leave zero-thickness fins).
-    part_1, part_2 = checked(block - union([void, *slit_solids]), "mold body").split_by_plane(tuple(frame.normal), float(frame.normal @ frame.origin))
-    half_1 = _one_piece(part_1 - union(sockets), "mold half 1")
+    body = checked(manifold3d.Manifold.batch_boolean([block, *cavities, *drafted, *slit_solids], manifold3d.OpType.Subtract), "mold body")
+    part_1, part_2 = body.split_by_plane(tuple(frame.normal), float(frame.normal @ frame.origin))
+    half_1 = _one_piece(manifold3d.Manifold.batch_boolean([part_1, *sockets], manifold3d.OpType.Subtract), "mold half 1")
     half_2 = _one_piece(union([part_2, *bumps]), "mold half 2")
 
     report(4, steps, "measuring walls")
-    walls = _minimum_wall(cavities, frame, low, high, union([*sockets, *slit_solids]), 2 * box.wall)
-    casting = manifold3d.Manifold.compose(solid_pieces(checked(void ^ block, "casting"), TOLERANCES.interference_volume))
+    walls = _minimum_wall(local, offsets, cavities, low, high, sockets + slit_solids, 2 * box.wall)
     report(steps, steps, "done")
-    return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), casting, tuple(channels), tuple(slits), tuple(keys), offsets, walls)
+    return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), tuple(drafted), tuple(channels), tuple(slits), tuple(keys), offsets, walls)

@@ -77,6 +77,21 @@ def channel_frustum(channel: Channel, frame: MoldFrame, segments: int) -> manifo
     return placed(frustum, start, frame.up, first_vertex)
 
 
+def drafted_channel(solid: manifold3d.Manifold, frame: MoldFrame, direction_1: np.ndarray, direction_2: np.ndarray, reach: float) -> list[manifold3d.Manifold]:
+    """The solids (world coordinates) a channel cuts from the mold, drafted for removal.
+
+    When the removal directions are the plane normal and its opposite (to
+    1e-12), the channel itself, which then comes off both halves as it is;
+    otherwise its two :func:`drafted_half` parts. The whole frustum avoids
+    faces in the plane, which coincide with a cast's own faces there (the
+    flat back of a relief) and leave pinched vertices after the booleans.
+    """
+    normal = frame.normal
+    if 1.0 - float(direction_1 @ normal) <= 1e-12 and 1.0 + float(direction_2 @ normal) <= 1e-12:
+        return [solid]
+    return [drafted_half(solid, frame, 1, direction_1, reach), drafted_half(solid, frame, -1, direction_2, reach)]
+
+
 def drafted_half(solid: manifold3d.Manifold, frame: MoldFrame, side: int, direction: np.ndarray, reach: float) -> manifold3d.Manifold:
     """The part of a convex ``solid`` on ``side`` (+1: the normal's side) swept along
     ``-direction`` to the plane and cut there.

@@ -14,9 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 
 from kernel.booleans import GeometryError
+from kernel.tolerances import TOLERANCES
 
 HORIZONTAL_PLANE_COSINE = 0.5
 """When the world's +z lies within 30 degrees of the plane (its projection on the
@@ -113,6 +113,27 @@ def mold_frame(vertices: np.ndarray, normal, offset: float, up=None) -> MoldFram
     return MoldFrame(origin, np.cross(up, normal), up, normal)
 
 
+def _section(vertices: np.ndarray, faces: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray:
+    """Segments (k, 2, 3) mm where the plane meets the surface: across faces cut by
+    it, and along face edges that lie in it (the rim of a flat face in the plane).
+    Vertices within ``TOLERANCES.distance`` of the plane count as on it."""
+    distances = vertices @ normal - offset
+    distances[np.abs(distances) <= TOLERANCES.distance] = 0.0
+    corner = distances[faces]
+    above, below, on = (corner > 0).sum(axis=1), (corner < 0).sum(axis=1), (corner == 0).sum(axis=1)
+    segments = []
+    for face in np.flatnonzero(((above > 0) & (below > 0)) | (on == 2)):
+        ids, heights = faces[face], corner[face]
+        points = [vertices[ids[k]] for k in range(3) if heights[k] == 0]
+        for k in range(3):
+            first, second = heights[k], heights[(k + 1) % 3]
+            if first * second < 0:
+                along = first / (first - second)
+                points.append(vertices[ids[k]] + along * (vertices[ids[(k + 1) % 3]] - vertices[ids[k]]))
+        segments.append(points[:2])
+    return np.array(segments).reshape(-1, 2, 3)
+
+
 def parting_segments(vertices: np.ndarray, faces: np.ndarray, frame: MoldFrame) -> np.ndarray:
     """The parting line as 2D segments (k, 2, 2): (across, up) mm of both ends.
 
@@ -121,8 +142,7 @@ def parting_segments(vertices: np.ndarray, faces: np.ndarray, frame: MoldFrame) 
     GeometryError
         The plane misses the cast.
     """
-    mesh = trimesh.Trimesh(vertices, faces, process=False)
-    segments = trimesh.intersections.mesh_plane(mesh, frame.normal, frame.origin)
+    segments = _section(np.asarray(vertices, dtype=np.float64), np.asarray(faces), frame.normal, float(frame.normal @ frame.origin))
     if len(segments) == 0:
         raise GeometryError("the cut plane does not meet the cast: move it through the part")
     return frame.to_local(segments.reshape(-1, 3)).reshape(-1, 2, 3)[:, :, :2]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import manifold3d
 import numpy as np
 import pytest
 import trimesh
@@ -174,3 +175,17 @@ def test_slack_ignores_numerical_noise_only():
     assert violating_faces(noisy).any()  # walls at N.d = -1e-11
     assert not violating_faces(noisy, slack=1e-9).any()
     assert violating_faces(_state(box, direction_1=(0.0, 1e-6, 1.0)), slack=1e-9).any()
+
+
+def test_a_face_in_the_plane_belongs_to_the_side_it_faces():
+    """The flat back of a dome lying in the plane faces -n: it is molded by the
+    half of side 2, so d = +-n cast it with E = 0; flipped directions don't."""
+    dome = manifold3d.Manifold.sphere(10.0, 32).trim_by_plane((0.0, 0.0, 1.0), 0.0)
+    mesh = dome.to_mesh64()
+    vertices, faces = np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)
+    state = CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))
+    flat = np.abs(vertices[faces][:, :, 2]).max(axis=1) == 0
+    assert flat.any() and (face_sides(state)[flat] == 2).all()
+    assert castability_energy(state) == 0.0
+    assert castability_energy(state.with_(plane_normal=(0, 0, -1), plane_offset=0.0, direction_1=(0, 0, -1), direction_2=(0, 0, 1))) == 0.0
+    assert castability_energy(state.with_(direction_2=(0, 0, 1))) > 0

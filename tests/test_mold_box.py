@@ -157,7 +157,7 @@ def test_sphere_mold_is_sound():
     vertices, faces = to_arrays(sphere)
     mold = build_mold(_state(vertices, faces, (0.0, 0.0, 1.0, 0.0)))
     assert_sound_mold(mold)
-    assert mold.block_size == pytest.approx([56.0, 56.0, 56.0])
+    assert mold.block_size == pytest.approx([40.0 + 2 * mold.box.wall] * 3)
 
 
 @needs_shared
@@ -263,3 +263,23 @@ def test_shared_meshes_get_a_mold_when_castable_and_a_refusal_otherwise(path):
         assert raised.value.violating_area_fraction == pytest.approx(result.violating_area_fraction)
     else:
         assert_sound_mold(build_mold(result.state))
+
+
+@pytest.mark.parametrize(
+    "shape, plane_offset",
+    [
+        ("dome", 0.0),  # a hemisphere whose flat back lies in the plane: half 2 is a flat plate
+        ("bar", 0.0),  # a box resting on the plane (its bottom face in it)
+        ("bar", 8.0),  # the same box with the plane on its top face: half 1 is a lid
+    ],
+)
+def test_casts_with_faces_in_the_plane_get_sound_molds(shape, plane_offset):
+    """Relief and bar molds: faces lying in the cut plane belong to the half they face."""
+    if shape == "dome":
+        solid = manifold3d.Manifold.sphere(20.0, 64).trim_by_plane((0.0, 0.0, 1.0), 0.0)
+    else:
+        solid = manifold3d.Manifold.cube((40.0, 20.0, 8.0)).translate((-20.0, -10.0, 0.0))
+    vertices, faces = to_arrays(solid)
+    mold = build_mold(CastState(vertices, faces, (0, 0, 1), plane_offset, (0, 0, 1), (0, 0, -1)))
+    assert_sound_mold(mold)
+    assert mold.cavities[0].volume() == pytest.approx(solid.volume(), rel=1e-12)

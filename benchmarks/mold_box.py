@@ -1,0 +1,105 @@
+"""Benchmark: the complete two-piece mold of Spot against OpenSCAD's bare difference.
+
+Times, in one run on this machine, for ``../shared/meshes/spot/spot.obj``
+(23,062 faces) scaled to about 90 mm:
+
+  - fabkernel: the complete mold (block aligned to the cut plane, cavity,
+    drafted pour spout, 2 wedge slits, 4 registration keys placed by exact
+    distance queries, halves split and checked, minimum walls measured) with
+    :func:`kernel.mold_box.build_mold_unchecked` at Spot's optimal plane
+    (median of ``--repeat`` runs). Spot is not castable as it is (energy > 0,
+    so ``fabkernel mold`` refuses it); the geometry is the same work;
+  - the demolding proof by translation of that mold (0.5 mm steps), shown
+    for scale;
+  - manifold3d's bare ``block - cast`` (the same block);
+  - OpenSCAD 2021 rendering ``difference(){ cube(...); import("spot.stl"); }``
+    with the same block, to STL.
+
+and prints OpenSCAD's time over the complete mold's. Target: at least 50x.
+Printed figures, not a test.
+
+    .venv/bin/python benchmarks/mold_box.py [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from kernel.castability_search import best_state
+from kernel.demolding import mold_demolding
+from kernel.manifold_mesh import to_manifold
+from kernel.mesh_io import read_mesh
+from kernel.mold_box import MoldBox, build_mold_unchecked
+from kernel.scad import openscad_executable
+
+SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spot.obj"
+SCALE = 50.0
+"""Spot's file is about 1.8 units tall; 50 mm per unit makes a 90 mm cow."""
+TARGET_RATIO = 50.0
+
+
+def _timed(function, repeat: int):
+    times, result = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
+
+
+def _openscad_difference(cast_stl: Path, low: np.ndarray, size: np.ndarray, out_dir: Path) -> float:
+    scad = out_dir / "spot_difference.scad"
+    scad.write_text(
+        f'difference() {{ translate([{", ".join(map(str, low))}]) cube([{", ".join(map(str, size))}]); '
+        f'import("{cast_stl}"); }}\n'
+    )
+    start = time.perf_counter()
+    subprocess.run([openscad_executable(), "-o", str(out_dir / "spot_difference.stl"), str(scad)], check=True, capture_output=True)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="runs of the kernel's mold (median)")
+    arguments = parser.parse_args()
+    mesh = read_mesh(SPOT)
+    vertices = mesh.vertices * SCALE
+    state = best_state(vertices, mesh.faces).state
+    box = MoldBox(keys=4, slits=2)
+    mold_time, mold = _timed(lambda: build_mold_unchecked(state, box), arguments.repeat)
+    proof_start = time.perf_counter()
+    traces = mold_demolding(mold)
+    proof_time = time.perf_counter() - proof_start
+    block = mold.block
+    cast = to_manifold(vertices, mesh.faces, "spot")
+    bare_time, _ = _timed(lambda: (block - cast).volume(), arguments.repeat)
+    corners = mold.frame.to_world(np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]) * mold.block_size + mold.block_low)
+    with tempfile.TemporaryDirectory() as folder:
+        cast_stl = Path(folder) / "spot.stl"
+        trimesh.Trimesh(vertices, mesh.faces).export(cast_stl)
+        # OpenSCAD's cube is axis-aligned: give it the world box around the plane-aligned block.
+        low, high = corners.min(axis=0), corners.max(axis=0)
+        openscad_time = _openscad_difference(cast_stl, low, high - low, Path(folder))
+    print(f"spot.obj: {len(mesh.faces)} faces, scaled x{SCALE:g}; block {' x '.join(f'{v:.1f}' for v in mold.block_size)} mm")
+    print(f"  fabkernel complete mold (spout, 2 slits, 4 keys): {mold_time:.3f} s "
+          f"(halves {mold.half_1.num_tri()} + {mold.half_2.num_tri()} triangles)")
+    print(f"  demolding proof (4 paths, 0.5 mm steps): {proof_time:.3f} s, "
+          f"{sum(len(trace.distances) for trace in traces.values())} poses "
+          f"(Spot is not castable: largest interference {max(trace.largest_interference for trace in traces.values()):.3g} mm^3)")
+    print(f"  manifold3d bare block - cast: {bare_time:.3f} s")
+    print(f"  OpenSCAD 2021 bare difference: {openscad_time:.2f} s")
+    ratio = openscad_time / mold_time
+    print(f"  OpenSCAD bare difference / fabkernel complete mold: {ratio:.1f}x (target >= {TARGET_RATIO:g}x: "
+          f"{'met' if ratio >= TARGET_RATIO else 'NOT met'})")
+
+
+if __name__ == "__main__":
+    main()
