@@ -339,7 +339,9 @@ def _keys(box: MoldBox, frame: MoldFrame, low, high, obstacles: list[manifold3d.
 
 def _minimum_wall(cast_local: np.ndarray, offsets: np.ndarray, cavities: list, low, high, cutters: list, search: float) -> dict:
     """Thinnest wall (mm) from the cavities to the block faces, the key sockets and
-    slits, and each other (exact distance queries, capped at ``search``).
+    slits, and each other (exact distance queries, capped at ``search``: a
+    distance query costs in proportion to the surface within reach, and walls
+    beyond the block's wall don't set the minimum).
 
     ``cast_local`` (n, 3) mm holds the cast's vertices in frame coordinates;
     the block faces are planes, so the vertices are where the cavity comes
@@ -445,13 +447,16 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     block = _block_solid(frame, low, high)
     # Cut the block first and split it after: the split then crosses faces of the
     # cut block instead of meeting the channels' faces in the plane (coplanar
-    # booleans leave zero-thickness fins).
-    body = checked(manifold3d.Manifold.batch_boolean([block, *cavities, *drafted, *slit_solids], manifold3d.OpType.Subtract), "mold body")
+    # booleans leave zero-thickness fins; so do sockets whose floor lies in the
+    # split plane, hence they are cut from half 1 after the split). The small
+    # cutters go first, so one boolean meets the cavities' many triangles.
+    featured = manifold3d.Manifold.batch_boolean([block, *drafted, *slit_solids], manifold3d.OpType.Subtract)
+    body = checked(manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract), "mold body")
     part_1, part_2 = body.split_by_plane(tuple(frame.normal), float(frame.normal @ frame.origin))
     half_1 = _one_piece(manifold3d.Manifold.batch_boolean([part_1, *sockets], manifold3d.OpType.Subtract), "mold half 1")
     half_2 = _one_piece(union([part_2, *bumps]), "mold half 2")
 
     report(4, steps, "measuring walls")
-    walls = _minimum_wall(local, offsets, cavities, low, high, sockets + slit_solids, 2 * box.wall)
+    walls = _minimum_wall(local, offsets, cavities, low, high, sockets + slit_solids, box.wall)
     report(steps, steps, "done")
     return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), tuple(drafted), tuple(channels), tuple(slits), tuple(keys), offsets, walls)
