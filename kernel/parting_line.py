@@ -172,14 +172,31 @@ def first_crossing_above(segments: np.ndarray, point: np.ndarray, clearance: flo
     return float(heights.min()) if len(heights) else None
 
 
+def _highest_within(segments: np.ndarray, point: np.ndarray, radius: float) -> float:
+    """Height (mm, along up) of the parting line's highest point within ``radius`` of ``point``."""
+    start, step = segments[:, 0] - point, segments[:, 1] - segments[:, 0]
+    a = np.einsum("ij,ij->i", step, step)
+    b = 2 * np.einsum("ij,ij->i", start, step)
+    c = np.einsum("ij,ij->i", start, start) - radius**2
+    root = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+    safe = np.where(a > 0, a, 1.0)
+    enter = np.where(a > 0, (-b - root) / (2 * safe), 0.0)
+    leave = np.where(a > 0, (-b + root) / (2 * safe), 1.0)
+    low, high = np.maximum(enter, 0.0), np.minimum(leave, 1.0)
+    reach = (b * b - 4 * a * c >= 0) & (low <= high) & ((a > 0) | (c <= 0))
+    heights = np.maximum(segments[reach, 0, 1] + low[reach] * step[reach, 1], segments[reach, 0, 1] + high[reach] * step[reach, 1])
+    return float(heights.max()) if len(heights) else -np.inf
+
+
 def local_maxima(segments: np.ndarray, radius: float) -> np.ndarray:
-    """Parting-line points (k, 2) highest within ``radius`` mm of themselves
-    (in the plane), highest first; ties keep the first point."""
+    """Parting-line points (k, 2) at least as high as the whole parting line within
+    ``radius`` mm of them (in the plane), highest first, ``radius`` apart."""
     points = np.unique(segments.reshape(-1, 2), axis=0)
     order = np.argsort(-points[:, 1], kind="stable")
     kept: list[np.ndarray] = []
     for point in points[order]:
-        near = np.linalg.norm(points - point, axis=1) <= radius
-        if point[1] >= points[near, 1].max() and all(np.linalg.norm(point - other) > radius for other in kept):
+        if any(np.linalg.norm(point - other) <= radius for other in kept):
+            continue
+        if point[1] >= _highest_within(segments, point, radius) - 1e-9:
             kept.append(point)
     return np.array(kept).reshape(-1, 2)

@@ -1,0 +1,389 @@
+"""Two-piece mold boxes of a mesh or solid, as two mesh objects with their report.
+
+App side only (never imports FreeCADGui). Implements the mold boxes of seed
+``000_4a6205648933b786`` §7 (a block minus the cast, cut at the plane, with
+spouts, vents, wedge slits and keys) through :mod:`kernel.mold_box`, on the
+optimal plane of §6.3 or a given one with its optimal directions of §5.1
+(:func:`kernel.castability_search.best_state`), and proves that it opens by
+translation (:mod:`kernel.demolding`) before anything is added.
+
+:func:`two_piece_mold` computes (no document change): it triangulates the
+source with the castability analysis's helpers
+(:func:`fabkernel_freecad.castability_analysis.checked_triangles`), searches
+the state, builds the mold and runs the demolding proof. It refuses, with
+the energy and the violating share of the area in the message, a state that
+is not castable, and any mold whose proof is not clear.
+
+:func:`add_mold_objects` adds the result to a document: two ``Mesh::Feature``
+halves in the assembled pose (the source's coordinates), labelled
+``"<source> mold half 1"`` and ``"... 2"``, in an ``App::DocumentObjectGroup``
+``"<source> mold"``. Each half carries the kernel's JSON report
+(:func:`kernel.mold_output.mold_report`) in the read-only string property
+``MoldReport`` and its key figures as typed read-only properties (group
+"Mold report"). The halves are final meshes, not parametric features: to
+change the mold, make a new one.
+
+:func:`make_two_piece_mold` does both: on any error the document is left
+exactly as it was.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import FreeCAD
+import Mesh
+import numpy as np
+
+from kernel.booleans import GeometryError
+from kernel.castability import face_geometry, violating_faces
+from kernel.castability_search import SearchResult, best_state
+from kernel.demolding import DemoldingTrace, mold_demolding
+from kernel.manifold_mesh import to_arrays
+from kernel.mold_box import Mold, MoldBox, NotCastableError, build_mold
+from kernel.mold_output import mold_report
+from kernel.tolerances import TOLERANCES
+
+from fabkernel_freecad.castability_analysis import READ_ONLY, can_analyse, checked_triangles, rounded_if_no_worse
+
+Progress = Callable[[int, int, str], None]
+
+REPORT_GROUP = "Mold report"
+GROUP_NAME = "TwoPieceMold"
+HALF_NAMES = {1: "MoldHalf1", 2: "MoldHalf2"}
+HALVES = (1, 2)
+DEFAULT_PROOF_STEP = 0.5
+"""mm: step of the demolding proof (:func:`kernel.demolding.mold_demolding`'s default)."""
+PROGRESS_TOTAL = 100
+"""The combined progress of a mold runs from 0 to this."""
+PROGRESS_SHARES = {"search": 0.7, "build": 0.1, "demolding": 0.2}
+"""Shares of the progress bar when the optimal plane is searched (about 9 s of 10 s
+on the 7,896-triangle figurine); with a given plane the search's share goes to the others."""
+OPENING_FACTOR = 0.6
+"""A preview opens each half along its removal direction by this many times the
+block's thickness across the plane."""
+
+
+class MoldNotCastableError(NotCastableError):
+    """The source can't be cast in a two-piece mold with the plane: nothing is built.
+
+    Attributes as :class:`kernel.mold_box.NotCastableError` (``energy`` in mm^2,
+    ``violating_area_fraction`` in 0..1), and ``faces``, the violating triangles.
+    """
+
+    def __init__(self, label: str, energy: float, violating_area_fraction: float, faces: int, plane_searched: bool):
+        super().__init__(energy, violating_area_fraction, faces)
+        self.faces = faces
+        if plane_searched:
+            where = "even on the optimal cut plane"
+            hint = "Its undercuts need a deformation (seed 000 §5) or a mold of more pieces."
+        else:
+            where = "with this cut plane"
+            hint = "Leave the plane to the optimal-plane search, or find a castable one with Analyze castability."
+        self.args = (
+            f"{label}: not castable in a two-piece mold {where}: energy {energy:.6g} mm\u00b2, {faces} faces "
+            f"({100 * violating_area_fraction:.2f} % of the area) violate N.d >= 0 on their side; nothing created. {hint}",
+        )
+
+
+class DemoldingError(GeometryError):
+    """The demolding proof of a built mold found interference: nothing is added."""
+
+
+def _array(vector, name: str, length: int = 3) -> np.ndarray | None:
+    """``vector`` (a FreeCAD.Vector or a sequence) as a (length,) float array; None stays None."""
+    if vector is None:
+        return None
+    if isinstance(vector, FreeCAD.Vector):
+        vector = (vector.x, vector.y, vector.z)
+    values = np.asarray(vector, dtype=np.float64).reshape(-1)
+    if values.shape != (length,) or not np.all(np.isfinite(values)):
+        raise ValueError(f"{name} = {vector!r}: must be {length} finite numbers")
+    return values
+
+
+def _vector(values) -> FreeCAD.Vector:
+    return FreeCAD.Vector(*(float(value) for value in values))
+
+
+def is_mold_half(obj) -> bool:
+    """True for a mold half made by :func:`add_mold_objects` (a mesh with a ``MoldReport``)."""
+    return obj is not None and obj.isDerivedFrom("Mesh::Feature") and hasattr(obj, "MoldReport")
+
+
+def can_make_mold(obj) -> bool:
+    """True for a mesh or solid to cast: what the castability analysis accepts, but not a mold half."""
+    return can_analyse(obj) and not is_mold_half(obj)
+
+
+def _stage(progress: Progress | None, start: float, end: float) -> Progress:
+    """A kernel progress callback mapped onto [start, end] of :data:`PROGRESS_TOTAL`."""
+
+    def report(done: int, total: int, message: str) -> None:
+        if progress is not None:
+            share = done / total if total else 1.0
+            progress(int(round(PROGRESS_TOTAL * (start + (end - start) * min(max(share, 0.0), 1.0)))), PROGRESS_TOTAL, message)
+
+    return report
+
+
+@dataclass(frozen=True)
+class MoldResult:
+    """A two-piece mold proven to open, not yet in a document.
+
+    Attributes
+    ----------
+    source_label : str
+    search : SearchResult
+        The kernel's search (plane and removal directions); the mold is built
+        for its state rounded by :func:`~fabkernel_freecad.castability_analysis.rounded_if_no_worse`
+        (``mold.state``, shrinkage-scaled).
+    mold : kernel.mold_box.Mold
+    traces : dict of str to DemoldingTrace
+        :func:`kernel.demolding.mold_demolding`; every one clear.
+    report : dict
+        JSON-ready: ``source``, ``vertices``, ``faces`` (the triangles cast) and
+        :func:`kernel.mold_output.mold_report`.
+    """
+
+    source_label: str
+    search: SearchResult
+    mold: Mold
+    traces: dict[str, DemoldingTrace]
+    report: dict
+
+    def half_arrays(self, half: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(V, F)`` of half 1 or 2 in the assembled pose: (n, 3) float64 mm, (m, 3) int64 outward."""
+        return to_arrays(self.mold.half_1 if half == 1 else self.mold.half_2)
+
+    def half_mesh(self, half: int) -> Mesh.Mesh:
+        """Half 1 or 2 as a FreeCAD mesh (its points are float32, FreeCAD's precision)."""
+        vertices, faces = self.half_arrays(half)
+        return Mesh.Mesh(([FreeCAD.Vector(*row) for row in vertices.tolist()], [tuple(row) for row in faces.tolist()]))
+
+    def removal_direction(self, half: int) -> np.ndarray:
+        """(3,) unit vector: d1 for half 1, d2 for half 2."""
+        state = self.mold.state
+        return state.direction_1 if half == 1 else state.direction_2
+
+    def half_traces(self, half: int) -> dict[str, DemoldingTrace]:
+        """The removal paths of ``half``: off the casting and off the other half."""
+        return {name: trace for name, trace in self.traces.items() if name.startswith(f"half_{half}_")}
+
+    def demolding_clear(self, half: int) -> bool:
+        return all(trace.clear for trace in self.half_traces(half).values())
+
+    def largest_interference(self, half: int) -> float:
+        """mm^3: the largest volume shared on any removal path of ``half``."""
+        return max(trace.largest_interference for trace in self.half_traces(half).values())
+
+    def opening_offsets(self, factor: float = OPENING_FACTOR) -> dict[int, np.ndarray]:
+        """(3,) mm translation per half that shows the mold opened: along its removal
+        direction by ``factor`` times the block's thickness across the plane."""
+        travel = factor * float(self.mold.block_size[2])
+        return {half: travel * self.removal_direction(half) for half in HALVES}
+
+
+def two_piece_mold(
+    source,
+    box: MoldBox | None = None,
+    plane=None,
+    up=None,
+    spout_at=None,
+    progress: Progress | None = None,
+    proof_step: float = DEFAULT_PROOF_STEP,
+) -> MoldResult:
+    """Build and prove the two-piece mold of ``source``; the document is not changed.
+
+    Parameters
+    ----------
+    source : Mesh::Feature or an object with a Part shape
+        A closed, outward-oriented surface (mm); its placement is applied.
+    box : kernel.mold_box.MoldBox, optional
+        The mold's parameters; default ``MoldBox()``.
+    plane : (4,) float, optional
+        Cut plane ``(nx, ny, nz, offset)``, ``n.x = offset`` (mm), with its optimal
+        directions; default: the globally optimal plane (seconds).
+    up : (3,) float or FreeCAD.Vector, optional
+        Pour direction (projected on the plane); default the kernel's
+        (:func:`kernel.parting_line.default_up`).
+    spout_at : (3,) float or FreeCAD.Vector, optional
+        Point (mm) near which the spout leaves the parting line; default its highest point.
+    progress : callable, optional
+        ``progress(done, total, message)`` with total :data:`PROGRESS_TOTAL`.
+    proof_step : float, mm
+        Step of the demolding proof.
+
+    Raises
+    ------
+    SourceError
+        No triangles, or not a closed outward surface (the defects named).
+    MoldNotCastableError
+        Some face violates N.d >= 0 on its side (energy and violating area named).
+    ParameterError
+        A parameter breaks a rule, or the features don't fit (the kernel's message).
+    GeometryError
+        A boolean failed, a half came out in pieces, or (:class:`DemoldingError`) a
+        removal path is not clear.
+    ValueError
+        ``plane``, ``up`` or ``spout_at`` is not 4 / 3 finite numbers.
+    """
+    box = box if box is not None else MoldBox()
+    plane_values = _array(plane, "plane", 4)
+    up_values, spout_values = _array(up, "up"), _array(spout_at, "spout_at")
+    label = source.Label if source is not None else "no source"
+    shares = dict(PROGRESS_SHARES)
+    if plane_values is not None:
+        shares["build"] += shares.pop("search")
+        shares["search"] = 0.0
+    search_end = shares["search"]
+    build_end = search_end + shares["build"]
+    _stage(progress, 0.0, 0.0)(0, 1, "triangulating the source")
+    vertices, faces = checked_triangles(source)
+    plane_tuple = None if plane_values is None else tuple(plane_values)
+    search = best_state(vertices, faces, plane_tuple, progress=_stage(progress, 0.0, search_end))
+    state = rounded_if_no_worse(search.state, with_plane=plane_values is None)
+    try:
+        mold = build_mold(state, box, up=up_values, spout_at=spout_values, progress=_stage(progress, search_end, build_end))
+    except NotCastableError as err:
+        checked = state.with_(tolerance=0.0)
+        count = int(np.count_nonzero(violating_faces(checked, face_geometry(checked), TOLERANCES.removability)))
+        raise MoldNotCastableError(label, err.energy, err.violating_area_fraction, count, plane_values is None) from err
+    _stage(progress, build_end, 1.0)(0, 1, "demolding proof")
+    traces = mold_demolding(mold, proof_step)
+    locked = [name for name, trace in traces.items() if not trace.clear]
+    if locked:
+        worst = max(traces[name].largest_interference for name in locked)
+        raise DemoldingError(
+            f"{label}: the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm\u00b3 of interference); "
+            "nothing created. Try fewer keys, a larger key_taper or another pour direction"
+        )
+    report = {"source": label, "vertices": int(len(vertices)), "faces": int(len(faces)), **mold_report(mold, traces)}
+    _stage(progress, 1.0, 1.0)(1, 1, "done")
+    return MoldResult(label, search, mold, traces, report)
+
+
+REPORT_PROPERTIES = (
+    ("App::PropertyString", "MoldReport", "The mold's full report (JSON: plane, directions, parameters, volumes, features, demolding)"),
+    ("App::PropertyString", "SourceLabel", "Label of the mesh or solid the mold was made for"),
+    ("App::PropertyInteger", "Half", "1: the plane normal's side, removed along d1, key sockets; 2: removed along d2, key bumps"),
+    ("App::PropertyFloat", "Energy", "Castability energy E of the state, mm^2 (0: castable)"),
+    ("App::PropertyFloat", "ViolatingAreaFraction", "Share of the cast's area (0..1) violating N.d >= 0 on its side"),
+    ("App::PropertyVector", "PlaneNormal", "Unit normal n of the cut plane n.x = o"),
+    ("App::PropertyDistance", "PlaneOffset", "Offset o of the cut plane n.x = o (mm)"),
+    ("App::PropertyVector", "RemovalDirection", "Unit direction this half is pulled off along (d1 or d2)"),
+    ("App::PropertyVector", "PourDirection", "Unit pour direction in the plane (the spout points along it)"),
+    ("App::PropertyLength", "MinimumWall", "Thinnest wall from a cavity to the block faces, keys, slits or another cavity"),
+    ("App::PropertyVectorDistance", "BlockSize", "Block size: across, along the pour direction, across the plane (mm)"),
+    ("App::PropertyVolume", "BlockVolume", "Volume of the uncut block"),
+    ("App::PropertyVolume", "HalfVolume", "Volume of this half"),
+    ("App::PropertyVolume", "CavityVolume", "Volume of the cavities (what is cast, without channels)"),
+    ("App::PropertyVolume", "ChannelVolume", "Volume of the spouts, runners and vents inside the block"),
+    ("App::PropertyInteger", "Cavities", "Cavities in the block"),
+    ("App::PropertyInteger", "Keys", "Registration keys"),
+    ("App::PropertyInteger", "Slits", "Wedge slits to pry the halves apart"),
+    ("App::PropertyInteger", "Vents", "Vents"),
+    ("App::PropertyBool", "DemoldingClear", "Pulled along its removal direction, this half clears the casting and the other half"),
+    ("App::PropertyVolume", "LargestInterference", "Largest volume this half shares with the casting or the other half on its way out"),
+)
+
+
+def add_report_properties(obj) -> None:
+    """Add the read-only properties of :data:`REPORT_PROPERTIES` (group "Mold report") to ``obj``."""
+    for property_type, name, tooltip in REPORT_PROPERTIES:
+        obj.addProperty(property_type, name, REPORT_GROUP, tooltip)
+        obj.setEditorMode(name, READ_ONLY)
+
+
+def write_report(obj, result: MoldResult, half: int) -> None:
+    """Fill the "Mold report" properties of half ``half`` (1 or 2) from ``result``."""
+    report, mold = result.report, result.mold
+    volumes = report["volumes_mm3"]
+    obj.MoldReport = json.dumps(report, indent=2)
+    obj.SourceLabel = result.source_label
+    obj.Half = half
+    obj.Energy = float(report["energy"])
+    obj.ViolatingAreaFraction = float(report["violating_area_fraction"])
+    obj.PlaneNormal = _vector(report["plane"]["normal"])
+    obj.PlaneOffset = float(report["plane"]["offset"])
+    obj.RemovalDirection = _vector(result.removal_direction(half))
+    obj.PourDirection = _vector(report["frame"]["up"])
+    obj.MinimumWall = float(report["minimum_wall_mm"])
+    obj.BlockSize = _vector(report["block_size_mm"])
+    obj.BlockVolume = float(volumes["block"])
+    obj.HalfVolume = float(volumes[f"half_{half}"])
+    obj.CavityVolume = float(volumes["cavities"])
+    obj.ChannelVolume = float(volumes["channels"])
+    obj.Cavities = len(mold.cavities)
+    obj.Keys = len(mold.keys)
+    obj.Slits = len(mold.slits)
+    obj.Vents = len(report["vents"])
+    obj.DemoldingClear = result.demolding_clear(half)
+    obj.LargestInterference = result.largest_interference(half)
+
+
+def report_of(obj) -> dict:
+    """The JSON report of a mold half, parsed."""
+    return json.loads(obj.MoldReport)
+
+
+def add_mold_objects(doc, result: MoldResult):
+    """Add the halves of ``result`` to ``doc``: a group ``"<source> mold"`` holding
+    ``"<source> mold half 1"`` and ``"... half 2"`` (``Mesh::Feature``, assembled pose).
+
+    Returns ``(group, half_1, half_2)``. If adding fails, what was added is removed
+    and the error raised. The objects are final (not parametric), so nothing is
+    left to recompute. When the GUI is up the halves get the colours of their
+    sides (:func:`fabkernel_freecad.mold_box_gui.style_half`).
+    """
+    created = []
+    try:
+        group = doc.addObject("App::DocumentObjectGroup", GROUP_NAME)
+        created.append(group)
+        group.Label = f"{result.source_label} mold"
+        halves = []
+        for half in HALVES:
+            obj = doc.addObject("Mesh::Feature", HALF_NAMES[half])
+            created.append(obj)
+            obj.Label = f"{result.source_label} mold half {half}"
+            obj.Mesh = result.half_mesh(half)
+            add_report_properties(obj)
+            write_report(obj, result, half)
+            group.addObject(obj)
+            halves.append(obj)
+        for obj in created:
+            obj.purgeTouched()
+    except Exception:
+        for obj in reversed(created):
+            if doc.getObject(obj.Name) is not None:
+                doc.removeObject(obj.Name)
+        raise
+    if FreeCAD.GuiUp:
+        from fabkernel_freecad import mold_box_gui
+
+        for half, obj in zip(HALVES, halves):
+            mold_box_gui.style_half(obj.ViewObject, half)
+    return group, halves[0], halves[1]
+
+
+def make_two_piece_mold(
+    doc,
+    source,
+    box: MoldBox | None = None,
+    plane=None,
+    up=None,
+    spout_at=None,
+    progress: Progress | None = None,
+    proof_step: float = DEFAULT_PROOF_STEP,
+):
+    """Build the two-piece mold of ``source`` (:func:`two_piece_mold`) and add it to ``doc``
+    (:func:`add_mold_objects`); returns ``(group, half_1, half_2)``.
+
+    Raises what :func:`two_piece_mold` raises, before anything is added: on
+    an error the document is unchanged. No transaction is opened (the GUI
+    command runs this inside one).
+    """
+    result = two_piece_mold(source, box, plane=plane, up=up, spout_at=spout_at, progress=progress, proof_step=proof_step)
+    return add_mold_objects(doc, result)

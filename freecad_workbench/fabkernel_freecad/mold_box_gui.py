@@ -1,0 +1,507 @@
+"""The Make two-piece mold command: its task panel, preview and the look of the halves.
+
+Gui side of :mod:`fabkernel_freecad.mold_box_feature` (seed
+000_4a6205648933b786 §7, on the plane of §6.3 or a given one). With one mesh
+or solid selected, the command opens a task panel with the parameters of
+:class:`kernel.mold_box.MoldBox` (one field per parameter, read from its
+field declarations, grouped: block and cavities, spout and vents, wedge
+slits, registration keys), the cut plane (default: the optimal plane search)
+and the pour direction (default: the kernel's).
+
+"Preview" builds the mold and proves that it opens, then shows the two halves
+opened apart along their removal directions as temporary Coin nodes in the 3D
+view (no document object), with the energy, the walls, the volumes and the
+demolding result; a refused state shows its message instead. OK adds the
+halves (the previewed mold, or a new build if an input changed) inside the
+transaction "Make two-piece mold"; Cancel removes the preview and leaves the
+document as it was. Builds run with the wait cursor and FreeCAD's progress
+bar (about 10 s with the optimal plane search on a 7,896-triangle mesh).
+
+No geometry here: the mold, its figures and the preview's offsets come from the App side.
+"""
+
+from __future__ import annotations
+
+import FreeCAD
+import FreeCADGui
+from PySide import QtCore, QtGui
+
+from kernel.booleans import GeometryError
+from kernel.mold_box import MoldBox
+from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
+
+from fabkernel_freecad import castability_analysis, mold_box_feature
+from fabkernel_freecad.castability_gui import AXES, OFFSET_RANGE, VECTOR_DECIMALS, VECTOR_RANGE, ProgressBar, _form_layout
+from fabkernel_freecad.commands_gui import report_error, wait_cursor
+from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
+
+COMMAND_NAME = "FabKernel_TwoPieceMold"
+PANEL_NAME = "TwoPieceMoldTaskPanel"
+TITLE = "Make two-piece mold"
+PREVIEW_NODE_NAME = "FabKernelMoldPreview"
+"""Name of the Coin separator of each previewed half in the scene graph."""
+PARAMETER_GROUPS = (
+    ("Block and cavities", ()),
+    ("Spout and vents", ("spout", "vent", "channel")),
+    ("Wedge slits", ("slit",)),
+    ("Registration keys", ("key",)),
+)
+"""Group box title and the field-name prefixes it holds; the first takes every other field."""
+FIELD_RANGES = {UNIT_LENGTH: (0.0, 1.0e4), UNIT_ANGLE: (0.0, 90.0), "%": (-49.9, 49.9), "": (0, 1000)}
+"""Widget range (minimum, maximum) per unit; the kernel checks the rest (ParameterError)."""
+SINGLE_STEPS = {UNIT_LENGTH: 0.5, UNIT_ANGLE: 5.0, "%": 0.1}
+PREVIEW_TRANSPARENCY = 0.15
+HALF_LOOK_TRANSPARENCY = 0
+STALE_TEXT = "Press Preview to build the mold and prove that it opens (the optimal plane search takes seconds)."
+
+
+def words(field_name: str) -> str:
+    """A field name as a label: ``"spout_outer_radius"`` -> ``"Spout outer radius"``."""
+    return field_name.replace("_", " ").capitalize()
+
+
+def counted(count: int, noun: str) -> str:
+    """``"1 key"``, ``"2 keys"``, ``"2 cavities"``."""
+    if count == 1:
+        return f"1 {noun}"
+    consonant_y = noun.endswith("y") and noun[-2:-1] not in ("a", "e", "i", "o", "u")
+    return f"{count} {noun[:-1]}ies" if consonant_y else f"{count} {noun}s"
+
+
+def half_colour(half: int) -> tuple[float, float, float]:
+    """Colour of half 1 / 2: that of the castability analysis's side d1 / d2 (blue / green)."""
+    classes = castability_analysis.class_colours()
+    return tuple(classes[castability_analysis.REMOVABLE_1 if half == 1 else castability_analysis.REMOVABLE_2])
+
+
+def style_half(view_object, half: int) -> None:
+    """Give a mold half's view the colour of its side (called by ``add_mold_objects``)."""
+    view_object.ShapeColor = half_colour(half)
+    view_object.Transparency = HALF_LOOK_TRANSPARENCY
+
+
+def parameter_group(field_name: str) -> str:
+    """Title of the :data:`PARAMETER_GROUPS` box a MoldBox field goes in."""
+    for title, prefixes in PARAMETER_GROUPS[1:]:
+        if field_name.startswith(prefixes):
+            return title
+    return PARAMETER_GROUPS[0][0]
+
+
+class MoldPreview:
+    """The halves of a mold result drawn opened apart, as Coin nodes in a 3D view's scene graph."""
+
+    def __init__(self):
+        self.nodes = []
+        self.scene_graph = None
+
+    def show(self, document, result: mold_box_feature.MoldResult) -> None:
+        """Draw both halves of ``result`` in the active view of ``document``, replacing a previous preview."""
+        from pivy import coin
+
+        self.remove()
+        view = FreeCADGui.getDocument(document.Name).ActiveView
+        if view is None or not hasattr(view, "getSceneGraph"):
+            return
+        self.scene_graph = view.getSceneGraph()
+        for half, offset in result.opening_offsets().items():
+            vertices, faces = result.half_arrays(half)
+            separator = coin.SoSeparator()
+            separator.setName(PREVIEW_NODE_NAME)
+            transform = coin.SoTransform()
+            transform.translation.setValue(*(float(value) for value in offset))
+            material = coin.SoMaterial()
+            material.diffuseColor.setValue(*half_colour(half))
+            material.transparency.setValue(PREVIEW_TRANSPARENCY)
+            hints = coin.SoShapeHints()
+            hints.vertexOrdering = coin.SoShapeHints.COUNTERCLOCKWISE
+            hints.shapeType = coin.SoShapeHints.SOLID
+            coordinates = coin.SoCoordinate3()
+            coordinates.point.setValues(0, len(vertices), vertices.tolist())
+            face_set = coin.SoIndexedFaceSet()
+            indices = [index for face in faces.tolist() for index in (*face, -1)]
+            face_set.coordIndex.setValues(0, len(indices), indices)
+            for node in (transform, material, hints, coordinates, face_set):
+                separator.addChild(node)
+            self.scene_graph.addChild(separator)
+            self.nodes.append(separator)
+
+    def remove(self) -> None:
+        """Take the preview out of the scene graph (nothing if there is none)."""
+        if self.scene_graph is not None:
+            for node in self.nodes:
+                self.scene_graph.removeChild(node)
+        self.nodes = []
+        self.scene_graph = None
+
+
+class StagedProgress:
+    """The App side's ``progress(done, total, message)``: FreeCAD's progress bar, and the stage in the status bar."""
+
+    def __init__(self):
+        self.bar = ProgressBar()
+
+    def __call__(self, done: int, total: int, message: str) -> None:
+        self.bar(done, total, message)
+        FreeCADGui.getMainWindow().statusBar().showMessage(f"{TITLE}: {message}")
+
+    def stop(self) -> None:
+        self.bar.stop()
+        FreeCADGui.getMainWindow().statusBar().clearMessage()
+
+
+def _vector_row(name: str, value, tooltip: str, on_changed) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
+    """Three spin boxes (x, y, z) in a row, named ``<name>_x`` ..."""
+    row = QtGui.QWidget()
+    layout = QtGui.QHBoxLayout(row)
+    layout.setContentsMargins(0, 0, 0, 0)
+    layout.setSpacing(2)
+    boxes = []
+    for axis, component in zip(AXES, value):
+        box = QtGui.QDoubleSpinBox()
+        box.setObjectName(f"{name}_{axis}")
+        box.setRange(-VECTOR_RANGE, VECTOR_RANGE)
+        box.setDecimals(VECTOR_DECIMALS)
+        box.setSingleStep(0.1)
+        box.setValue(component)
+        box.setKeyboardTracking(False)
+        box.setToolTip(f"{axis} of {tooltip}")
+        box.valueChanged.connect(lambda _: on_changed())
+        layout.addWidget(box)
+        boxes.append(box)
+    return row, boxes
+
+
+def initial_plane(source) -> tuple[tuple[float, float, float], float]:
+    """Normal and offset (mm) the plane fields start with: those of a castability analysis
+    of ``source`` if there is one, else +z through the centre of its bounding box."""
+    analyses = [obj for obj in getattr(source, "InList", []) if castability_analysis.is_castability_analysis(obj)]
+    if analyses:
+        normal = analyses[0].PlaneNormal
+        return (normal.x, normal.y, normal.z), float(analyses[0].PlaneOffset.Value)
+    return (0.0, 0.0, 1.0), float(castability_analysis.source_centre(source).z)
+
+
+class TwoPieceMoldTaskPanel:
+    """Task panel of Make two-piece mold on ``source``: parameters, plane, pour direction, Preview.
+
+    Nothing enters the document until OK, which adds the mold in the
+    transaction "Make two-piece mold"; Cancel leaves the document unchanged.
+    """
+
+    def __init__(self, source):
+        self.source = source
+        self.document = source.Document
+        self.result = None
+        self.preview = MoldPreview()
+        self.parameter_names = []
+        self.result_labels = {}
+        self.form = QtGui.QWidget()
+        self.form.setObjectName(PANEL_NAME)
+        self.form.setWindowTitle(f"Two-piece mold of {source.Label}")
+        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
+        layout = QtGui.QVBoxLayout(self.form)
+        layout.setContentsMargins(0, 0, 0, 0)
+        # The result on top: the parameters make the panel taller than the task view.
+        layout.addWidget(self._results_box())
+        self.status_label = QtGui.QLabel()
+        self.status_label.setObjectName("MoldStatus")
+        self.status_label.setWordWrap(True)
+        self.status_label.setTextInteractionFlags(self.status_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+        layout.addWidget(self.status_label)
+        self.preview_button = QtGui.QPushButton("Preview")
+        self.preview_button.setObjectName("Preview")
+        self.preview_button.setToolTip(
+            "Build the mold and its demolding proof, and show the two halves opened apart along their removal directions"
+        )
+        self.preview_button.clicked.connect(self.show_preview)
+        layout.addWidget(self.preview_button)
+        layout.addWidget(self._plane_box())
+        layout.addWidget(self._pour_box())
+        for box in self._parameter_boxes():
+            layout.addWidget(box)
+        self._enable_fields()
+        self._inputs_changed()
+
+    # --- widgets ---------------------------------------------------------------------
+
+    def _parameter_widget(self, name: str, default, metadata: dict):
+        unit, description = metadata["unit"], metadata["description"]
+        low, high = FIELD_RANGES.get(unit, FIELD_RANGES[UNIT_LENGTH])
+        if unit in (UNIT_LENGTH, UNIT_ANGLE):
+            widget = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
+            widget.setProperty("unit", unit)
+            widget.setProperty("minimum", low)
+            widget.setProperty("maximum", high)
+            widget.setProperty("singleStep", SINGLE_STEPS[unit])
+            widget.setProperty("rawValue", float(default))
+        elif unit == "":
+            widget = QtGui.QSpinBox()
+            widget.setRange(low, high)
+            widget.setValue(int(default))
+        else:
+            widget = QtGui.QDoubleSpinBox()
+            widget.setRange(low, high)
+            widget.setDecimals(2)
+            widget.setSingleStep(SINGLE_STEPS.get(unit, 1.0))
+            widget.setSuffix(f" {unit}")
+            widget.setValue(float(default))
+        widget.setObjectName(name)
+        widget.setKeyboardTracking(False)
+        widget.setToolTip(f"{description} ({unit or 'count'}; default {default})")
+        widget.valueChanged.connect(lambda _: self._inputs_changed())
+        return widget
+
+    def _parameter_boxes(self) -> list[QtGui.QGroupBox]:
+        boxes = {title: QtGui.QGroupBox(title) for title, _ in PARAMETER_GROUPS}
+        layouts = {title: _form_layout(box) for title, box in boxes.items()}
+        for name, default, metadata in field_info(MoldBox):
+            widget = self._parameter_widget(name, default, metadata)
+            self.parameter_names.append(name)
+            layouts[parameter_group(name)].addRow(f"{words(name)}:", widget)
+        return [box for title, box in boxes.items() if layouts[title].rowCount()]
+
+    def _plane_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Cut plane n.x = o")
+        form_layout = _form_layout(box)
+        self.optimal_plane_box = QtGui.QCheckBox("Optimal plane (search)")
+        self.optimal_plane_box.setObjectName("OptimalPlane")
+        self.optimal_plane_box.setChecked(True)
+        self.optimal_plane_box.setToolTip(
+            "Search the cut plane and removal directions of least castability energy (seed 000 §6.3); "
+            "unticked: the plane below with its optimal directions (§5.1)"
+        )
+        self.optimal_plane_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
+        form_layout.addRow(self.optimal_plane_box)
+        normal, offset = initial_plane(self.source)
+        row, self.normal_boxes = _vector_row("PlaneNormal", normal, "the plane normal n", self._inputs_changed)
+        form_layout.addRow("Normal n:", row)
+        offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
+        offset_box.setObjectName("PlaneOffset")
+        offset_box.setProperty("unit", UNIT_LENGTH)
+        offset_box.setProperty("minimum", -OFFSET_RANGE)
+        offset_box.setProperty("maximum", OFFSET_RANGE)
+        offset_box.setProperty("singleStep", 1.0)
+        offset_box.setProperty("rawValue", offset)
+        offset_box.setKeyboardTracking(False)
+        offset_box.setToolTip("Offset o of the plane n.x = o along the unit normal (mm)")
+        offset_box.valueChanged.connect(lambda _: self._inputs_changed())
+        form_layout.addRow("Offset o:", offset_box)
+        return box
+
+    def _pour_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Pour direction")
+        form_layout = _form_layout(box)
+        self.default_pour_box = QtGui.QCheckBox("Default (+z in the plane, or its longest axis)")
+        self.default_pour_box.setObjectName("DefaultPour")
+        self.default_pour_box.setChecked(True)
+        self.default_pour_box.setToolTip("The world's +z projected on the plane, or the cast's longest axis in a horizontal plane")
+        self.default_pour_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
+        form_layout.addRow(self.default_pour_box)
+        row, self.pour_boxes = _vector_row(
+            "PourDirection", (0.0, 0.0, 1.0), "the pour direction (projected on the plane)", self._inputs_changed
+        )
+        form_layout.addRow("Up:", row)
+        return box
+
+    def _results_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Result")
+        form_layout = _form_layout(box)
+        for name, label in (
+            ("Energy", "Energy E:"),
+            ("Plane", "Plane:"),
+            ("BlockSize", "Block:"),
+            ("MinimumWall", "Minimum wall:"),
+            ("Volumes", "Volumes:"),
+            ("Features", "Features:"),
+            ("Demolding", "Demolding:"),
+        ):
+            value_label = QtGui.QLabel()
+            value_label.setObjectName(name)
+            value_label.setWordWrap(True)
+            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+            self.result_labels[name] = value_label
+            form_layout.addRow(label, value_label)
+        return box
+
+    # --- inputs ----------------------------------------------------------------------
+
+    def field(self, name: str) -> QtGui.QAbstractSpinBox:
+        """The panel's spin box ``name``, looked up each time, not kept: under FreeCAD 0.20 the
+        Python wrappers of the ``Gui::QuantitySpinBox`` fields were found invalid ("Internal C++
+        object already deleted") after a refused OK that ran a build, while the widgets lived on."""
+        return self.form.findChild(QtGui.QAbstractSpinBox, name)
+
+    def _enable_fields(self) -> None:
+        for widget in (*self.normal_boxes, self.field("PlaneOffset")):
+            widget.setEnabled(not self.optimal_plane_box.isChecked())
+        for widget in self.pour_boxes:
+            widget.setEnabled(not self.default_pour_box.isChecked())
+
+    def parameter_values(self) -> dict:
+        """The MoldBox fields as typed: mm and degrees as floats, counts as ints."""
+        values = {}
+        for name in self.parameter_names:
+            widget = self.field(name)
+            if isinstance(widget, (QtGui.QSpinBox, QtGui.QDoubleSpinBox)):
+                values[name] = widget.value()
+            else:
+                values[name] = float(widget.property("rawValue"))
+        return values
+
+    def plane(self) -> tuple[float, float, float, float] | None:
+        """``(nx, ny, nz, offset)`` of the plane fields, or None for the optimal plane."""
+        if self.optimal_plane_box.isChecked():
+            return None
+        return (*(box.value() for box in self.normal_boxes), float(self.field("PlaneOffset").property("rawValue")))
+
+    def pour_direction(self) -> tuple[float, float, float] | None:
+        """The pour direction fields, or None for the default."""
+        if self.default_pour_box.isChecked():
+            return None
+        return tuple(box.value() for box in self.pour_boxes)
+
+    def _inputs_changed(self) -> None:
+        """An input changed: the preview is stale; say so, or which parameter breaks a rule."""
+        self.result = None
+        self.preview.remove()
+        self._show_result(None)
+        try:
+            MoldBox(**self.parameter_values())
+        except ValueError as error:
+            self._show_status(str(error), error=True)
+            return
+        self._show_status(STALE_TEXT)
+
+    # --- building --------------------------------------------------------------------
+
+    def build(self) -> mold_box_feature.MoldResult | None:
+        """Build and prove the mold of the current inputs (progress bar, wait cursor);
+        None, with the message in the panel and the report view, if it is refused."""
+        progress = StagedProgress()
+        try:
+            with wait_cursor():
+                box = MoldBox(**self.parameter_values())
+                return mold_box_feature.two_piece_mold(
+                    self.source, box, plane=self.plane(), up=self.pour_direction(), progress=progress
+                )
+        except (ValueError, GeometryError) as error:
+            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            self._show_status(str(error), error=True)
+            return None
+        finally:
+            progress.stop()
+
+    def show_preview(self) -> None:
+        """Build the mold and show its halves opened apart, with its figures."""
+        self._inputs_changed()
+        result = self.build()
+        if result is None:
+            return
+        self.result = result
+        self.preview.show(self.document, result)
+        self._show_result(result)
+        self._show_status("Preview: the halves opened apart along their removal directions. OK adds them, assembled.")
+
+    # --- display -----------------------------------------------------------------------
+
+    def _show_status(self, text: str, error: bool = False) -> None:
+        self.status_label.setText(text)
+        self.status_label.setStyleSheet(ERROR_STYLE if error else "")
+
+    def _show_result(self, result) -> None:
+        if result is None:
+            for label in self.result_labels.values():
+                label.setText("\u2013")
+            return
+        report = result.report
+        volumes = report["volumes_mm3"]
+        normal, offset = report["plane"]["normal"], report["plane"]["offset"]
+        paths = len(result.traces)
+        clear = all(trace.clear for trace in result.traces.values())
+        worst = max(trace.largest_interference for trace in result.traces.values())
+        texts = {
+            "Energy": f"{report['energy']:.6g} mm\u00b2 ({100 * report['violating_area_fraction']:.2f} % of the area violating)",
+            "Plane": f"n = ({normal[0]:.4f}, {normal[1]:.4f}, {normal[2]:.4f}), o = {offset:.4f} mm",
+            "BlockSize": " x ".join(f"{size:.1f}" for size in report["block_size_mm"]) + " mm",
+            "MinimumWall": f"{report['minimum_wall_mm']:.2f} mm",
+            "Volumes": f"halves {volumes['half_1']:.0f} + {volumes['half_2']:.0f} mm\u00b3, cavities {volumes['cavities']:.0f} mm\u00b3",
+            "Features": ", ".join(
+                counted(count, noun)
+                for count, noun in (
+                    (len(result.mold.cavities), "cavity"),
+                    (len(result.mold.keys), "key"),
+                    (len(result.mold.slits), "slit"),
+                    (len(report["vents"]), "vent"),
+                )
+            ),
+            "Demolding": f"{'clear' if clear else 'NOT clear'} on {paths} paths (largest interference {worst:.2g} mm\u00b3)",
+        }
+        for name, text in texts.items():
+            self.result_labels[name].setText(text)
+
+    # --- OK / Cancel ---------------------------------------------------------------------
+
+    def getStandardButtons(self):
+        return int(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+
+    def accept(self):
+        """Add the previewed mold (or build it) in the transaction "Make two-piece mold" and close;
+        refused (the panel stays, with the message) if the mold can't be built."""
+        result = self.result or self.build()
+        if result is None:
+            return False
+        self.preview.remove()
+        self.document.openTransaction(TITLE)
+        try:
+            group, half_1, half_2 = mold_box_feature.add_mold_objects(self.document, result)
+        except Exception as error:
+            self.document.abortTransaction()
+            report_error(TITLE, error)
+            return False
+        self.document.commitTransaction()
+        self.document.recompute()
+        FreeCADGui.Selection.clearSelection()
+        FreeCAD.Console.PrintMessage(f"{TITLE}: added {group.Label} ({half_1.Label}, {half_2.Label})\n")
+        return True
+
+    def reject(self):
+        """Remove the preview and close; the document is unchanged."""
+        self.preview.remove()
+        return True
+
+
+def selected_source():
+    """The one selected object if a mold can be made of it (a mesh or a solid, not a mold half), else None."""
+    selection = FreeCADGui.Selection.getSelection()
+    if len(selection) != 1 or not mold_box_feature.can_make_mold(selection[0]):
+        return None
+    return selection[0]
+
+
+class TwoPieceMoldCommand:
+    """Open the Make two-piece mold task panel on the selected mesh or solid."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": icon_path(COMMAND_NAME),
+            "MenuText": "Make two-piece mold",
+            "ToolTip": "Select one mesh or solid: builds a two-piece mold box of it (seed 000 §7): a block "
+            "minus the cast, cut at the optimal (or a given) plane, with a pour spout, vents, wedge slits and "
+            "registration keys, proven to open by translation. Preview shows the halves opened apart; OK adds "
+            "them as two meshes with the mold's report in their properties. A shape with undercuts on the plane "
+            "is refused, with its castability energy.",
+            # No automatic transaction: the panel changes nothing until OK, which opens its own.
+            "CmdType": "AlterDoc:Alter3DView:NoTransaction",
+        }
+
+    def IsActive(self):
+        return not FreeCADGui.Control.activeDialog() and selected_source() is not None
+
+    def Activated(self):
+        FreeCADGui.Control.showDialog(TwoPieceMoldTaskPanel(selected_source()))
+
+
+def register_commands() -> None:
+    """Register FabKernel_TwoPieceMold with FreeCAD."""
+    FreeCADGui.addCommand(COMMAND_NAME, TwoPieceMoldCommand())
