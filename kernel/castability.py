@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
+from kernel.parameters import unit_vector
 from kernel.tolerances import TOLERANCES
 
 
@@ -34,14 +35,6 @@ def _frozen(array, dtype) -> np.ndarray:
     value = np.array(array, dtype=dtype)
     value.setflags(write=False)
     return value
-
-
-def _unit(vector, name: str) -> np.ndarray:
-    value = np.asarray(vector, dtype=np.float64).reshape(3)
-    length = float(np.linalg.norm(value))
-    if not np.isfinite(length) or length == 0.0:
-        raise ValueError(f"{name} = {value.tolist()}: must be a finite non-zero vector")
-    return value / length
 
 
 @dataclass(frozen=True)
@@ -87,7 +80,7 @@ class CastState:
         object.__setattr__(self, "vertices", vertices)
         object.__setattr__(self, "faces", faces)
         for name in ("plane_normal", "direction_1", "direction_2"):
-            object.__setattr__(self, name, _frozen(_unit(getattr(self, name), name), np.float64))
+            object.__setattr__(self, name, _frozen(unit_vector(getattr(self, name), name), np.float64))
         object.__setattr__(self, "plane_offset", float(self.plane_offset))
         object.__setattr__(self, "tolerance", float(self.tolerance))
 

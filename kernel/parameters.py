@@ -13,6 +13,8 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
+
 UNIT_LENGTH = "mm"
 UNIT_ANGLE = "deg"
 
@@ -90,6 +92,16 @@ def check_positive(name: str, value: Any) -> float:
     if number <= 0:
         raise ParameterError(name, value, "must be > 0")
     return number
+
+
+def unit_vector(vector: Any, name: str):
+    """``vector`` (3,) as a float64 unit vector, or ``ValueError`` naming it unless
+    it is finite and non-zero."""
+    value = np.asarray(vector, dtype=np.float64).reshape(3)
+    length = float(np.linalg.norm(value))
+    if not np.isfinite(length) or length == 0.0:
+        raise ValueError(f"{name} = {value.tolist()}: must be a finite non-zero vector")
+    return value / length
 
 
 def require(condition: bool, name: str, value: Any, rule: str) -> None:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kernel.booleans import GeometryError
+from kernel.parameters import unit_vector
 from kernel.tolerances import TOLERANCES
 
 HORIZONTAL_PLANE_COSINE = 0.5
@@ -58,14 +59,6 @@ class MoldFrame:
         return self.origin + local @ self.rotation
 
 
-def _unit(vector, name: str) -> np.ndarray:
-    vector = np.asarray(vector, dtype=np.float64).reshape(3)
-    length = float(np.linalg.norm(vector))
-    if not np.isfinite(length) or length == 0.0:
-        raise ValueError(f"{name} = {vector.tolist()}: must be a finite non-zero vector")
-    return vector / length
-
-
 def default_up(vertices: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """The default pour direction in the plane of ``normal``.
 
@@ -73,7 +66,7 @@ def default_up(vertices: np.ndarray, normal: np.ndarray) -> np.ndarray:
     of vertical; for a (nearly) horizontal plane, the cast's longest principal
     direction in the plane, signed so that its largest component is positive.
     """
-    normal = _unit(normal, "plane normal")
+    normal = unit_vector(normal, "plane normal")
     vertical = np.array([0.0, 0.0, 1.0]) - normal * normal[2]
     if np.linalg.norm(vertical) >= HORIZONTAL_PLANE_COSINE:
         return vertical / np.linalg.norm(vertical)
@@ -100,10 +93,10 @@ def mold_frame(vertices: np.ndarray, normal, offset: float, up=None) -> MoldFram
     ValueError
         ``up`` is (nearly, within 1 degree) along the plane normal.
     """
-    normal = _unit(normal, "plane normal")
+    normal = unit_vector(normal, "plane normal")
     if up is None:
         up = default_up(vertices, normal)
-    given = _unit(up, "pour direction")
+    given = unit_vector(up, "pour direction")
     in_plane = given - normal * (given @ normal)
     if np.linalg.norm(in_plane) < np.sin(np.radians(1.0)):
         raise ValueError(f"pour direction = {given.tolist()}: must not be along the plane normal (it is projected on the plane)")

@@ -127,8 +127,12 @@ def figurine_mold():
 
 def test_figurine_mold_is_sound(figurine_mold):
     assert_sound_mold(figurine_mold)
-    kinds = [channel.kind for channel in figurine_mold.channels]
-    assert kinds.count("spout") == 1 and kinds.count("vent") == 2
+    # The parting line's local maxima are the two ear tips: the spout takes one,
+    # a vent the other (the arms slope up towards the body: no maxima there).
+    spout, *vents = figurine_mold.channels
+    assert spout.kind == "spout" and [vent.kind for vent in vents] == ["vent"]
+    assert vents[0].start[0] == pytest.approx(-spout.start[0], abs=1e-6)
+    assert vents[0].start[1] + vents[0].start_radius == pytest.approx(spout.start[1] + spout.start_radius, abs=1e-6)
     assert len(figurine_mold.keys) == 4 and len(figurine_mold.slits) == 2
 
 
