@@ -1,0 +1,387 @@
+"""Make a shape castable: elastoplastic volumetric ARAP with injected rotations.
+
+Seed ``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1. The cast is a
+tetrahedral mesh whose boundary is the design surface. Until the shape is
+castable (no boundary face breaks N.d >= 0 on its side) or a budget is spent:
+
+1. the removal directions are re-optimized for the current surface
+   (Algorithm 1, line 50; :func:`kernel.castability_search.optimal_directions`);
+2. every boundary face that breaks N.d >= 0 on its side gets an *injected
+   rotation* of its tetrahedron about N x d, the smallest that turns N to
+   N.d = ``overshoot`` (§5.3); several per tetrahedron compose; faces that
+   straddle the plane are left to the post-processing;
+3. the injected field is smoothed by quaternion blending with the
+   neighbouring tetrahedra (§5.4, eq. 8), and every tetrahedron it turns by
+   more than ``held_angle`` keeps that rotation for the run;
+4. one ARAP run (:mod:`kernel.arap`, eq. 4-7): local-global iterations
+   from the current rest pose, the other tetrahedra's rotations optimized,
+   until the energy falls by less than ``run_progress`` of itself. Both
+   steps minimize the same energy, so it never increases within a run;
+5. the result becomes the rest pose (the *plastic* step of Fig. 7) and the
+   loop goes on. The weights and the factorization stay those of the first
+   pose: the global system is factored once per set of pins and weights.
+
+Pins (§6.1) hold tetrahedral-mesh vertices on the cut plane; importance
+weights (§6.2) double the ARAP weights of the tetrahedra of marked faces,
+once per mark. When the loop has stalled or succeeded, and only then (Fig.
+13), the post-processing minimizes the castability energy (2) over the
+surface vertices with tau > 0 (Algorithm 1, line 100) until it is 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.spatial.transform import Rotation
+
+from kernel.arap import ARAPSolver, cotangent_weights
+from kernel.castability import CastState, castability_energy, energy_and_gradient, face_geometry, violating_faces
+from kernel.castability_search import optimal_directions
+from kernel.castable_limits import linked_parts, limitations as shape_limitations
+from kernel.parameters import ParameterError, require
+from kernel.rotation_smoothing import face_neighbours, smooth_rotations
+from kernel.tolerances import TOLERANCES
+
+Progress = Callable[[int, int, str], None]
+
+
+class ImpossibleCastError(ValueError):
+    """No cut plane and no deformation can make the shape castable (seed 000 §7.1)."""
+
+
+@dataclass(frozen=True)
+class DeformSettings:
+    """Settings of the castability deformation (defaults after seed 000 Table C.2).
+
+    Attributes
+    ----------
+    smoothing_strength : float
+        gamma of eq. (8), 0..1 (Table C.2: 0.01-0.2).
+    smoothing_iterations : int
+        Blending passes (Table C.2: 1-5).
+    overshoot : float
+        Injected rotations turn a face to N.d = this (a cosine, 0..1): the
+        elastic give-back of its neighbours then still leaves it near 0.
+    held_angle : float, degrees
+        Tetrahedra the smoothed injected field turns by more than this keep
+        that rotation through the run.
+    iterations_per_run : int
+        Most local-global iterations of one ARAP run.
+    run_progress : float
+        A run ends when an iteration lowers the ARAP energy by less than
+        this share of it.
+    max_runs : int
+        Budget of elastoplastic runs.
+    stall_runs : int
+        The loop has stalled when this many runs in a row lowered the
+        castability energy by less than 1 %.
+    tolerance : float
+        tau of the post-processing (App. C: 0.02).
+    postprocess_iterations : int
+        L-BFGS iterations per post-processing round.
+    optimize_directions : bool
+        Re-optimize the removal directions between runs (Algorithm 1, line
+        50); off, they stay as given (seed 000 Fig. 8 holds them normal to
+        the plane).
+    """
+
+    smoothing_strength: float = 0.1
+    smoothing_iterations: int = 2
+    overshoot: float = 0.05
+    held_angle: float = 0.5
+    iterations_per_run: int = 20
+    run_progress: float = 1e-3
+    max_runs: int = 200
+    stall_runs: int = 12
+    tolerance: float = 0.02
+    postprocess_iterations: int = 300
+    optimize_directions: bool = True
+
+    def __post_init__(self) -> None:
+        require(0.0 <= self.smoothing_strength <= 1.0, "smoothing_strength", self.smoothing_strength, "must be in [0, 1]")
+        require(0.0 <= self.overshoot < 1.0, "overshoot", self.overshoot, "must be in [0, 1)")
+        require(0.0 <= self.tolerance < 1.0, "tolerance", self.tolerance, "must be in [0, 1)")
+        for name in ("smoothing_iterations", "iterations_per_run", "max_runs", "stall_runs", "postprocess_iterations"):
+            value = getattr(self, name)
+            require(isinstance(value, int) and value >= 1, name, value, "must be a whole number >= 1")
+
+
+@dataclass(frozen=True)
+class TetrahedralCast:
+    """A cast as a tetrahedral mesh with its boundary surface.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float, mm
+    tets : (t, 4) int, positively oriented
+    boundary_faces : (b, 3) int
+        Outward boundary triangles, indexing ``vertices``.
+    boundary_tets : (b,) int
+        The tetrahedron of each boundary face.
+    """
+
+    vertices: np.ndarray
+    tets: np.ndarray
+    boundary_faces: np.ndarray
+    boundary_tets: np.ndarray
+
+
+@dataclass(frozen=True)
+class Deformation:
+    """Result of :func:`make_castable`.
+
+    Attributes
+    ----------
+    positions : (n, 3) float, mm
+        Deformed tetrahedral-mesh vertices (before post-processing).
+    state : CastState
+        The deformed surface (compact vertices, boundary faces) with its plane,
+        directions and the post-processing tolerance.
+    energy : float, mm^2
+        Castability energy (2) of ``state`` (at its tolerance).
+    castable : bool
+        No face violates N.d >= tau on its side (beyond ``TOLERANCES.removability``).
+    runs : int
+        Elastoplastic runs done.
+    castability_energies : list of float
+        Castability energy (tau = 0) before each run, and at the end.
+    arap_energies : list of list of float
+        ARAP energy after each iteration of each run.
+    stalled : bool
+        The loop stopped because it stopped making progress.
+    limitations : tuple of str
+        What the method can't handle here (§7.1), in words.
+    """
+
+    positions: np.ndarray
+    state: CastState
+    energy: float
+    castable: bool
+    runs: int
+    castability_energies: list = field(default_factory=list)
+    arap_energies: list = field(default_factory=list)
+    stalled: bool = False
+    limitations: tuple = ()
+
+
+def surface_of(cast: TetrahedralCast, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The boundary as a compact mesh: vertices (k, 3), faces (b, 3) and the
+    tetrahedral-mesh index (k,) of each surface vertex."""
+    used, compact = np.unique(cast.boundary_faces, return_inverse=True)
+    return positions[used], compact.reshape(-1, 3), used
+
+
+def _rotation_towards(normals: np.ndarray, directions: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotations (k, 3, 3) turning each normal towards its direction by ``angles`` (k,) radians."""
+    axes = np.cross(normals, directions)
+    lengths = np.linalg.norm(axes, axis=1)
+    # A normal exactly opposite its direction: any axis across it.
+    helper = np.eye(3)[np.argmin(np.abs(normals), axis=1)]
+    fallback = np.cross(normals, helper)
+    axes = np.where(lengths[:, None] > 1e-12, axes, fallback)
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    return Rotation.from_rotvec(axes * angles[:, None]).as_matrix()
+
+
+def injected_rotations(cast: TetrahedralCast, positions: np.ndarray, state: CastState, overshoot: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-tetrahedron injected rotations (t, 3, 3) (§5.3), and the angle (radians)
+    each violating boundary face needs (b,), 0 for the others.
+
+    A boundary face wholly on side 1 (2) that breaks N.d1 >= 0 (N.d2 >= 0)
+    is turned about N x d until N.d = ``overshoot``; faces cut by the plane
+    are skipped. A tetrahedron with several such faces gets their product.
+    """
+    corners = positions[cast.boundary_faces]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals = cross / np.maximum(np.linalg.norm(cross, axis=1, keepdims=True), 1e-300)
+    heights = corners @ state.plane_normal - state.plane_offset
+    heights[np.abs(heights) <= TOLERANCES.distance] = 0.0
+    side_1, side_2 = (heights >= 0).all(axis=1), (heights <= 0).all(axis=1)
+    directions = np.where(side_1[:, None], state.direction_1, state.direction_2)
+    cosine = np.einsum("ij,ij->i", normals, directions)
+    violating = (side_1 ^ side_2) & (cosine < 0)
+    needed = np.zeros(len(normals))
+    needed[violating] = np.arccos(np.clip(cosine[violating], -1, 1)) - np.arccos(overshoot)
+    rotations = np.tile(np.eye(3), (len(cast.tets), 1, 1))
+    turns = _rotation_towards(normals[violating], directions[violating], needed[violating])
+    for tet, turn in zip(cast.boundary_tets[violating], turns):
+        rotations[tet] = turn @ rotations[tet]
+    return rotations, needed
+
+
+@dataclass(frozen=True)
+class _Unchanged:
+    """The state as given, where :func:`optimal_directions` would return its result."""
+
+    state: CastState
+
+
+def _surface_state(cast: TetrahedralCast, positions: np.ndarray, state: CastState) -> CastState:
+    vertices, faces, _ = surface_of(cast, positions)
+    return CastState(vertices, faces, state.plane_normal, state.plane_offset, state.direction_1, state.direction_2, 0.0)
+
+
+def _elastoplastic_castable(state: CastState) -> bool:
+    """No face wholly on one side breaks N.d >= 0 (straddling faces are the post-processing's)."""
+    geometry = face_geometry(state)
+    whole = (geometry.fraction_1 == 0.0) | (geometry.fraction_1 == 1.0)
+    return not (violating_faces(state, geometry, TOLERANCES.removability) & whole).any()
+
+
+def _importance(cast: TetrahedralCast, marks: np.ndarray | None) -> np.ndarray:
+    """Weight factor per tetrahedron (t,): 2 ** (marks of its boundary faces)."""
+    factor = np.ones(len(cast.tets))
+    if marks is not None:
+        counts = np.zeros(len(cast.tets))
+        np.add.at(counts, cast.boundary_tets, np.asarray(marks, dtype=np.float64))
+        factor = 2.0**counts
+    return factor
+
+
+def _run(solver: ARAPSolver, cast: TetrahedralCast, positions: np.ndarray, state: CastState, neighbours: np.ndarray, settings: DeformSettings) -> tuple[np.ndarray, list[float]]:
+    """One ARAP run from the rest pose ``positions`` with rotations injected into
+    every local step (§5.3), after the best-fit rotations (7), smoothed (§5.4).
+
+    Returns the pose and the ARAP energy after each iteration.
+    """
+    solver.restart(positions)
+    rotations = np.tile(np.eye(3), (len(solver.tets), 1, 1))
+    energies: list[float] = []
+    current = positions
+    for _ in range(settings.iterations_per_run):
+        injected, _ = injected_rotations(cast, current, state, settings.overshoot)
+        rotations = np.einsum("tij,tjk->tik", injected, rotations)
+        rotations = smooth_rotations(rotations, neighbours, settings.smoothing_strength, settings.smoothing_iterations)
+        current = solver.global_step(rotations, current=positions)
+        rotations = solver.local_step(current)
+        energies.append(solver.energy(current, rotations))
+        if len(energies) > 1 and abs(energies[-1] - energies[-2]) <= settings.run_progress * energies[-2]:
+            break
+    return current, energies
+
+
+def arap_run(solver: ARAPSolver, rest: np.ndarray, iterations: int, progress: float) -> tuple[np.ndarray, list[float]]:
+    """Plain local-global ARAP from ``rest`` (no injection) until an iteration lowers
+    the energy by less than ``progress`` of itself; the pose and the energies."""
+    solver.restart(rest)
+    rotations = np.tile(np.eye(3), (len(solver.tets), 1, 1))
+    energies: list[float] = []
+    current = rest
+    for _ in range(iterations):
+        current = solver.global_step(rotations, current=rest)
+        rotations = solver.local_step(current)
+        energies.append(solver.energy(current, rotations))
+        if len(energies) > 1 and energies[-2] - energies[-1] <= progress * energies[-2]:
+            break
+    return current, energies
+
+
+def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 6) -> CastState:
+    """Minimize the castability energy (2) over the vertex positions at ``tolerance``
+    (Algorithm 1, line 100) until no face violates N.d >= tau (beyond
+    ``TOLERANCES.removability``).
+
+    Each round aims at a slightly larger tolerance than asked (tau + 0.01 *
+    round), so that the faces cross tau instead of creeping towards it.
+    """
+    state = state.with_(tolerance=tolerance)
+    shape = state.vertices.shape
+    def castable(candidate: CastState) -> bool:
+        return not violating_faces(candidate, None, TOLERANCES.removability).any()
+
+    for round_index in range(rounds):
+        if castable(state):
+            break
+        aimed = state.with_(tolerance=min(tolerance + 0.01 * (round_index + 1), 0.99))
+
+        def objective(flat: np.ndarray) -> tuple[float, np.ndarray]:
+            gradient = energy_and_gradient(aimed.with_(vertices=flat.reshape(shape)))
+            return gradient.energy, gradient.vertices.ravel()
+
+        def done(intermediate_result) -> None:
+            if castable(state.with_(vertices=intermediate_result.x.reshape(shape))):
+                raise StopIteration  # castable at the asked tolerance: stop here
+
+        found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", callback=done, options={"maxiter": iterations})
+        state = state.with_(vertices=found.x.reshape(shape))
+    return state
+
+
+def make_castable(
+    cast: TetrahedralCast,
+    state: CastState,
+    pins: np.ndarray | None = None,
+    marks: np.ndarray | None = None,
+    settings: DeformSettings | None = None,
+    progress: Progress | None = None,
+    stop: Callable[[], bool] | None = None,
+) -> Deformation:
+    """Deform ``cast`` until it is castable for ``state``'s plane (directions re-optimized).
+
+    Parameters
+    ----------
+    cast : TetrahedralCast
+    state : CastState
+        Plane and starting directions; its mesh is ignored (the cast's boundary is used).
+    pins : (k,) int, optional
+        Tetrahedral-mesh vertices held on the plane.
+    marks : (b,) int, optional
+        Importance marks per boundary face (0, 1, 2, ...).
+    settings : DeformSettings, optional
+    progress : callable, optional
+        ``progress(done, total, message)`` after each run, the message holding
+        the castability energy.
+    stop : callable, optional
+        Polled between runs; True ends the loop (the post-processing still runs).
+    """
+    settings = settings or DeformSettings()
+    start = _surface_state(cast, cast.vertices, state)
+    if linked_parts(start.vertices, start.faces):
+        raise ImpossibleCastError("the shape has linked parts (like two tori in a Hopf link): no cut plane and no deformation "
+                                  "makes it castable in a two-piece mold (seed 000 §7.1); cast the parts separately")
+    if marks is not None and len(marks) != len(cast.boundary_faces):
+        raise ParameterError("marks", len(marks), f"needs one entry per boundary face ({len(cast.boundary_faces)})")
+    normal = state.plane_normal
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    across = np.cross(normal, helper)
+    across /= np.linalg.norm(across)
+    frame = np.array([across, np.cross(normal, across), normal])
+    weights = cotangent_weights(cast.vertices, cast.tets) * _importance(cast, marks)[:, None]
+    solver = ARAPSolver(cast.vertices, cast.tets, weights, frame, state.plane_offset, np.zeros(0) if pins is None else pins)
+    neighbours = face_neighbours(cast.tets)
+    positions = np.array(cast.vertices, dtype=np.float64)
+    if pins is not None and len(pins):  # plain ARAP brings the pins onto the plane first
+        positions = arap_run(solver, positions, settings.iterations_per_run, settings.run_progress)[0]
+    directions = optimal_directions if settings.optimize_directions else (lambda given: _Unchanged(given))
+    current = directions(_surface_state(cast, positions, state)).state
+    castability_energies, arap_energies = [castability_energy(current)], []
+    limitations = shape_limitations(start)
+    best, since_best, stalled, runs = castability_energies[0], 0, False, 0
+    for runs in range(1, settings.max_runs + 1):
+        if _elastoplastic_castable(current) or (stop is not None and stop()):
+            runs -= 1
+            break
+        if runs == 1:
+            _, needed = injected_rotations(cast, positions, current, settings.overshoot)
+            if (needed > np.pi / 2).any():
+                limitations.append(f"{int((needed > np.pi / 2).sum())} faces would need more than 90 degrees of rotation (§7.1): they may turn the wrong way; pin the shape to the plane or choose another plane")
+        positions, energies = _run(solver, cast, positions, current, neighbours, settings)
+        arap_energies.append(energies)
+        current = directions(_surface_state(cast, positions, current)).state
+        castability_energies.append(castability_energy(current))
+        if progress is not None:
+            progress(runs, settings.max_runs, f"E = {castability_energies[-1]:.4g}")
+        if castability_energies[-1] < 0.99 * best:
+            best, since_best = castability_energies[-1], 0
+        else:
+            since_best += 1
+        if since_best >= settings.stall_runs:
+            stalled = True
+            break
+    final = postprocess(current, settings.tolerance, settings.postprocess_iterations)
+    energy = castability_energy(final)
+    castable = not violating_faces(final, None, TOLERANCES.removability).any()
+    return Deformation(positions, final, energy, castable, runs, castability_energies, arap_energies, stalled, tuple(limitations))

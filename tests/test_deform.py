@@ -1,0 +1,141 @@
+"""The castability deformation: injected rotations, smoothing, the bar of seed 000
+Fig. 8, pins and weights, post-processing, and the limitations of §7.1."""
+
+from __future__ import annotations
+
+import manifold3d
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from kernel.arap import tet_volumes
+from kernel.castability import CastState, castability_energy, violating_faces
+from kernel.deform import DeformSettings, ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
+from kernel.manifold_mesh import to_arrays, union
+from kernel.rotation_smoothing import face_neighbours, smooth_rotations
+from tet_grids import box_cast
+
+UP, DOWN = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0])
+FIXED = DeformSettings(optimize_directions=False)
+
+
+def _tilted_bar(degrees=30.0):
+    bar = box_cast((40, 6, 6), (20, 3, 3))
+    turn = Rotation.from_euler("y", degrees, degrees=True).as_matrix()
+    return TetrahedralCast(bar.vertices @ turn.T, bar.tets, bar.boundary_faces, bar.boundary_tets)
+
+
+def _state(cast):
+    vertices, faces, _ = surface_of(cast, cast.vertices)
+    return CastState(vertices, faces, UP, 0.0, UP, DOWN)
+
+
+def _rigid_residual(before, after):
+    """RMS distance (mm) of ``after`` from the best rigid motion of ``before``."""
+    a, b = before - before.mean(axis=0), after - after.mean(axis=0)
+    left, _, right = np.linalg.svd(a.T @ b)
+    flip = np.diag([1.0, 1.0, np.sign(np.linalg.det(left @ right))])
+    return float(np.sqrt(((a @ left @ flip @ right - b) ** 2).sum(axis=1).mean()))
+
+
+def test_injected_rotation_turns_a_violating_face_exactly_to_the_target():
+    cast = _tilted_bar()
+    state = _state(cast)
+    rotations, needed = injected_rotations(cast, cast.vertices, state, overshoot=0.05)
+    corners = cast.vertices[cast.boundary_faces]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    below = (corners[:, :, 2] < 0).all(axis=1)
+    faulty = below & (normals @ DOWN < 0)
+    assert faulty.any() and (needed[faulty] > 0).all() and (needed[~faulty & below] == 0).all()
+    lone = [face for face in np.flatnonzero(faulty) if np.count_nonzero(cast.boundary_tets == cast.boundary_tets[face]) == 1]
+    for face in lone[:20]:
+        turned = rotations[cast.boundary_tets[face]] @ normals[face]
+        assert turned @ DOWN == pytest.approx(0.05, abs=1e-9)  # N.d2 reaches the overshoot exactly
+        axis = np.cross(normals[face], DOWN)
+        assert turned @ axis / np.linalg.norm(axis) == pytest.approx(0.0, abs=1e-9)  # turned about N x d
+
+
+def test_smoothing_keeps_a_uniform_field_and_blends_a_lone_rotation():
+    cast = box_cast((6, 6, 6), (2, 2, 2))
+    neighbours = face_neighbours(cast.tets)
+    uniform = np.tile(Rotation.from_euler("z", 40, degrees=True).as_matrix(), (len(cast.tets), 1, 1))
+    assert smooth_rotations(uniform, neighbours, 0.2, 5) == pytest.approx(uniform, abs=1e-12)
+    lone = np.tile(np.eye(3), (len(cast.tets), 1, 1))
+    lone[0] = Rotation.from_euler("z", 60, degrees=True).as_matrix()
+    smoothed = smooth_rotations(lone, neighbours, 0.2, 1)
+    angles = np.degrees(np.linalg.norm(Rotation.from_matrix(smoothed).as_rotvec(), axis=1))
+    assert 0 < angles[0] < 60 and angles[neighbours[neighbours[:, 0] == 0, 1]].max() > 0
+    with pytest.raises(ValueError, match="smoothing strength"):
+        smooth_rotations(lone, neighbours, 1.5, 1)
+
+
+def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
+    """Seed 000 Fig. 8: removal directions normal to the plane, the bar tilted 30
+    degrees. The volumetric deformation makes it castable nearly rigidly (same
+    volume, small residual from a rigid motion); deforming the surface alone
+    (gradient descent on the energy) skews it and shrinks it."""
+    cast = _tilted_bar()
+    state = _state(cast)
+    assert castability_energy(state) > 10
+    result = make_castable(cast, state, settings=FIXED)
+    assert result.castable and result.energy == 0.0
+    assert not violating_faces(result.state).any()
+    volumes = tet_volumes(result.positions, cast.tets)
+    assert volumes.min() > 0 and volumes.sum() == pytest.approx(tet_volumes(cast.vertices, cast.tets).sum(), rel=0.03)
+    before = state.vertices
+    volumetric = _rigid_residual(before, result.state.vertices)
+    surface_only = postprocess(state, 0.02, 300)
+    skewed = _rigid_residual(before, surface_only.vertices)
+    axis_before = np.linalg.svd(before - before.mean(axis=0))[2][0]
+    axis_after = np.linalg.svd(result.state.vertices - result.state.vertices.mean(axis=0))[2][0]
+    assert np.degrees(np.arccos(abs(axis_before @ axis_after))) > 20  # it turned
+    assert volumetric < 0.4 * skewed
+
+
+def test_energy_of_each_run_and_the_loop_go_down():
+    result = make_castable(_tilted_bar(), _state(_tilted_bar()), settings=FIXED)
+    assert result.castability_energies[-1] < 0.05 * result.castability_energies[0]
+    assert result.runs >= 1 and len(result.arap_energies) == result.runs
+
+
+def test_pins_stay_on_the_plane():
+    cast = _tilted_bar()
+    pins = np.flatnonzero(np.abs(cast.vertices[:, 0]) < 1.0)
+    result = make_castable(cast, _state(cast), pins=pins, settings=FIXED)
+    assert result.positions[pins, 2] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_importance_weights_keep_marked_faces_more_rigid():
+    """Marking the end caps once doubles their tetrahedra's weights: each cap
+    comes out closer to a rigid motion of itself than without the mark."""
+    cast = _tilted_bar()
+    state = _state(cast)
+    corners = cast.vertices[cast.boundary_faces]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    axis = Rotation.from_euler("y", 30.0, degrees=True).as_matrix()[:, 0]
+    caps = np.abs(normals @ axis) > 0.99 * np.linalg.norm(normals, axis=1)
+    plain = make_castable(cast, state, settings=FIXED)
+    weighted = make_castable(cast, state, marks=caps.astype(int), settings=FIXED)
+    for end in (caps & (corners.mean(axis=1) @ axis > 0), caps & (corners.mean(axis=1) @ axis < 0)):
+        region = np.unique(cast.tets[np.unique(cast.boundary_tets[end])])
+        assert _rigid_residual(cast.vertices[region], weighted.positions[region]) < _rigid_residual(cast.vertices[region], plain.positions[region])
+
+
+def test_linked_tori_are_reported_impossible():
+    def torus():
+        return manifold3d.Manifold.revolve(manifold3d.CrossSection.circle(3.0, 16).translate((10.0, 0.0)), 32)
+
+    vertices, faces = to_arrays(union([torus(), torus().rotate((90, 0, 0)).translate((10.0, 0.0, 0.0))]))
+    used = np.unique(faces)
+    cast = TetrahedralCast(vertices, np.zeros((0, 4), dtype=np.int64), faces, np.zeros(len(faces), dtype=np.int64))
+    with pytest.raises(ImpossibleCastError, match="linked parts"):
+        make_castable(cast, CastState(vertices, faces, UP, 0.0, UP, DOWN))
+    assert len(used) == len(vertices)
+
+
+def test_bad_settings_name_the_rule():
+    with pytest.raises(ValueError, match="smoothing_strength"):
+        DeformSettings(smoothing_strength=2.0)
+    with pytest.raises(ValueError, match="max_runs"):
+        DeformSettings(max_runs=0)
