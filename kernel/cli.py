@@ -4,6 +4,8 @@
         --min-angle -90 --max-angle 90 -o hinge.step -o hinge.stl
     fabkernel analyze part.obj --plane 0,0,1,0 -o part_analysis.json
     fabkernel mold part.obj -o part_mold --wall 8 --keys 4 --cavities 2x2
+    fabkernel castable part.obj -o part_castable.obj --pin 0,0,10
+    fabkernel mold part.obj --deform -o part_mold
     fabkernel demo -o demo_out
 
 Bad parameters print the rule they break and exit with status 2 before
@@ -19,19 +21,25 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+import trimesh
+
 from kernel import __version__
 from kernel.booleans import GeometryError
 from kernel.cast_analysis import analyze, write_pictures
-from kernel.export import atomic_write
 from kernel.castability_search import best_state
+from kernel.castable_job import deform_to_castable, write_displacement_picture
+from kernel.deform import DeformSettings
 from kernel.demo import format_mold, format_table, run_demo, run_mold_demo
 from kernel.demolding import mold_demolding
+from kernel.export import atomic_write
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
 from kernel.joints import JOINT_TYPES
-from kernel.mesh_io import read_mesh
+from kernel.mesh_io import MESH_SUFFIXES, read_mesh
 from kernel.mold_box import MoldBox, build_mold
 from kernel.mold_output import mold_report, write_mold
 from kernel.parameters import field_info
+from kernel.pin_suggestions import suggested_pins
 from kernel.scad import OpenScadError
 
 EXIT_USAGE = 2
@@ -135,6 +143,36 @@ MOLD_GRID_FIELDS = ("columns", "rows")
 """MoldBox fields set together by ``--cavities``."""
 
 
+def _read_marks(path: Path, faces: int):
+    """Importance marks per face from a file of face indices (one per line; a repeated index marks it again)."""
+    try:
+        indices = [int(line) for line in path.read_text().split()]
+    except (OSError, ValueError) as err:
+        raise ValueError(f"weight faces {path}: must be a file of face indices, one per line ({err})") from None
+    if indices and (min(indices) < 0 or max(indices) >= faces):
+        raise ValueError(f"weight faces {path}: indices must be in 0..{faces - 1}")
+    return np.bincount(np.array(indices, dtype=np.int64), minlength=faces)
+
+
+def _add_deform_arguments(parser) -> None:
+    parser.add_argument("--pin", type=_numbers(3, "pin"), action="append", help="x,y,z (mm) to hold on the cut plane; repeat")
+    parser.add_argument("--suggest-pins", type=_whole_number("suggest_pins"), default=0, metavar="N", help="also pin N suggested medial points (default: 0)")
+    parser.add_argument("--weight-faces", type=Path, help="file of face indices to keep stiff, one per line (repeat an index to weigh it more)")
+    parser.add_argument("--max-runs", type=_whole_number("max_runs"), default=DeformSettings().max_runs, help=f"budget of elastoplastic runs (default: {DeformSettings().max_runs})")
+    parser.add_argument("--smoothing", type=_number("smoothing"), default=DeformSettings().smoothing_strength, help=f"rotation smoothing gamma, 0..1 (default: {DeformSettings().smoothing_strength})")
+    parser.add_argument("--deform-tolerance", type=_number("deform_tolerance"), default=DeformSettings().tolerance, help=f"tau of the post-processing (default: {DeformSettings().tolerance})")
+
+
+def _add_castable_parser(commands) -> None:
+    castable = commands.add_parser("castable", help="deform a closed mesh until a two-piece mold can cast it (seed 000)")
+    castable.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
+    castable.add_argument("-o", "--output", type=Path, help="deformed mesh, format by suffix (default: <mesh stem>_castable.obj)")
+    castable.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
+    castable.add_argument("--repair", action="store_true", help="fix orientation and fill small holes first")
+    _add_deform_arguments(castable)
+    castable.set_defaults(handler=_run_castable)
+
+
 def _add_mold_parser(commands) -> None:
     mold = commands.add_parser("mold", help="two-piece mold box of a castable mesh (STL, 3MF, JSON report)")
     mold.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
@@ -145,6 +183,8 @@ def _add_mold_parser(commands) -> None:
     mold.add_argument("--spout", type=_numbers(3, "spout"), help="x,y,z (mm) near which the spout leaves the parting line; default: its highest point")
     mold.add_argument("--proof-step", type=_number("proof_step"), default=0.5, help="step (mm) of the demolding proof by translation (default: 0.5)")
     mold.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before building")
+    mold.add_argument("--deform", action="store_true", help="first deform the shape until it is castable (as `fabkernel castable`)")
+    _add_deform_arguments(mold)
     for name, default, meta in field_info(MoldBox):
         if name in MOLD_GRID_FIELDS:
             continue
@@ -166,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
         _add_joint_parser(joints, command, joint_name)
     _add_analyze_parser(commands)
     _add_mold_parser(commands)
+    _add_castable_parser(commands)
     demo = commands.add_parser("demo", help="write every joint in every format and the sample figurine's mold, and print their figures")
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)
@@ -211,14 +252,20 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     if not output.parent.is_dir():
         raise ValueError(f"output {output}: folder {output.parent} does not exist")
     mesh = read_mesh(arguments.mesh, repair=arguments.repair)
-    result = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=_report_progress)
-    mold = build_mold(result.state, box, up=arguments.pour, spout_at=arguments.spout, progress=_report_progress)
+    if arguments.deform:
+        job = _deform(arguments, mesh)
+        state = job.deformation.state
+    else:
+        state = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=_report_progress).state
+    mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=_report_progress)
     traces = mold_demolding(mold, arguments.proof_step)
     locked = [name for name, trace in traces.items() if not trace.clear]
     if locked:
         worst = max(traces[name].largest_interference for name in locked)
         raise GeometryError(f"the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm^3 of interference); no mold written")
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **mold_report(mold, traces)}
+    if arguments.deform:
+        report["deformation"] = job.report()
     output.mkdir(exist_ok=True)
     written = write_mold(mold, output, arguments.mesh.stem, report)
     volumes = report["volumes_mm3"]
@@ -228,6 +275,40 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def _deform(arguments: argparse.Namespace, mesh):
+    """The castability deformation the arguments ask for (``castable`` and ``mold --deform``)."""
+    settings = DeformSettings(max_runs=arguments.max_runs, smoothing_strength=arguments.smoothing, tolerance=arguments.deform_tolerance)
+    marks = None if arguments.weight_faces is None else _read_marks(arguments.weight_faces, len(mesh.faces))
+    pins = [list(point) for point in arguments.pin or []]
+    if arguments.suggest_pins:
+        pins += suggested_pins(mesh.vertices, mesh.faces, count=arguments.suggest_pins).tolist()
+    return deform_to_castable(mesh.vertices, mesh.faces, arguments.plane, pins, marks, settings, progress=_report_progress)
+
+
+def _run_castable(arguments: argparse.Namespace) -> int:
+    output = arguments.output or Path(f"{arguments.mesh.stem}_castable.obj")
+    if not output.parent.is_dir():
+        raise ValueError(f"output {output}: folder {output.parent} does not exist")
+    if output.suffix.lower() not in MESH_SUFFIXES:
+        raise ValueError(f"output {output}: unknown format {output.suffix!r}; use one of {', '.join(MESH_SUFFIXES)}")
+    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    job = _deform(arguments, mesh)
+    state = job.deformation.state
+    written = [atomic_write(output, lambda temporary: trimesh.Trimesh(state.vertices, state.faces, process=False).export(temporary))]
+    report = {"mesh": str(arguments.mesh), "output": str(output), **job.report()}
+    report_path = output.with_name(f"{output.stem}_castable.json")
+    written.append(write_displacement_picture(job, output.with_name(f"{output.stem}_displacement.png")))
+    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
+    verdict = "castable" if job.deformation.castable else "NOT castable (best result written)"
+    print(f"{verdict}: energy {job.deformation.energy:.3g} at tau {state.tolerance}, {job.deformation.runs} runs, "
+          f"Hausdorff {job.relative_hausdorff:.4f} of the diagonal, volume {100 * job.volume_change:+.2f} %")
+    for limitation in job.deformation.limitations:
+        print(f"limitation: {limitation}")
+    for path in written:
+        print(path)
+    return 0 if job.deformation.castable else EXIT_FAILURE
 
 
 def _report_progress(done: int, total: int, message: str) -> None:

@@ -42,6 +42,7 @@ from kernel.castability import CastState, castability_energy, energy_and_gradien
 from kernel.castability_search import optimal_directions
 from kernel.castable_limits import linked_parts, limitations as shape_limitations
 from kernel.parameters import ParameterError, require
+from kernel.plane_split import split_at_plane
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
 from kernel.tolerances import TOLERANCES
 
@@ -138,8 +139,8 @@ class Deformation:
     positions : (n, 3) float, mm
         Deformed tetrahedral-mesh vertices (before post-processing).
     state : CastState
-        The deformed surface (compact vertices, boundary faces) with its plane,
-        directions and the post-processing tolerance.
+        The deformed surface, cut along the plane by the post-processing, with
+        its plane, directions and the post-processing tolerance.
     energy : float, mm^2
         Castability energy (2) of ``state`` (at its tolerance).
     castable : bool
@@ -284,13 +285,23 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
     (Algorithm 1, line 100) until no face violates N.d >= tau (beyond
     ``TOLERANCES.removability``).
 
-    Each round aims at a slightly larger tolerance than asked (tau + 0.01 *
-    round), so that the faces cross tau instead of creeping towards it.
+    The surface is first cut along the plane (:func:`kernel.plane_split.split_at_plane`):
+    no face straddles it, and the vertices of the parting line only slide
+    in the plane. Each round aims at a slightly larger tolerance than asked
+    (tau + 0.01 * round), so that faces cross tau instead of creeping towards it.
     """
-    state = state.with_(tolerance=tolerance)
-    shape = state.vertices.shape
+    vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
+    state = state.with_(vertices=vertices, faces=faces, tolerance=tolerance)
+    shape = vertices.shape
+    normal = state.plane_normal
+
     def castable(candidate: CastState) -> bool:
         return not violating_faces(candidate, None, TOLERANCES.removability).any()
+
+    def on_the_plane(flat: np.ndarray) -> np.ndarray:
+        points = flat.reshape(shape).copy()
+        points[on_plane] -= np.outer(points[on_plane] @ normal - state.plane_offset, normal)
+        return points
 
     for round_index in range(rounds):
         if castable(state):
@@ -299,14 +310,16 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
 
         def objective(flat: np.ndarray) -> tuple[float, np.ndarray]:
             gradient = energy_and_gradient(aimed.with_(vertices=flat.reshape(shape)))
-            return gradient.energy, gradient.vertices.ravel()
+            moves = gradient.vertices.copy()
+            moves[on_plane] -= np.outer(moves[on_plane] @ normal, normal)  # the parting line slides in the plane
+            return gradient.energy, moves.ravel()
 
         def done(intermediate_result) -> None:
-            if castable(state.with_(vertices=intermediate_result.x.reshape(shape))):
+            if castable(state.with_(vertices=on_the_plane(intermediate_result.x))):
                 raise StopIteration  # castable at the asked tolerance: stop here
 
         found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", callback=done, options={"maxiter": iterations})
-        state = state.with_(vertices=found.x.reshape(shape))
+        state = state.with_(vertices=on_the_plane(found.x))
     return state
 
 

@@ -84,11 +84,12 @@ def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
     volumes = tet_volumes(result.positions, cast.tets)
     assert volumes.min() > 0 and volumes.sum() == pytest.approx(tet_volumes(cast.vertices, cast.tets).sum(), rel=0.03)
     before = state.vertices
-    volumetric = _rigid_residual(before, result.state.vertices)
+    after = surface_of(cast, result.positions)[0]
+    volumetric = _rigid_residual(before, after)
     surface_only = postprocess(state, 0.02, 300)
-    skewed = _rigid_residual(before, surface_only.vertices)
+    skewed = _rigid_residual(before, surface_only.vertices[: len(before)])  # the cut along the plane appends vertices
     axis_before = np.linalg.svd(before - before.mean(axis=0))[2][0]
-    axis_after = np.linalg.svd(result.state.vertices - result.state.vertices.mean(axis=0))[2][0]
+    axis_after = np.linalg.svd(after - after.mean(axis=0))[2][0]
     assert np.degrees(np.arccos(abs(axis_before @ axis_after))) > 20  # it turned
     assert volumetric < 0.4 * skewed
 

@@ -1,0 +1,143 @@
+"""From a closed mesh to a castable one: plane, tetrahedra, pins, deformation, report.
+
+The job behind ``fabkernel castable`` and ``fabkernel mold --deform``: the
+optimal (or a given) cut plane of :mod:`kernel.castability_search`, the
+tetrahedral mesh of :mod:`kernel.tet_mesh`, pins snapped to its nearest
+vertices, importance marks carried from the input's faces to the nearest
+boundary faces, :func:`kernel.deform.make_castable`, and what a designer
+checks afterwards: the two-sided Hausdorff distance to the input over the
+bounding-box diagonal (seed 000 App. C, :mod:`kernel.shape_distance`), the
+volume change and a picture of the displacement.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from kernel.castability_search import best_state
+from kernel.deform import Deformation, DeformSettings, TetrahedralCast, make_castable
+from kernel.mesh_io import check_mesh
+from kernel.render import render_mesh, side_by_side, write_png
+from kernel.shape_distance import relative_hausdorff, surface_distance
+from kernel.tet_mesh import tetrahedralize
+
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True)
+class CastableJob:
+    """A finished castability deformation with its figures.
+
+    Attributes
+    ----------
+    deformation : Deformation
+    displacement : (k,) float, mm
+        Distance of each vertex of ``deformation.state`` from the input surface.
+    relative_hausdorff : float
+        Two-sided Hausdorff distance from the input to the result over the
+        input's bounding-box diagonal.
+    volume_change : float
+        Result volume over input volume, minus 1.
+    pins : (p, 3) float, mm
+        Where the pins were put (tetrahedral-mesh vertices).
+    """
+
+    deformation: Deformation
+    displacement: np.ndarray
+    relative_hausdorff: float
+    volume_change: float
+    pins: np.ndarray
+
+    def report(self) -> dict:
+        """JSON-ready figures of the job."""
+        state = self.deformation.state
+        return {
+            "castable": self.deformation.castable,
+            "energy": self.deformation.energy,
+            "tolerance": state.tolerance,
+            "plane": {"normal": state.plane_normal.tolist(), "offset": state.plane_offset},
+            "direction_1": state.direction_1.tolist(),
+            "direction_2": state.direction_2.tolist(),
+            "runs": self.deformation.runs,
+            "stalled": self.deformation.stalled,
+            "castability_energy_by_run": self.deformation.castability_energies,
+            "relative_hausdorff": self.relative_hausdorff,
+            "largest_displacement_mm": float(self.displacement.max()),
+            "volume_change": self.volume_change,
+            "pins": self.pins.tolist(),
+            "limitations": list(self.deformation.limitations),
+        }
+
+
+def _nearest_vertices(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    return np.unique(cKDTree(vertices).query(np.asarray(points, dtype=np.float64).reshape(-1, 3))[1])
+
+
+def _carried_marks(face_marks: np.ndarray | None, vertices, faces, cast: TetrahedralCast) -> np.ndarray | None:
+    """Marks per input face (m,) carried to each boundary face of ``cast`` from the input face nearest its centroid."""
+    if face_marks is None:
+        return None
+    centroids = np.asarray(vertices)[np.asarray(faces)].mean(axis=1)
+    boundary = cast.vertices[cast.boundary_faces].mean(axis=1)
+    return np.asarray(face_marks)[cKDTree(centroids).query(boundary)[1]]
+
+
+def deform_to_castable(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    plane=None,
+    pins=None,
+    face_marks=None,
+    settings: DeformSettings | None = None,
+    progress: Progress | None = None,
+) -> CastableJob:
+    """Make a closed mesh castable (seed 000 Algorithm 1) and measure the result.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, mm
+    faces : (m, 3) int, outward
+    plane : (nx, ny, nz, offset), optional
+        Cut plane; default the optimal one.
+    pins : (p, 3) float, mm, optional
+        Points to hold on the plane (each snaps to the nearest tetrahedral-mesh vertex).
+    face_marks : (m,) int, optional
+        Importance marks per input face.
+    settings : DeformSettings, optional
+    progress : callable, optional
+        ``progress(done, total, message)``.
+    """
+    vertices, faces = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    if face_marks is not None and len(face_marks) != len(faces):
+        raise ValueError(f"face marks: {len(face_marks)} given for {len(faces)} faces")
+    state = best_state(vertices, faces, plane, progress=progress).state
+    tet_mesh = tetrahedralize(vertices, faces)
+    cast = TetrahedralCast(tet_mesh.vertices, tet_mesh.tets, tet_mesh.boundary_faces, tet_mesh.boundary_tets)
+    pinned = np.zeros(0, dtype=np.int64) if pins is None or len(pins) == 0 else _nearest_vertices(pins, cast.vertices)
+    deformation = make_castable(cast, state, pins=pinned, marks=_carried_marks(face_marks, vertices, faces, cast), settings=settings, progress=progress)
+    result = deformation.state
+    displacement = surface_distance(result.vertices, vertices, faces)
+    distance = relative_hausdorff(vertices, faces, result.vertices, result.faces)
+    change = check_mesh(result.vertices, result.faces).volume / check_mesh(vertices, faces).volume - 1.0
+    return CastableJob(deformation, displacement, distance, change, cast.vertices[pinned])
+
+
+def displacement_colours(displacement: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per-face colours (m, 3) from per-vertex displacements (n,): white where nothing moved, red at the most."""
+    moved = displacement[faces].mean(axis=1)
+    share = moved / max(float(moved.max()), 1e-12)
+    return np.column_stack([np.ones_like(share), 1 - share, 1 - share])
+
+
+def write_displacement_picture(job: CastableJob, path: Path) -> Path:
+    """The result coloured by displacement, seen along the plane from both sides (PNG)."""
+    state = job.deformation.state
+    colours = displacement_colours(job.displacement, state.faces)
+    across = np.cross(state.plane_normal, np.eye(3)[int(np.argmin(np.abs(state.plane_normal)))])
+    views = [render_mesh(state.vertices, state.faces, colours, sign * across, 600, 500) for sign in (1.0, -1.0)]
+    return write_png(path, side_by_side(*views))

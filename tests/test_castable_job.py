@@ -1,0 +1,75 @@
+"""From a closed mesh to a castable one, with the real tetrahedral mesher, and the CLI around it."""
+
+from __future__ import annotations
+
+import json
+
+import manifold3d
+import numpy as np
+import pytest
+import trimesh
+
+from kernel.castability import CastState, castability_energy, violating_faces
+from kernel.castable_job import deform_to_castable
+from kernel.cli import main
+from kernel.deform import DeformSettings
+from kernel.manifold_mesh import to_arrays
+from kernel.mesh_io import read_mesh
+
+PLANE = (0.0, 0.0, 1.0, 0.0)
+
+
+def _tilted_bar():
+    """A 40 x 8 x 8 mm bar turned 30 degrees about y, centred on the plane z = 0."""
+    return to_arrays(manifold3d.Manifold.cube((40.0, 8.0, 8.0), True).rotate((0.0, 30.0, 0.0)))
+
+
+@pytest.fixture(scope="module")
+def bar_job():
+    vertices, faces = _tilted_bar()
+    return deform_to_castable(vertices, faces, PLANE, settings=DeformSettings(max_runs=60))
+
+
+def test_the_tilted_bar_becomes_castable(bar_job):
+    vertices, faces = _tilted_bar()
+    assert castability_energy(CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))) > 1.0
+    result = bar_job.deformation
+    assert result.castable and result.energy == 0.0 and result.state.tolerance == 0.02
+    assert not violating_faces(result.state.with_(tolerance=0.02), None, 1e-9).any()  # the per-face check
+    assert result.state.plane_offset == 0.0 and result.state.plane_normal.tolist() == [0.0, 0.0, 1.0]
+    assert 0 < bar_job.relative_hausdorff < 0.5 and abs(bar_job.volume_change) < 0.1
+    report = bar_job.report()
+    assert report["castable"] and report["runs"] == result.runs and len(report["castability_energy_by_run"]) == result.runs + 1
+
+
+def test_castable_command_writes_mesh_report_and_picture(tmp_path, capsys):
+    vertices, faces = _tilted_bar()
+    source = tmp_path / "bar.stl"
+    trimesh.Trimesh(vertices, faces).export(source)
+    out = tmp_path / "bar_castable.obj"
+    assert main(["castable", str(source), "-o", str(out), "--plane", "0,0,1,0", "--max-runs", "60"]) == 0
+    assert "castable: energy 0" in capsys.readouterr().out
+    result = read_mesh(out)
+    report = json.loads((tmp_path / "bar_castable_castable.json").read_text())
+    assert report["castable"] and (tmp_path / "bar_castable_displacement.png").stat().st_size > 0
+    state = CastState(result.vertices, result.faces, (0, 0, 1), 0.0, report["direction_1"], report["direction_2"], 0.0)
+    assert not violating_faces(state, None, 1e-6).any()
+
+
+def test_mold_with_deform_builds_a_mold_that_opens(tmp_path, capsys):
+    vertices, faces = _tilted_bar()
+    source = tmp_path / "bar.stl"
+    trimesh.Trimesh(vertices, faces).export(source)
+    assert main(["mold", str(source), "--plane", "0,0,1,0", "--deform", "--max-runs", "60", "-o", str(tmp_path / "mold"), "--keys", "0"]) == 0  # the best directions run along the bar: keys would lock
+    report = json.loads((tmp_path / "mold" / "bar_mold.json").read_text())
+    assert report["deformation"]["castable"] and all(trace["clear"] for trace in report["demolding"].values())
+
+
+def test_linked_tori_are_refused_with_exit_2(tmp_path, capsys):
+    torus = manifold3d.Manifold.revolve(manifold3d.CrossSection.circle(3.0, 16).translate((10.0, 0.0)), 32)
+    vertices, faces = to_arrays(torus + torus.rotate((90, 0, 0)).translate((10.0, 0.0, 0.0)))
+    source = tmp_path / "hopf.stl"
+    trimesh.Trimesh(vertices, faces).export(source)
+    assert main(["castable", str(source), "-o", str(tmp_path / "out.obj")]) == 2
+    assert "linked parts" in capsys.readouterr().err
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["hopf.stl"]
