@@ -17,6 +17,8 @@
   <depend type="python">networkx</depend>
   <depend type="python">lxml</depend>
   <depend type="python">numba</depend>
+  <depend type="python">pytetwild</depend>
+  <depend type="python">pyvista</depend>
   <content>
     <workbench>
       <classname>FabKernelWorkbench</classname>

@@ -28,7 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import coo_matrix, csc_matrix
+from scipy.sparse import coo_matrix, csc_matrix, csr_matrix
 from scipy.sparse.linalg import splu
 
 TET_EDGES = np.array([(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
@@ -76,12 +76,12 @@ def best_rotations(covariances: np.ndarray) -> np.ndarray:
     smallest singular value changes sign (a rotation, not a reflection).
     """
     left, _, right_t = np.linalg.svd(covariances)
-    rotations = np.einsum("tji,tkj->tik", right_t, left)  # V U^T
+    rotations = np.transpose(right_t, (0, 2, 1)) @ np.transpose(left, (0, 2, 1))  # V U^T
     flipped = np.linalg.det(rotations) < 0
     if flipped.any():
         left = left.copy()
         left[flipped, :, 2] *= -1
-        rotations[flipped] = np.einsum("tji,tkj->tik", right_t[flipped], left[flipped])
+        rotations[flipped] = np.transpose(right_t[flipped], (0, 2, 1)) @ np.transpose(left[flipped], (0, 2, 1))
     return rotations
 
 
@@ -129,6 +129,12 @@ class ARAPSolver:
         self.anchor = int(self.pins[0]) if len(self.pins) else int(np.argmin(np.linalg.norm(self.rest - centre, axis=1)))
         self._in_plane = self._factor(np.array([self.anchor]))
         self._height = self._factor(self.pins if len(self.pins) else np.array([self.anchor]))
+        # Edge k of tetrahedron t is row 6 t + k: +1 at its first vertex, -1 at its second.
+        edge_rows = np.repeat(np.arange(6 * len(self.tets)), 2)
+        edge_cols = np.column_stack([rows, cols]).ravel()
+        self._incidence = csr_matrix((np.tile([1.0, -1.0], 6 * len(self.tets)), (edge_rows, edge_cols)), shape=(6 * len(self.tets), count))
+        self._gather = self._incidence.T.tocsr()
+        self.restart(self.rest)
 
     def _factor(self, fixed: np.ndarray):
         free = np.setdiff1d(np.arange(len(self.rest)), fixed)
@@ -137,15 +143,16 @@ class ARAPSolver:
     def restart(self, rest: np.ndarray) -> None:
         """Make ``rest`` (n, 3) mm the rest pose; weights and factorization are kept."""
         self.rest = np.asarray(rest, dtype=np.float64)
+        self._rest_edges = self._edges(self.rest)
+        self._weighted_rest_t = np.ascontiguousarray((self._rest_edges * self.weights[:, :, None]).transpose(0, 2, 1))
 
     def _edges(self, positions: np.ndarray) -> np.ndarray:
-        corners = positions[self.tets]
-        return corners[:, TET_EDGES[:, 0]] - corners[:, TET_EDGES[:, 1]]
+        """Edge vectors (t, 6, 3) of :data:`TET_EDGES` at ``positions``."""
+        return (self._incidence @ positions).reshape(len(self.tets), 6, 3)
 
     def local_step(self, positions: np.ndarray) -> np.ndarray:
         """The best rotations (t, 3, 3) from the rest pose to ``positions`` (n, 3) (eq. 5-7)."""
-        covariances = np.einsum("te,tei,tej->tij", self.weights, self._edges(self.rest), self._edges(positions))
-        return best_rotations(covariances)
+        return best_rotations(self._weighted_rest_t @ self._edges(positions))
 
     def global_step(self, rotations: np.ndarray, heights: np.ndarray | None = None, current: np.ndarray | None = None) -> np.ndarray:
         """Positions (n, 3) minimizing (4) for fixed ``rotations`` (t, 3, 3).
@@ -154,10 +161,8 @@ class ARAPSolver:
         in-plane position and, without pins, its height from ``current``
         (default: the rest pose).
         """
-        turned = np.einsum("tij,tej->tei", rotations, self._edges(self.rest)) * self.weights[:, :, None]
-        right = np.zeros_like(self.rest)
-        np.add.at(right, self.tets[:, TET_EDGES[:, 0]].ravel(), turned.reshape(-1, 3))
-        np.add.at(right, self.tets[:, TET_EDGES[:, 1]].ravel(), -turned.reshape(-1, 3))
+        turned = (self._rest_edges @ np.transpose(rotations, (0, 2, 1))) * self.weights[:, :, None]
+        right = self._gather @ turned.reshape(-1, 3)
         reference = self.rest if current is None else current
         local_right = right @ self.frame.T  # (n, 3): across, up, height
         local_reference = reference @ self.frame.T
@@ -175,5 +180,5 @@ class ARAPSolver:
 
     def energy(self, positions: np.ndarray, rotations: np.ndarray) -> float:
         """E_A of (4) for ``positions`` (n, 3) and ``rotations`` (t, 3, 3), mm^3."""
-        residual = self._edges(positions) - np.einsum("tij,tej->tei", rotations, self._edges(self.rest))
+        residual = self._edges(positions) - self._rest_edges @ np.transpose(rotations, (0, 2, 1))
         return float(np.einsum("te,tei,tei->", self.weights, residual, residual))

@@ -10,6 +10,7 @@ t's (q and -q are one rotation), summed with the weights and normalized.
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_matrix
 from scipy.spatial.transform import Rotation
 
 
@@ -38,6 +39,8 @@ def smooth_rotations(rotations: np.ndarray, neighbours: np.ndarray, strength: fl
     """
     if not 0.0 <= strength <= 1.0:
         raise ValueError(f"smoothing strength = {strength}: must be in [0, 1]")
+    if strength == 0.0:
+        return rotations
     quaternions = Rotation.from_matrix(rotations).as_quat()
     count = np.bincount(neighbours.ravel(), minlength=len(rotations)).astype(np.float64)
     share = np.where(count > 0, strength / np.maximum(count, 1.0), 0.0)
@@ -45,9 +48,9 @@ def smooth_rotations(rotations: np.ndarray, neighbours: np.ndarray, strength: fl
     for _ in range(iterations):
         sign = np.sign(np.einsum("ij,ij->i", quaternions[first], quaternions[second]))
         sign[sign == 0] = 1.0
-        gathered = np.zeros_like(quaternions)
-        np.add.at(gathered, first, sign[:, None] * quaternions[second])
-        np.add.at(gathered, second, sign[:, None] * quaternions[first])
+        # Each tetrahedron gathers its neighbours' quaternions, turned to its own hemisphere.
+        gather = csr_matrix((np.concatenate([sign, sign]), (np.concatenate([first, second]), np.concatenate([second, first]))), shape=(len(rotations), len(rotations)))
+        gathered = gather @ quaternions
         blended = (1.0 - np.where(count > 0, strength, 0.0))[:, None] * quaternions + share[:, None] * gathered
         quaternions = blended / np.linalg.norm(blended, axis=1, keepdims=True)
     return Rotation.from_quat(quaternions).as_matrix()

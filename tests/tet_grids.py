@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from kernel.deform import TetrahedralCast
+from kernel.tet_mesh import boundary_of
 
 # Six tetrahedra per cube around its main diagonal 0-7 (Kuhn subdivision): the
 # cubes' faces match across the grid, and every tetrahedron is positive.
@@ -24,17 +25,5 @@ def box_cast(size, divisions, centre=(0.0, 0.0, 0.0)) -> TetrahedralCast:
     tets = np.array(tets)
     signed = np.einsum("ij,ij->i", grid[tets[:, 1]] - grid[tets[:, 0]], np.cross(grid[tets[:, 2]] - grid[tets[:, 0]], grid[tets[:, 3]] - grid[tets[:, 0]]))
     tets[signed < 0] = tets[signed < 0][:, [1, 0, 2, 3]]
-    faces, owners = [], []
-    for tet_index, tet in enumerate(tets):
-        for opposite in range(4):
-            face = [tet[c] for c in range(4) if c != opposite]
-            normal = np.cross(grid[face[1]] - grid[face[0]], grid[face[2]] - grid[face[0]])
-            if normal @ (grid[face[0]] - grid[tet[opposite]]) < 0:
-                face = [face[0], face[2], face[1]]
-            faces.append(face)
-            owners.append(tet_index)
-    faces, owners = np.array(faces), np.array(owners)
-    keys = np.sort(faces, axis=1)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    boundary = counts[inverse.ravel()] == 1
-    return TetrahedralCast(grid, tets, faces[boundary], owners[boundary])
+    boundary_faces, boundary_tets = boundary_of(tets)
+    return TetrahedralCast(grid, tets, boundary_faces, boundary_tets)

@@ -1,0 +1,70 @@
+"""Benchmark: the first elastoplastic step of the castability deformation on Spot.
+
+Times, in one run on this machine, on ``../shared/meshes/spot/spot.obj``
+(11,533 vertices after merging) at its optimal cut plane:
+
+  - the tetrahedral mesh (fTetWild through pytetwild), for scale;
+  - the first elastoplastic step: one ARAP run with injected rotations
+    from the undeformed pose until it stops making progress
+    (:func:`kernel.deform.make_castable` with ``max_runs=1``, less the
+    directions search and post-processing, which are timed apart);
+  - the removal-direction optimization of one step (seed 000 Table 1's
+    "1st directions" column);
+
+next to seed 000 Table 1 (2012 iMac): first ARAP step 2.62 s for a
+14,290-vertex bunny, 1.85 s for a 4,290-vertex dragon, 41.3 s for a
+7,234-vertex hand. Target: at most 0.5 s on the 2 cores here. Printed
+figures, not a test.
+
+    .venv/bin/python benchmarks/deform.py
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from kernel.arap import ARAPSolver, cotangent_weights
+from kernel.castability_search import best_state, optimal_directions
+from kernel.deform import DeformSettings, TetrahedralCast, _run, _surface_state
+from kernel.mesh_io import read_mesh
+from kernel.rotation_smoothing import face_neighbours
+from kernel.tet_mesh import tetrahedralize
+
+SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spot.obj"
+TARGET_SECONDS = 0.5
+
+
+def main() -> None:
+    mesh = read_mesh(SPOT)
+    state = best_state(mesh.vertices, mesh.faces).state
+    start = time.perf_counter()
+    tets = tetrahedralize(mesh.vertices, mesh.faces)
+    meshing = time.perf_counter() - start
+    cast = TetrahedralCast(tets.vertices, tets.tets, tets.boundary_faces, tets.boundary_tets)
+    settings = DeformSettings()
+    start = time.perf_counter()
+    surface = optimal_directions(_surface_state(cast, cast.vertices, state)).state
+    directions = time.perf_counter() - start
+    start = time.perf_counter()
+    normal = surface.plane_normal
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    across = np.cross(normal, helper)
+    across /= np.linalg.norm(across)
+    solver = ARAPSolver(cast.vertices, cast.tets, cotangent_weights(cast.vertices, cast.tets), np.array([across, np.cross(normal, across), normal]), surface.plane_offset)
+    factoring = time.perf_counter() - start
+    start = time.perf_counter()
+    _, energies = _run(solver, cast, cast.vertices, surface, face_neighbours(cast.tets), settings)
+    step = time.perf_counter() - start
+    print(f"spot.obj: {len(mesh.vertices)} vertices; {len(tets.vertices)} tetrahedral-mesh vertices, {len(tets.tets)} tetrahedra ({meshing:.1f} s fTetWild)")
+    print(f"  weights and factorization (once): {factoring:.3f} s")
+    print(f"  first elastoplastic step: {step:.3f} s for {len(energies)} local-global iterations "
+          f"(seed 000 Table 1: bunny 2.62 s, dragon 1.85 s, hand 41.3 s); target <= {TARGET_SECONDS} s: "
+          f"{'met' if step <= TARGET_SECONDS else 'NOT met'}")
+    print(f"  directions of one step: {directions:.3f} s (Table 1: bunny 0.0529 s)")
+
+
+if __name__ == "__main__":
+    main()
