@@ -13,14 +13,22 @@ Times, in one run on this machine, on ``../shared/meshes/spot/spot.obj``
 
 next to seed 000 Table 1 (2012 iMac): first ARAP step 2.62 s for a
 14,290-vertex bunny, 1.85 s for a 4,290-vertex dragon, 41.3 s for a
-7,234-vertex hand. Target: at most 0.5 s on the 2 cores here. Printed
-figures, not a test.
+7,234-vertex hand. Target: at most 0.5 s on the 2 cores here.
 
-    .venv/bin/python benchmarks/deform.py
+With ``--end-to-end`` it also runs spot, fish, goathead and hand_closed to
+the end with default settings and no pins (:func:`kernel.castable_job.deform_to_castable`,
+optimal plane) and prints, for each, whether it became castable at
+tau = 0.02, the runs, the time, and the two-sided Hausdorff distance over the
+bounding-box diagonal beside seed 000 Table C.2 (Spot 0.297, fish 1.032 and
+0.108, read as per cent of the diagonal: 1.032 can't be a plain ratio).
+Printed figures, not a test.
+
+    .venv/bin/python benchmarks/deform.py [--end-to-end]
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
@@ -28,16 +36,35 @@ import numpy as np
 
 from kernel.arap import ARAPSolver, cotangent_weights
 from kernel.castability_search import best_state, optimal_directions
+from kernel.castable_job import deform_to_castable
 from kernel.deform import DeformSettings, TetrahedralCast, _run, _surface_state
 from kernel.mesh_io import read_mesh
 from kernel.rotation_smoothing import face_neighbours
 from kernel.tet_mesh import tetrahedralize
 
-SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spot.obj"
+MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
+SPOT = MESHES / "spot" / "spot.obj"
 TARGET_SECONDS = 0.5
+TABLE_C2_PERCENT = {"spot": "0.297", "fish": "1.032 / 0.108", "goathead": "-", "hand_closed": "-"}
+"""Seed 000 Table C.2's Hausdorff distances (per cent of the diagonal; goat head and hand are not in it)."""
+
+
+def end_to_end() -> None:
+    for name in ("spot/spot.obj", "fish/fish.obj", "goathead/goathead.obj", "hand/hand_closed.obj"):
+        mesh = read_mesh(MESHES / name)
+        start = time.perf_counter()
+        job = deform_to_castable(mesh.vertices, mesh.faces)
+        elapsed = time.perf_counter() - start
+        stem = Path(name).stem
+        print(f"  {stem}: castable {job.deformation.castable} (energy {job.deformation.energy:.3g} at tau 0.02), "
+              f"{job.deformation.runs} runs, {elapsed:.0f} s, Hausdorff {100 * job.relative_hausdorff:.3f} % of the diagonal "
+              f"(Table C.2: {TABLE_C2_PERCENT[stem]} %), volume {100 * job.volume_change:+.2f} %")
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--end-to-end", action="store_true", help="also run four shared meshes to the end (minutes)")
+    arguments = parser.parse_args()
     mesh = read_mesh(SPOT)
     state = best_state(mesh.vertices, mesh.faces).state
     start = time.perf_counter()
@@ -64,6 +91,8 @@ def main() -> None:
           f"(seed 000 Table 1: bunny 2.62 s, dragon 1.85 s, hand 41.3 s); target <= {TARGET_SECONDS} s: "
           f"{'met' if step <= TARGET_SECONDS else 'NOT met'}")
     print(f"  directions of one step: {directions:.3f} s (Table 1: bunny 0.0529 s)")
+    if arguments.end_to_end:
+        end_to_end()
 
 
 if __name__ == "__main__":
