@@ -2,30 +2,32 @@
 
 Seed ``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1. The cast is a
 tetrahedral mesh whose boundary is the design surface. Until the shape is
-castable (no boundary face breaks N.d >= 0 on its side) or a budget is spent:
+castable (no boundary face wholly on one side breaks N.d >= 0 there) or a
+budget is spent:
 
 1. the removal directions are re-optimized for the current surface
    (Algorithm 1, line 50; :func:`kernel.castability_search.optimal_directions`);
-2. every boundary face that breaks N.d >= 0 on its side gets an *injected
-   rotation* of its tetrahedron about N x d, the smallest that turns N to
-   N.d = ``overshoot`` (§5.3); several per tetrahedron compose; faces that
-   straddle the plane are left to the post-processing;
-3. the injected field is smoothed by quaternion blending with the
-   neighbouring tetrahedra (§5.4, eq. 8), and every tetrahedron it turns by
-   more than ``held_angle`` keeps that rotation for the run;
-4. one ARAP run (:mod:`kernel.arap`, eq. 4-7): local-global iterations
-   from the current rest pose, the other tetrahedra's rotations optimized,
-   until the energy falls by less than ``run_progress`` of itself. Both
-   steps minimize the same energy, so it never increases within a run;
-5. the result becomes the rest pose (the *plastic* step of Fig. 7) and the
-   loop goes on. The weights and the factorization stay those of the first
-   pose: the global system is factored once per set of pins and weights.
+2. one ARAP run (:mod:`kernel.arap`, eq. 4-7) from the current rest pose:
+   in every local step, after the best-fit rotations (7), each boundary
+   face that breaks N.d >= 0 on its side gets an *injected rotation* of its
+   tetrahedron about N x d, the smallest that turns it to N.d =
+   ``overshoot`` (§5.3; several per tetrahedron compose; faces that
+   straddle the plane are left to the post-processing), and all rotations
+   are smoothed by quaternion blending with the neighbouring tetrahedra
+   (§5.4, eq. 8). The run ends when an iteration changes the ARAP energy by
+   less than ``run_progress`` of itself;
+3. the result becomes the rest pose (the *plastic* step of Fig. 7) and the
+   loop goes on. The weights, and with them the factorized system, stay
+   those of the first pose: the global system is factored once per set of
+   pins and weights.
 
-Pins (§6.1) hold tetrahedral-mesh vertices on the cut plane; importance
-weights (§6.2) double the ARAP weights of the tetrahedra of marked faces,
-once per mark. When the loop has stalled or succeeded, and only then (Fig.
-13), the post-processing minimizes the castability energy (2) over the
-surface vertices with tau > 0 (Algorithm 1, line 100) until it is 0.
+The injection pushes the shape away from its rest pose, so the ARAP energy
+of a run need not fall; plain ARAP runs (:func:`arap_run`, no injection)
+never raise it. Pins (§6.1) hold tetrahedral-mesh vertices on the cut
+plane; importance weights (§6.2) double the ARAP weights of the tetrahedra
+of marked faces, once per mark. When the loop has stalled or succeeded, and
+only then (Fig. 13), the post-processing minimizes the castability energy
+(2) over the surface vertices with tau > 0 (Algorithm 1, line 100).
 """
 
 from __future__ import annotations
@@ -66,9 +68,6 @@ class DeformSettings:
     overshoot : float
         Injected rotations turn a face to N.d = this (a cosine, 0..1): the
         elastic give-back of its neighbours then still leaves it near 0.
-    held_angle : float, degrees
-        Tetrahedra the smoothed injected field turns by more than this keep
-        that rotation through the run.
     iterations_per_run : int
         Most local-global iterations of one ARAP run.
     run_progress : float
@@ -92,7 +91,6 @@ class DeformSettings:
     smoothing_strength: float = 0.1
     smoothing_iterations: int = 2
     overshoot: float = 0.05
-    held_angle: float = 0.5
     iterations_per_run: int = 20
     run_progress: float = 1e-3
     max_runs: int = 200
