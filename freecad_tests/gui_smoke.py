@@ -11,7 +11,8 @@ Writes into ``$FABKERNEL_GUI_OUTPUT`` (default ``/tmp/fabkernel_gui``):
 carry the result), ``screenshot.png`` (the 3D view, isometric) and
 ``print.stl`` (export for print), and pictures of the task panels
 (``panel_<joint>.png``, ``panel_error.png``, ``panel_castability.png``,
-``panel_mold.png``), of the mold preview (``mold_preview.png``), of
+``panel_mold.png``, ``panel_castable.png``), of the mold preview
+(``mold_preview.png``) and the castable result's (``castable_preview.png``), of
 the preferences page (``preferences.png``) and of the reopened document
 (``reopened.png``). Then it quits FreeCAD.
 
@@ -45,9 +46,18 @@ SELECTION_COMMANDS = (
     "FabKernel_ExportForPrint",
     "FabKernel_AnalyzeCastability",
     "FabKernel_TwoPieceMold",
+    "FabKernel_MakeCastable",
 )
 CASTABILITY_COMMAND = "FabKernel_AnalyzeCastability"
 MOLD_COMMAND = "FabKernel_TwoPieceMold"
+CASTABLE_COMMAND = "FabKernel_MakeCastable"
+CASTABLE_BAR = ((40.0, 6.0, 6.0), 30.0, (-280.0, -160.0, 0.0))
+"""Size (mm, centred), tilt about y (degrees) and placement base (mm) of the bar made castable
+(seed 000 Fig. 8); the base is in x and y only, so the cut plane z = 0 goes through its centre."""
+CASTABLE_TOLERANCE = 0.01
+"""tau typed into the Make castable panel (the default 0.02 is left to the App tests)."""
+CHEVRON = ((24.0, 6.0, 6.0), 10.0, (-380.0, -160.0, 0.0))
+"""Arm size (mm), arm centres at x = +-this (mm) and base (mm) of the chevron whose loop is stopped."""
 MOLD_FIGURINE_BASE = (-280.0, 0.0, 0.0)
 """mm: placement of the figurine the mold is made of, left of the castability objects."""
 MOLD_WALL = "10 mm"
@@ -77,6 +87,8 @@ OUTPUT_FILES = (
     "panel_castability.png",
     "panel_mold.png",
     "mold_preview.png",
+    "panel_castable.png",
+    "castable_preview.png",
     "reopened.png",
 )
 
@@ -171,17 +183,51 @@ def mold_form():
     return task_form("TwoPieceMoldTaskPanel")
 
 
-def mold_preview_nodes() -> int:
-    """Coin nodes of the two-piece mold preview in the active 3D view's scene graph."""
+def castable_form():
+    """The Make castable task panel's form widget shown in the task view, or None."""
+    return task_form("MakeCastableTaskPanel")
+
+
+def scene_nodes(name: str) -> int:
+    """Coin nodes named ``name`` in the active 3D view's scene graph."""
     from pivy import coin
 
-    from fabkernel_freecad import mold_box_gui
-
     search = coin.SoSearchAction()
-    search.setName(coin.SbName(mold_box_gui.PREVIEW_NODE_NAME))
+    search.setName(coin.SbName(name))
     search.setInterest(coin.SoSearchAction.ALL)
     search.apply(FreeCADGui.ActiveDocument.ActiveView.getSceneGraph())
     return search.getPaths().getLength()
+
+
+def fit_onto(name: str) -> None:
+    """Zoom the active view onto the first Coin node named ``name`` (a preview is no document object)."""
+    from pivy import coin
+
+    search = coin.SoSearchAction()
+    search.setName(coin.SbName(name))
+    search.apply(FreeCADGui.ActiveDocument.ActiveView.getSceneGraph())
+    path = search.getPath()
+    require(path is not None, f"no node {name} to zoom onto")
+    viewer = FreeCADGui.ActiveDocument.ActiveView.getViewer()
+    viewer.getSoRenderManager().getCamera().viewAll(path, viewer.getSoRenderManager().getViewportRegion())
+    process_events()
+
+
+def mold_preview_nodes() -> int:
+    """Coin nodes of the two-piece mold preview in the active 3D view's scene graph."""
+    from fabkernel_freecad import mold_box_gui
+
+    return scene_nodes(mold_box_gui.PREVIEW_NODE_NAME)
+
+
+def click_on(document, obj, point) -> None:
+    """Add to the selection what a click on the screen pixel of ``point`` (mm) picks, as a
+    user's Ctrl+click does: ``obj`` with the picked sub-element and the surface point."""
+    view = FreeCADGui.ActiveDocument.ActiveView
+    x, y = view.getPointOnScreen(FreeCAD.Vector(*point))
+    info = view.getObjectInfo((int(round(x)), int(round(y))))
+    require(info is not None and info.get("Object") == obj.Name, f"a click at {point} picks {info}, not {obj.Name}")
+    FreeCADGui.Selection.addSelection(document.Name, obj.Name, info.get("Component", ""), info["x"], info["y"], info["z"])
 
 
 def click_task_button(form, which) -> None:
@@ -816,6 +862,208 @@ class Smoke:
         require(self.document.UndoNames == undo_before, f"Cancel changed the undo stack: {self.document.UndoNames}")
         return [f"refused: {status}", "Cancel with a preview shown: preview gone, document and undo stack unchanged"]
 
+    # --- make castable ---------------------------------------------------------------
+
+    def castable_bar(self):
+        """The tilted bar as a mesh at its base (added once)."""
+        import manifold3d
+        import Mesh
+
+        from kernel.manifold_mesh import to_arrays
+
+        existing = self.document.getObject("CastableBar")
+        if existing is not None:
+            return existing
+        size, tilt, base = CASTABLE_BAR
+        vertices, faces = to_arrays(manifold3d.Manifold.cube(size, center=True).rotate((0.0, tilt, 0.0)))
+        source = self.document.addObject("Mesh::Feature", "CastableBar")
+        source.Mesh = Mesh.Mesh(([FreeCAD.Vector(*row) for row in vertices.tolist()], [tuple(row) for row in faces.tolist()]))
+        source.Placement.Base = FreeCAD.Vector(*base)
+        self.document.recompute()
+        return source
+
+    def open_castable_panel(self, source):
+        """Select ``source``, run the command; return the panel's form (nothing is added yet)."""
+        select(self.document, (source, ""), (self.joints["hinge"], ""))
+        require(not command_active(CASTABLE_COMMAND), "active with two objects selected")
+        select(self.document, (source, ""))
+        require(command_active(CASTABLE_COMMAND), f"{CASTABLE_COMMAND} inactive on {source.Label}")
+        before, undo_before = object_names(self.document), self.document.UndoNames
+        FreeCADGui.runCommand(CASTABLE_COMMAND)
+        process_events()
+        form = castable_form()
+        require(form is not None, "the Make castable panel did not open")
+        require(not command_active(CASTABLE_COMMAND), "the command is active while its panel is open")
+        require(object_names(self.document) == before, "opening the panel changed the document")
+        require(self.document.UndoNames == undo_before, "opening the panel changed the undo stack")
+        require(not self.document.HasPendingTransaction, "a transaction is open while nothing has changed")
+        require(form.findChild(QtGui.QCheckBox, "OptimalPlane").isChecked(), "the optimal plane is not the default")
+        return form
+
+    def given_plane(self, form) -> None:
+        """Untick the optimal plane: the fields start at +z through the source's centre (z = 0)."""
+        form.findChild(QtGui.QCheckBox, "OptimalPlane").setChecked(False)
+        process_events()
+        normal = [form.findChild(QtGui.QDoubleSpinBox, f"PlaneNormal_{axis}").value() for axis in "xyz"]
+        offset = form.findChild(QtGui.QAbstractSpinBox, "PlaneOffset").property("rawValue")
+        require(normal == [0.0, 0.0, 1.0] and abs(offset) < 1e-9, f"plane fields start at {normal}, {offset}")
+
+    def look_at(self, source) -> None:
+        """Top view, zoomed onto ``source``; the selection cleared."""
+        select(self.document, (source, ""))
+        view = FreeCADGui.ActiveDocument.ActiveView
+        view.viewTop()
+        FreeCADGui.SendMsgToActiveView("ViewSelection")
+        FreeCADGui.Selection.clearSelection()
+        process_events()
+
+    def castable_bar_accept(self):
+        from fabkernel_freecad import castable_gui
+
+        size, tilt, base = CASTABLE_BAR
+        source = self.castable_bar()
+        form = self.open_castable_panel(source)
+        before, undo_before = object_names(self.document), self.document.UndoNames
+        self.given_plane(form)
+        form.findChild(QtGui.QDoubleSpinBox, "tolerance").setValue(CASTABLE_TOLERANCE)
+        pins = form.findChild(QtGui.QListWidget, "Pins")
+        form.findChild(QtGui.QSpinBox, "SuggestionCount").setValue(1)
+        form.findChild(QtGui.QPushButton, "AddSuggestedPins").click()
+        process_events()
+        require(pins.count() == 1 and pins.item(0).text().endswith("suggested"), f"pins after the suggestion: {pins.count()}")
+        require(scene_nodes(castable_gui.PIN_NODE_NAME) == 1, "the suggested pin is not shown")
+        # A point picked on the top face, pinned inside along the view ray (top view: -z).
+        self.look_at(source)
+        turn = FreeCAD.Rotation(FreeCAD.Vector(0, 1, 0), tilt)
+        top_centre = FreeCAD.Vector(*base) + turn.multVec(FreeCAD.Vector(0.0, 0.0, size[2] / 2))
+        click_on(self.document, source, top_centre)
+        form.findChild(QtGui.QCheckBox, "InteriorPin").setChecked(True)
+        form.findChild(QtGui.QPushButton, "AddPickedPin").click()
+        process_events()
+        require(pins.count() == 2 and pins.item(1).text().endswith("interior"), f"pins after the pick: {pins.count()}")
+        require(not FreeCADGui.Selection.getSelectionEx(), "the used pick stays selected")
+        # A click on the top face weights the triangle under it.
+        click_on(self.document, source, top_centre + FreeCAD.Vector(5.0, 0.0, 0.0))
+        form.findChild(QtGui.QPushButton, "WeightSelectedFaces").click()
+        process_events()
+        weighted = form.findChild(QtGui.QLabel, "WeightedFaces").text()
+        require(weighted.startswith("1 triangle weighted"), f"weights label {weighted!r}")
+        require(object_names(self.document) == before and not self.document.HasPendingTransaction, "the inputs changed the document")
+        form.findChild(QtGui.QPushButton, "Run").click()
+        process_events()
+        status = form.findChild(QtGui.QLabel, "CastableStatus").text()
+        energy = form.findChild(QtGui.QLabel, "Energy").text()
+        runs = form.findChild(QtGui.QLabel, "Runs").text()
+        require(status.startswith("Castable"), f"status after Run: {status!r}")
+        require(energy.startswith("0 mm"), f"energy label {energy!r}")
+        require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 1, "no preview of the result")
+        require(source.ViewObject.isVisible(), "the source is hidden while its result is previewed beside it")
+        require(object_names(self.document) == before and not self.document.HasPendingTransaction, "Run changed the document")
+        form.grab().save(str(OUTPUT_DIR / "panel_castable.png"))
+        view = FreeCADGui.ActiveDocument.ActiveView
+        view.viewIsometric()
+        fit_onto(castable_gui.PREVIEW_NODE_NAME)
+        view.saveImage(str(OUTPUT_DIR / "castable_preview.png"), 800, 600, "White")
+        click_task_button(form, QtGui.QDialogButtonBox.Ok)
+        require(castable_form() is None and not FreeCADGui.Control.activeDialog(), "the panel did not close on OK")
+        require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 0, "OK left the preview in the view")
+        require(scene_nodes(castable_gui.PIN_NODE_NAME) == 0, "OK left the pins in the view")
+        require(not self.document.HasPendingTransaction, "OK left the transaction open")
+        require(self.document.UndoNames[0] == "Make castable", f"undo stack {self.document.UndoNames}")
+        added = [self.document.getObject(name) for name in sorted(set(object_names(self.document)) - set(before))]
+        require(len(added) == 1, f"added {[obj.Name for obj in added]}")
+        (obj,) = added
+        report = json.loads(obj.CastableReport)
+        require(obj.TypeId == "Mesh::Feature" and obj.Label == f"{source.Label} castable", f"{obj.TypeId} {obj.Label!r}")
+        require(obj.Mesh.isSolid(), f"{obj.Label}: not a closed mesh")
+        require(obj.Castable and obj.Energy == 0.0 and report["energy"] == 0.0, f"{obj.Label}: E = {obj.Energy}")
+        require(obj.Tolerance == CASTABLE_TOLERANCE, f"the typed tolerance is not in the result: {obj.Tolerance}")
+        require(tuple(obj.PlaneNormal) == (0.0, 0.0, 1.0) and obj.PlaneOffset.Value == 0.0, "not the given plane")
+        require(1 <= len(obj.Pins) <= 2 and obj.WeightedFaces == 1, f"pins {len(obj.Pins)}, weighted {obj.WeightedFaces}")
+        require(obj.Runs == report["runs"] and not obj.Stopped, f"runs {obj.Runs}, stopped {obj.Stopped}")
+        require(not source.Visibility and obj.Visibility, "OK did not show the result in the source's place")
+        messages = [
+            f"run: {runs} runs, energy {energy}; {status}",
+            f"{obj.Label}: {obj.Mesh.CountFacets} facets, E = {obj.Energy}, tau = {obj.Tolerance}, "
+            f"Hausdorff/diagonal {obj.RelativeHausdorff:.4f}, volume change {100 * obj.VolumeChange:+.2f} %, "
+            f"{len(obj.Pins)} pins, {obj.WeightedFaces} weighted triangle",
+        ]
+        name = obj.Name
+        self.document.undo()
+        require(self.document.getObject(name) is None, "undo did not remove the result")
+        self.document.redo()
+        require(self.document.getObject(name) is not None, "redo did not restore the result")
+        require(self.document.UndoNames == ["Make castable", *undo_before], f"undo stack {self.document.UndoNames}")
+        return messages
+
+    def castable_chevron(self):
+        """A chevron solid (two bars turned +-30 degrees) at its base: castable on z = 0 only once deformed."""
+        import Part
+
+        size, spread, base = CHEVRON
+        tilt = CASTABLE_BAR[1]
+        arm = Part.makeBox(*size)
+        arm.translate(FreeCAD.Vector(*(-length / 2 for length in size)))
+        arms = []
+        for sign in (1.0, -1.0):
+            turned = arm.copy()
+            turned.rotate(FreeCAD.Vector(), FreeCAD.Vector(0, 1, 0), -sign * tilt)
+            turned.translate(FreeCAD.Vector(sign * spread, 0.0, 0.0))
+            arms.append(turned)
+        source = self.document.addObject("Part::Feature", "CastableChevron")
+        source.Shape = arms[0].fuse(arms[1]).removeSplitter()
+        source.Placement.Base = FreeCAD.Vector(*base)
+        self.document.recompute()
+        return source
+
+    def castable_stop_and_cancel(self):
+        from fabkernel_freecad import castable_gui
+
+        source = self.castable_chevron()
+        form = self.open_castable_panel(source)
+        before, undo_before = object_names(self.document), self.document.UndoNames
+        self.given_plane(form)
+        run, stop = form.findChild(QtGui.QPushButton, "Run"), form.findChild(QtGui.QPushButton, "Stop")
+        energy_label, runs_label = form.findChild(QtGui.QLabel, "Energy"), form.findChild(QtGui.QLabel, "Runs")
+        require(not stop.isEnabled(), "Stop is enabled before Run")
+        seen = {"live": [], "inputs_enabled": []}
+
+        def watch():  # runs inside the loop's progress callback, as a user's click would
+            if not stop.isEnabled():
+                return
+            seen["inputs_enabled"].append(form.findChild(QtGui.QPushButton, "AddSuggestedPins").isEnabled())
+            if runs_label.text() == "1":
+                seen["live"].append(energy_label.text())
+                stop.click()
+                timer.stop()
+
+        timer = QtCore.QTimer()
+        timer.timeout.connect(watch)
+        timer.start(0)
+        try:
+            run.click()
+        finally:
+            timer.stop()
+        process_events()
+        status = form.findChild(QtGui.QLabel, "CastableStatus").text()
+        runs = runs_label.text()
+        require(len(seen["live"]) == 1 and seen["live"][0].endswith("after run 1)"), f"live energy labels {seen['live']}")
+        require(seen["inputs_enabled"] and not any(seen["inputs_enabled"]), "inputs enabled while running")
+        require(runs == "1 (stopped)", f"runs label {runs!r}; status {status!r}")
+        require(run.isEnabled() and not stop.isEnabled(), "Run / Stop not reset after the run")
+        castable = status.startswith("Castable")
+        require(castable or "stopped after 1 run" in status, f"status after Stop: {status!r}")
+        require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 1, "no preview of the stopped result")
+        click_task_button(form, QtGui.QDialogButtonBox.Cancel)
+        require(castable_form() is None, "the panel did not close on Cancel")
+        require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 0, "Cancel left the preview in the view")
+        require(source.ViewObject.isVisible(), "Cancel hid the source")
+        require(object_names(self.document) == before, "Cancel changed the document")
+        require(not self.document.HasPendingTransaction, "a transaction is open after Cancel")
+        require(self.document.UndoNames == undo_before, f"Cancel changed the undo stack: {self.document.UndoNames}")
+        source.Visibility = False
+        return [f"live: {seen['live'][0]}; Stop -> runs {runs}; {status}", "Cancel: preview gone, document and undo stack unchanged"]
+
     def preferences_page(self):
         from fabkernel_freecad import preferences
 
@@ -986,6 +1234,8 @@ def steps(smoke: Smoke) -> list[tuple[str, object, str | None]]:
         ("FabKernel_AnalyzeCastability on an open mesh fails", smoke.castability_open_mesh, "not closed"),
         ("FabKernel_TwoPieceMold on the figurine: Preview + OK, undo, redo", smoke.mold_preview_and_accept, None),
         ("FabKernel_TwoPieceMold on given planes: preview, refused, preview + Cancel", smoke.mold_refused_and_cancel, "not castable"),
+        ("FabKernel_MakeCastable on the tilted bar: pins, weights, Run + OK, undo, redo", smoke.castable_bar_accept, None),
+        ("FabKernel_MakeCastable on a chevron: Run, Stop after a run + Cancel", smoke.castable_stop_and_cancel, None),
         ("preferences page", smoke.preferences_page, None),
         ("screenshot", smoke.screenshot, None),
         ("save, reopen, edit + Cancel", smoke.save_and_reopen, None),
@@ -995,7 +1245,7 @@ def steps(smoke: Smoke) -> list[tuple[str, object, str | None]]:
 
 def close_open_panel() -> None:
     """Cancel a task panel a failed step left open, so that later steps can run."""
-    for form in (task_form(), castability_form(), mold_form()):
+    for form in (task_form(), castability_form(), mold_form(), castable_form()):
         if form is not None:
             click_task_button(form, QtGui.QDialogButtonBox.Cancel)
 

@@ -17,6 +17,7 @@ from pathlib import Path
 from kernel.castability import CastState, face_sides, violating_faces
 from kernel.render import gauss_sphere_image, render_mesh, side_by_side, write_png
 from kernel.castability_search import SearchResult, best_state, sphere_directions
+from kernel.parting_exact import exact_castable_directions
 from kernel.parting import DEFAULT_RESOLUTION, DirectionTester, draft_angles
 
 Progress = Callable[[int, int, str], None]
@@ -68,6 +69,7 @@ def analyze(
     directions: np.ndarray | None = None,
     resolution: int = DEFAULT_RESOLUTION,
     progress: Progress | None = None,
+    exact: bool = False,
 ) -> tuple[SearchResult, dict]:
     """Analyse a closed mesh for two-piece casting.
 
@@ -86,6 +88,11 @@ def analyze(
         Pixels of the visibility test along the part's projection.
     progress : callable, optional
         ``progress(done, total, message)``.
+    exact : bool
+        Test the exact candidates of seed 002 §4.2 instead (the vertices of
+        the pairwise inaccessibility regions and their arcs' crossings,
+        :mod:`kernel.parting_exact`; parts up to 5,000 faces): if any
+        direction is castable, one of these is.
 
     Returns
     -------
@@ -93,8 +100,11 @@ def analyze(
         The state with its energy, and the report.
     """
     result = best_state(vertices, faces, plane, tolerance, progress)
-    tested = candidate_directions(vertices, faces) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
-    castable_mask = DirectionTester(vertices, faces, resolution).castable_directions(tested)
+    if exact:
+        tested, castable_mask = exact_castable_directions(vertices, faces, resolution, progress=progress)
+    else:
+        tested = candidate_directions(vertices, faces) if directions is None else np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        castable_mask = DirectionTester(vertices, faces, resolution).castable_directions(tested)
     if progress is not None:
         progress(1, 1, f"tested {len(tested)} directions")
     castable = [direction / np.linalg.norm(direction) for direction in tested[castable_mask]]
@@ -112,6 +122,7 @@ def analyze(
         "directions_tested": len(tested),
         "castable_directions": [direction.tolist() for direction in castable],
         "visibility_resolution": resolution,
+        "candidates": "exact (seed 002 §4.2)" if exact else ("given" if directions is not None else "sampled"),
         "tested_directions": tested.tolist(),
         "tested_castable": castable_mask.tolist(),
     }

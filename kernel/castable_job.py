@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from kernel.castability_search import best_state
-from kernel.deform import Deformation, DeformSettings, TetrahedralCast, make_castable
+from kernel.deform import Deformation, DeformSettings, TetrahedralCast, make_castable, refuse_linked_parts
 from kernel.mesh_io import check_mesh
 from kernel.render import render_mesh, side_by_side, write_png
 from kernel.shape_distance import relative_hausdorff, surface_distance
@@ -95,6 +95,7 @@ def deform_to_castable(
     face_marks=None,
     settings: DeformSettings | None = None,
     progress: Progress | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> CastableJob:
     """Make a closed mesh castable (seed 000 Algorithm 1) and measure the result.
 
@@ -111,15 +112,23 @@ def deform_to_castable(
     settings : DeformSettings, optional
     progress : callable, optional
         ``progress(done, total, message)``.
+    stop : callable, optional
+        Polled between elastoplastic runs; True ends the loop (see :func:`kernel.deform.make_castable`).
+
+    Raises
+    ------
+    ImpossibleCastError
+        Linked parts: checked first, before the plane search and the tetrahedra.
     """
     vertices, faces = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
     if face_marks is not None and len(face_marks) != len(faces):
         raise ValueError(f"face marks: {len(face_marks)} given for {len(faces)} faces")
+    refuse_linked_parts(vertices, faces)
     state = best_state(vertices, faces, plane, progress=progress).state
     tet_mesh = tetrahedralize(vertices, faces)
     cast = TetrahedralCast(tet_mesh.vertices, tet_mesh.tets, tet_mesh.boundary_faces, tet_mesh.boundary_tets)
     pinned = np.zeros(0, dtype=np.int64) if pins is None or len(pins) == 0 else _nearest_vertices(pins, cast.vertices)
-    deformation = make_castable(cast, state, pins=pinned, marks=_carried_marks(face_marks, vertices, faces, cast), settings=settings, progress=progress)
+    deformation = make_castable(cast, state, pins=pinned, marks=_carried_marks(face_marks, vertices, faces, cast), settings=settings, progress=progress, stop=stop)
     result = deformation.state
     displacement = surface_distance(result.vertices, vertices, faces)
     distance = relative_hausdorff(vertices, faces, result.vertices, result.faces)

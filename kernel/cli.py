@@ -114,6 +114,7 @@ def _add_analyze_parser(commands) -> None:
     analyze.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
     analyze.add_argument("--direction", type=_numbers(3, "direction"), action="append", help="x,y,z to test for castability; repeat; default: principal axes, the largest faces' normals and 64 sampled directions")
     analyze.add_argument("--tolerance", type=_number("tolerance"), default=0.0, help="tau of the removability condition N.d >= tau (default: 0)")
+    analyze.add_argument("--exact", action="store_true", help="test the exact candidate directions of seed 002 §4.2 (parts up to 5,000 faces)")
     analyze.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before analysing")
     analyze.set_defaults(handler=_run_analyze)
 
@@ -232,7 +233,7 @@ def _run_analyze(arguments: argparse.Namespace) -> int:
     mesh = read_mesh(arguments.mesh, repair=arguments.repair)
     result, report = analyze(
         mesh.vertices, mesh.faces, plane=arguments.plane, tolerance=arguments.tolerance,
-        directions=arguments.direction, progress=_report_progress,
+        directions=arguments.direction, progress=_report_progress, exact=arguments.exact,
     )
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **report}
     pictures = write_pictures(result.state, report, output.with_suffix(""))

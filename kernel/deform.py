@@ -173,6 +173,13 @@ def surface_of(cast: TetrahedralCast, positions: np.ndarray) -> tuple[np.ndarray
     return positions[used], compact.reshape(-1, 3), used
 
 
+def refuse_linked_parts(vertices: np.ndarray, faces: np.ndarray) -> None:
+    """Raise :class:`ImpossibleCastError` if the surface has linked parts (§7.1)."""
+    if linked_parts(vertices, faces):
+        raise ImpossibleCastError("the shape has linked parts (like two tori in a Hopf link): no cut plane and no deformation "
+                                  "makes it castable in a two-piece mold (seed 000 §7.1); cast the parts separately")
+
+
 def _rotation_towards(normals: np.ndarray, directions: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """Rotations (k, 3, 3) turning each normal towards its direction by ``angles`` (k,) radians."""
     axes = np.cross(normals, directions)
@@ -278,7 +285,7 @@ def arap_run(solver: ARAPSolver, rest: np.ndarray, iterations: int, progress: fl
     return current, energies
 
 
-def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 6) -> CastState:
+def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 12) -> CastState:
     """Minimize the castability energy (2) over the vertex positions at ``tolerance``
     (Algorithm 1, line 100) until no face violates N.d >= tau (beyond
     ``TOLERANCES.removability``).
@@ -350,9 +357,7 @@ def make_castable(
     """
     settings = settings or DeformSettings()
     start = _surface_state(cast, cast.vertices, state)
-    if linked_parts(start.vertices, start.faces):
-        raise ImpossibleCastError("the shape has linked parts (like two tori in a Hopf link): no cut plane and no deformation "
-                                  "makes it castable in a two-piece mold (seed 000 §7.1); cast the parts separately")
+    refuse_linked_parts(start.vertices, start.faces)
     if marks is not None and len(marks) != len(cast.boundary_faces):
         raise ParameterError("marks", len(marks), f"needs one entry per boundary face ({len(cast.boundary_faces)})")
     normal = state.plane_normal

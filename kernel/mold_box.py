@@ -117,9 +117,14 @@ class MoldBox:
         require(self.channel_sides >= 8 and self.key_sides >= 6, "sides", (self.channel_sides, self.key_sides), "channels need >= 8, keys >= 6")
         require(-50.0 < check_number("shrinkage", self.shrinkage) < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
         require(self.spout_outer_radius >= self.spout_radius, "spout_outer_radius", self.spout_outer_radius, f"must be >= spout_radius = {self.spout_radius}")
-        require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
-                f"plus slit_clearance ({self.slit_clearance}) must fit in the wall ({self.wall})")
+        if self.slits:
+            require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
+                    f"plus slit_clearance ({self.slit_clearance}) must fit in the wall ({self.wall})")
         require(self.key_taper < 90.0, "key_taper", self.key_taper, "must be < 90 degrees")
+        if self.keys:
+            self._check_keys()
+
+    def _check_keys(self) -> None:
         top = self.key_radius * math.cos(math.pi / self.key_sides) - self.key_height * math.tan(math.radians(self.key_taper))
         require(top > 0, "key_height", self.key_height, f"the key would end in a point below it: at most "
                 f"{self.key_radius * math.cos(math.pi / self.key_sides) / math.tan(math.radians(self.key_taper)):.3g} mm for this radius and taper")

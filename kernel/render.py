@@ -103,8 +103,9 @@ def gauss_sphere_image(directions: np.ndarray, castable: np.ndarray, size: int =
     """
     sphere = trimesh.creation.icosphere(subdivisions=3)
     marker = trimesh.creation.icosphere(subdivisions=1, radius=0.045)
-    units = np.asarray(directions, dtype=np.float64)
+    units = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
     units = units / np.linalg.norm(units, axis=1)[:, None]
+    castable = np.asarray(castable, dtype=bool).reshape(-1)
     meshes, colours = [sphere], [np.full((len(sphere.faces), 3), 0.85)]
     for unit, good in zip(np.vstack([units, -units]), np.concatenate([castable, castable])):
         meshes.append(marker.copy().apply_translation(unit))

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from kernel.cli import main
@@ -182,3 +183,25 @@ def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys
     plane = ["--plane", "0,0,1,0"] if "spot" in mesh else []
     assert main(["mold", str(MESHES / mesh), "-o", str(out), *plane]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+def test_analyze_exact_finds_the_castable_direction_of_a_notched_cube(tmp_path, capsys):
+    """Seed 002 Fig. 1a: a cube with a side notch is castable sideways (along the
+    notch), not vertically; the exact candidates of §4.2 contain such a direction."""
+    import json
+
+    import manifold3d
+    import trimesh
+
+    from kernel.manifold_mesh import to_arrays
+
+    notched = manifold3d.Manifold.cube((20.0, 20.0, 20.0), True) - manifold3d.Manifold.cube((10.0, 30.0, 6.0), True).translate((10.0, 0.0, 0.0))
+    source = tmp_path / "notched.stl"
+    trimesh.Trimesh(*to_arrays(notched)).export(source)
+    report_path = tmp_path / "notched.json"
+    assert main(["analyze", str(source), "--exact", "-o", str(report_path)]) == 0
+    report = json.loads(report_path.read_text())
+    assert report["candidates"] == "exact (seed 002 §4.2)"
+    castable = np.array(report["castable_directions"])
+    assert len(castable) > 0
+    assert (np.abs(castable[:, 2]) < 0.999).all()  # never the vertical

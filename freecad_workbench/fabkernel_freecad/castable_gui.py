@@ -1,0 +1,773 @@
+"""The Make castable command: its task panel, pin markers and the preview of the result.
+
+Gui side of :mod:`fabkernel_freecad.castable_feature` (seed
+000_4a6205648933b786 §5.2-§6.2, Algorithm 1). With one mesh or solid
+selected, the command opens a task panel with
+
+- the cut plane: the optimal plane search (default) or a given plane
+  ``n.x = o`` with its optimal directions;
+- the settings of :class:`kernel.deform.DeformSettings` a designer tunes: the
+  budget of runs, the rotation smoothing (gamma and passes) and the tolerance
+  tau of the post-processing;
+- the pins (§6.1), each a point held on the plane: "Add picked point" takes
+  the points picked on the source in the 3D view (the surface point, or with
+  "Interior" the midpoint of the view ray's chord through the solid);
+  "Add suggested pins" adds the kernel's medial points. Every pin shows as a
+  small sphere drawn on top of the shape (suggested ones orange, picked ones
+  magenta);
+- the importance weights (§6.2): "Weight selected faces" marks the selected
+  faces of a solid, or on a mesh the triangles under the points clicked on it
+  (within the brush radius of each; FreeCAD 0.20 reports a click on a mesh
+  as the whole object with the point, not a facet) and the facets selected
+  with FreeCAD's mesh tools, once more each time it is pressed.
+
+"Run" runs the deformation; the panel's progress bar and the energy label
+follow it run by run (Qt events are processed in the progress callback, so
+the panel stays live) and "Stop" ends the loop after the current run (the
+post-processing still runs). The loop does not use FreeCAD's status-bar
+progress indicator: while that runs, FreeCAD filters out mouse presses
+(only Esc aborts), which would make Stop unclickable. The result is then
+previewed beside the source as a temporary Coin mesh (the source stays
+pickable, for more pins), with its figures (castable, energy,
+Hausdorff distance, volume change, limitations). OK adds the result (the
+previewed one, or a new run if an input changed) in the transaction "Make
+castable" and hides the source; a result that is not castable is refused with
+its energy. Cancel removes the markers and the preview and leaves the
+document as it was.
+
+No geometry here: pins, marks, the deformation and its figures come from the App side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import FreeCAD
+import FreeCADGui
+import numpy as np
+from PySide import QtCore, QtGui
+
+from kernel.booleans import GeometryError
+from kernel.deform import DeformSettings
+
+from fabkernel_freecad import castable_feature
+from fabkernel_freecad.castability_gui import OFFSET_RANGE, TOLERANCE_RANGE, _form_layout
+from fabkernel_freecad.commands_gui import report_error
+from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
+from fabkernel_freecad.mold_box_gui import _vector_row, initial_plane
+
+COMMAND_NAME = "FabKernel_MakeCastable"
+PANEL_NAME = "MakeCastableTaskPanel"
+TITLE = "Make castable"
+PIN_NODE_NAME = "FabKernelCastablePins"
+"""Name of the Coin annotation holding the pin spheres in the scene graph."""
+PREVIEW_NODE_NAME = "FabKernelCastablePreview"
+"""Name of the Coin separator of the previewed result in the scene graph."""
+PIN_COLOURS = {"surface": (0.85, 0.15, 0.65), "interior": (0.85, 0.15, 0.65), "suggested": (1.0, 0.55, 0.0)}
+PIN_RADIUS_FACTOR = 0.015
+"""Radius of a pin sphere, as a share of the source's bounding-box diagonal."""
+PREVIEW_COLOUR = (0.35, 0.6, 0.9)
+PREVIEW_TRANSPARENCY = 0.0
+SETTING_RANGES = {
+    "max_runs": (1, 10000),
+    "smoothing_strength": (0.0, 1.0),
+    "smoothing_iterations": (1, 50),
+    "tolerance": TOLERANCE_RANGE,
+}
+SETTING_LABELS = {
+    "max_runs": ("Max runs:", "Budget of elastoplastic ARAP runs (Algorithm 1)"),
+    "smoothing_strength": ("Smoothing gamma:", "Strength gamma of the rotation smoothing, eq. (8), 0..1 (Table C.2: 0.01-0.2)"),
+    "smoothing_iterations": ("Smoothing passes:", "Blending passes of the rotation smoothing (Table C.2: 1-5)"),
+    "tolerance": ("Tolerance tau:", "tau of N.d >= tau that the post-processing reaches (App. C: 0.02), a cosine"),
+}
+"""The DeformSettings fields the panel shows: label and tooltip; the others keep their defaults."""
+SUGGESTION_RANGE = (1, 50)
+SUGGESTION_DEFAULT = 3
+COORDINATE_DECIMALS = 2
+STALE_TEXT = "Press Run to deform the shape until it is castable (Stop ends the loop after the current run)."
+RUNNING_CURSOR = QtCore.Qt.BusyCursor
+"""Arrow with an hourglass: busy, but Stop can still be clicked."""
+
+
+def _format_point(point) -> str:
+    return "(" + ", ".join(f"{value:.{COORDINATE_DECIMALS}f}" for value in point) + ") mm"
+
+
+def view_direction(view, point) -> np.ndarray | None:
+    """(3,) direction from the eye through ``point`` in ``view`` (the view direction for an
+    orthographic camera); None if the view has no camera (not a 3D view)."""
+    if view is None or not hasattr(view, "getViewDirection"):
+        return None
+    if view.getCameraType() == "Perspective":
+        eye = np.array(view.getCameraNode().position.getValue().getValue(), dtype=np.float64)
+        direction = np.asarray(point, dtype=np.float64) - eye
+        if np.linalg.norm(direction) > 0.0:
+            return direction
+    direction = view.getViewDirection()
+    return np.array([direction.x, direction.y, direction.z], dtype=np.float64)
+
+
+class SceneNodes:
+    """Coin nodes of the panel in a document's active 3D view, removed together."""
+
+    def __init__(self, document):
+        self.document = document
+        self.nodes = []
+        self.scene_graph = None
+
+    def _graph(self):
+        if self.scene_graph is None:
+            view = FreeCADGui.getDocument(self.document.Name).ActiveView
+            if view is not None and hasattr(view, "getSceneGraph"):
+                self.scene_graph = view.getSceneGraph()
+        return self.scene_graph
+
+    def add(self, node) -> None:
+        graph = self._graph()
+        if graph is not None:
+            graph.addChild(node)
+            self.nodes.append(node)
+
+    def remove(self) -> None:
+        if self.scene_graph is not None:
+            for node in self.nodes:
+                self.scene_graph.removeChild(node)
+        self.nodes = []
+        self.scene_graph = None
+
+
+def pin_node(pins, radius: float):
+    """An annotation (drawn on top, so interior pins show through the shape) of one sphere per pin."""
+    from pivy import coin
+
+    annotation = coin.SoAnnotation()
+    annotation.setName(PIN_NODE_NAME)
+    pick_style = coin.SoPickStyle()
+    pick_style.style = coin.SoPickStyle.UNPICKABLE  # clicks go through to the shape, to pick more points
+    annotation.addChild(pick_style)
+    for point, kind in pins:
+        separator = coin.SoSeparator()
+        material = coin.SoMaterial()
+        material.diffuseColor.setValue(*PIN_COLOURS[kind])
+        material.emissiveColor.setValue(*(0.5 * value for value in PIN_COLOURS[kind]))
+        translation = coin.SoTranslation()
+        translation.translation.setValue(*(float(value) for value in point))
+        sphere = coin.SoSphere()
+        sphere.radius.setValue(radius)
+        for node in (material, translation, sphere):
+            separator.addChild(node)
+        annotation.addChild(separator)
+    return annotation
+
+
+def mesh_node(vertices: np.ndarray, faces: np.ndarray, offset):
+    """A separator drawing the triangles ``(V, F)`` moved by ``offset`` (3,) mm in :data:`PREVIEW_COLOUR`."""
+    from pivy import coin
+
+    separator = coin.SoSeparator()
+    separator.setName(PREVIEW_NODE_NAME)
+    transform = coin.SoTransform()
+    transform.translation.setValue(*(float(value) for value in offset))
+    material = coin.SoMaterial()
+    material.diffuseColor.setValue(*PREVIEW_COLOUR)
+    material.transparency.setValue(PREVIEW_TRANSPARENCY)
+    hints = coin.SoShapeHints()
+    hints.vertexOrdering = coin.SoShapeHints.COUNTERCLOCKWISE
+    hints.shapeType = coin.SoShapeHints.SOLID
+    coordinates = coin.SoCoordinate3()
+    coordinates.point.setValues(0, len(vertices), vertices.tolist())
+    face_set = coin.SoIndexedFaceSet()
+    indices = [index for face in faces.tolist() for index in (*face, -1)]
+    face_set.coordIndex.setValues(0, len(indices), indices)
+    for node in (transform, material, hints, coordinates, face_set):
+        separator.addChild(node)
+    return separator
+
+
+class LiveProgress:
+    """The App side's ``progress(done, total, message)``: the panel's progress bar, its energy
+    label, the status bar; then Qt events are processed so the panel (Stop) stays live."""
+
+    def __init__(self, panel: "MakeCastableTaskPanel"):
+        self.panel = panel
+        self.runs = 0
+
+    def __call__(self, done: int, total: int, message: str) -> None:
+        self.panel.progress_bar.setRange(0, total)
+        self.panel.progress_bar.setValue(done)
+        if message.startswith(castable_feature.ENERGY_PREFIX):
+            self.runs += 1
+            self.panel.show_energy(message[len(castable_feature.ENERGY_PREFIX):], self.runs)
+        else:
+            self.panel.show_status(f"Running: {message}\u2026")
+        FreeCADGui.getMainWindow().statusBar().showMessage(f"{TITLE}: {message}")
+        QtGui.QApplication.processEvents()
+
+    def stop(self) -> None:
+        FreeCADGui.getMainWindow().statusBar().clearMessage()
+
+
+class MakeCastableTaskPanel:
+    """Task panel of Make castable on ``source``: plane, settings, pins, weights, Run / Stop.
+
+    Nothing enters the document until OK, which adds the castable mesh in the
+    transaction "Make castable"; Cancel leaves the document unchanged.
+    """
+
+    def __init__(self, source):
+        self.source = source
+        self.document = source.Document
+        self.result = None
+        self.running = False
+        self.stop_requested = False
+        self.pins: list[tuple[np.ndarray, str]] = []
+        self.marks: np.ndarray | None = None
+        self.pin_markers = SceneNodes(self.document)
+        self.preview = SceneNodes(self.document)
+        self.setting_widgets = {}
+        self.result_labels = {}
+        self.form = QtGui.QWidget()
+        self.form.setObjectName(PANEL_NAME)
+        self.form.setWindowTitle(f"Make {source.Label} castable")
+        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
+        layout = QtGui.QVBoxLayout(self.form)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self._results_box())
+        self.status_label = QtGui.QLabel()
+        self.status_label.setObjectName("CastableStatus")
+        self.status_label.setWordWrap(True)
+        self.status_label.setTextInteractionFlags(self.status_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+        layout.addWidget(self.status_label)
+        self.progress_bar = QtGui.QProgressBar()
+        self.progress_bar.setObjectName("Progress")
+        self.progress_bar.setRange(0, castable_feature.PROGRESS_TOTAL)
+        self.progress_bar.setValue(0)
+        layout.addWidget(self.progress_bar)
+        layout.addLayout(self._run_buttons())
+        self.inputs = [self._plane_box(), self._settings_box(), self._pins_box(), self._weights_box()]
+        for box in self.inputs:
+            layout.addWidget(box)
+        self._enable_fields()
+        self._inputs_changed()
+        self._show_marks()
+
+    # --- widgets ---------------------------------------------------------------------
+
+    def _results_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Result")
+        form_layout = _form_layout(box)
+        for name, label in (
+            ("Energy", "Energy E:"),
+            ("Runs", "Runs:"),
+            ("Castable", "Castable:"),
+            ("Distance", "Hausdorff / diagonal:"),
+            ("VolumeChange", "Volume change:"),
+            ("Limitations", "Limitations:"),
+        ):
+            value_label = QtGui.QLabel()
+            value_label.setObjectName(name)
+            value_label.setWordWrap(True)
+            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+            self.result_labels[name] = value_label
+            form_layout.addRow(label, value_label)
+        return box
+
+    def _button(self, name: str, text: str, tooltip: str, slot) -> QtGui.QPushButton:
+        button = QtGui.QPushButton(text)
+        button.setObjectName(name)
+        button.setToolTip(tooltip)
+        button.clicked.connect(slot)
+        return button
+
+    def _run_buttons(self) -> QtGui.QHBoxLayout:
+        row = QtGui.QHBoxLayout()
+        self.run_button = self._button(
+            "Run", "Run", "Deform the shape until it is castable (seed 000 Algorithm 1); the energy shows after each run", self.run
+        )
+        self.stop_button = self._button(
+            "Stop", "Stop", "End the loop after the current run; the post-processing still runs", self.request_stop
+        )
+        self.stop_button.setEnabled(False)
+        row.addWidget(self.run_button)
+        row.addWidget(self.stop_button)
+        return row
+
+    def _plane_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Cut plane n.x = o")
+        form_layout = _form_layout(box)
+        self.optimal_plane_box = QtGui.QCheckBox("Optimal plane (search)")
+        self.optimal_plane_box.setObjectName("OptimalPlane")
+        self.optimal_plane_box.setChecked(True)
+        self.optimal_plane_box.setToolTip(
+            "Search the cut plane and removal directions of least castability energy (seed 000 §6.3); "
+            "unticked: the plane below with its optimal directions (§5.1)"
+        )
+        self.optimal_plane_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
+        form_layout.addRow(self.optimal_plane_box)
+        normal, offset = initial_plane(self.source)
+        row, self.normal_boxes = _vector_row("PlaneNormal", normal, "the plane normal n", self._inputs_changed)
+        form_layout.addRow("Normal n:", row)
+        offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
+        offset_box.setObjectName("PlaneOffset")
+        offset_box.setProperty("unit", "mm")
+        offset_box.setProperty("minimum", -OFFSET_RANGE)
+        offset_box.setProperty("maximum", OFFSET_RANGE)
+        offset_box.setProperty("singleStep", 1.0)
+        offset_box.setProperty("rawValue", offset)
+        offset_box.setKeyboardTracking(False)
+        offset_box.setToolTip("Offset o of the plane n.x = o along the unit normal (mm)")
+        offset_box.valueChanged.connect(lambda _: self._inputs_changed())
+        form_layout.addRow("Offset o:", offset_box)
+        return box
+
+    def _settings_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Deformation")
+        form_layout = _form_layout(box)
+        defaults = DeformSettings()
+        for name, (label, tooltip) in SETTING_LABELS.items():
+            default = getattr(defaults, name)
+            low, high = SETTING_RANGES[name]
+            if isinstance(default, int):
+                widget = QtGui.QSpinBox()
+                widget.setRange(low, high)
+                widget.setValue(default)
+            else:
+                widget = QtGui.QDoubleSpinBox()
+                widget.setRange(low, high)
+                widget.setDecimals(3)
+                widget.setSingleStep(0.01)
+                widget.setValue(default)
+            widget.setObjectName(name)
+            widget.setKeyboardTracking(False)
+            widget.setToolTip(f"{tooltip} (default {default})")
+            widget.valueChanged.connect(lambda _: self._inputs_changed())
+            self.setting_widgets[name] = widget
+            form_layout.addRow(label, widget)
+        return box
+
+    def _pins_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Pins to the plane")
+        layout = QtGui.QVBoxLayout(box)
+        self.pin_list = QtGui.QListWidget()
+        self.pin_list.setObjectName("Pins")
+        self.pin_list.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
+        self.pin_list.setMaximumHeight(110)
+        self.pin_list.setToolTip("Points held on the cut plane (seed 000 §6.1); each snaps to the nearest tetrahedral vertex")
+        layout.addWidget(self.pin_list)
+        picked_row = QtGui.QHBoxLayout()
+        self.interior_box = QtGui.QCheckBox("Interior")
+        self.interior_box.setObjectName("InteriorPin")
+        self.interior_box.setToolTip(
+            "Pin the point halfway along the view ray's chord through the solid (seed 000 §6.1) instead of the picked surface point"
+        )
+        picked_row.addWidget(
+            self._button(
+                "AddPickedPin",
+                "Add picked point",
+                f"Add the points picked on {self.source.Label} in the 3D view (click it, Ctrl+click for more)",
+                self.add_picked_pins,
+            )
+        )
+        picked_row.addWidget(self.interior_box)
+        layout.addLayout(picked_row)
+        suggested_row = QtGui.QHBoxLayout()
+        suggested_row.addWidget(
+            self._button(
+                "AddSuggestedPins",
+                "Add suggested pins",
+                "Show and add the centres of the largest balls inside the shape (a medial-axis approximation)",
+                self.add_suggested_pins,
+            )
+        )
+        self.suggestion_count = QtGui.QSpinBox()
+        self.suggestion_count.setObjectName("SuggestionCount")
+        self.suggestion_count.setRange(*SUGGESTION_RANGE)
+        self.suggestion_count.setValue(SUGGESTION_DEFAULT)
+        self.suggestion_count.setToolTip("Most suggested pins to add")
+        suggested_row.addWidget(self.suggestion_count)
+        layout.addLayout(suggested_row)
+        edit_row = QtGui.QHBoxLayout()
+        edit_row.addWidget(self._button("RemovePins", "Remove", "Remove the pins selected in the list", self.remove_pins))
+        edit_row.addWidget(self._button("ClearPins", "Clear", "Remove every pin", self.clear_pins))
+        layout.addLayout(edit_row)
+        return box
+
+    def _weights_box(self) -> QtGui.QGroupBox:
+        box = QtGui.QGroupBox("Importance weights")
+        layout = QtGui.QVBoxLayout(box)
+        self.marks_label = QtGui.QLabel()
+        self.marks_label.setObjectName("WeightedFaces")
+        self.marks_label.setWordWrap(True)
+        layout.addWidget(self.marks_label)
+        if self.source.isDerivedFrom("Mesh::Feature"):
+            radius_row = QtGui.QHBoxLayout()
+            radius_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
+            radius_box.setObjectName("BrushRadius")
+            radius_box.setProperty("unit", "mm")
+            radius_box.setProperty("minimum", 0.0)
+            radius_box.setProperty("maximum", OFFSET_RANGE)
+            radius_box.setProperty("singleStep", 1.0)
+            radius_box.setProperty("rawValue", 0.0)
+            radius_box.setToolTip(
+                "Around each point picked on the mesh, weight the triangles within this distance (0: the triangle under the point)"
+            )
+            radius_row.addWidget(QtGui.QLabel("Brush radius:"))
+            radius_row.addWidget(radius_box)
+            layout.addLayout(radius_row)
+        row = QtGui.QHBoxLayout()
+        row.addWidget(
+            self._button(
+                "WeightSelectedFaces",
+                "Weight selected faces",
+                "Mark the selected solid faces, or the mesh triangles under the points clicked on the mesh "
+                "(Ctrl+click for more; within the brush radius), once more: each mark doubles the stiffness "
+                "of their tetrahedra (seed 000 §6.2), so they keep their shape",
+                self.weight_selected_faces,
+            )
+        )
+        row.addWidget(self._button("ClearWeights", "Clear", "Remove every mark", self.clear_weights))
+        layout.addLayout(row)
+        return box
+
+    # --- inputs ----------------------------------------------------------------------
+
+    def field(self, name: str) -> QtGui.QAbstractSpinBox:
+        """The panel's spin box ``name``, looked up each time (see the two-piece mold panel)."""
+        return self.form.findChild(QtGui.QAbstractSpinBox, name)
+
+    def _enable_fields(self) -> None:
+        for widget in (*self.normal_boxes, self.field("PlaneOffset")):
+            widget.setEnabled(not self.optimal_plane_box.isChecked())
+
+    def plane(self) -> tuple[float, float, float, float] | None:
+        """``(nx, ny, nz, offset)`` of the plane fields, or None for the optimal plane."""
+        if self.optimal_plane_box.isChecked():
+            return None
+        return (*(box.value() for box in self.normal_boxes), float(self.field("PlaneOffset").property("rawValue")))
+
+    def settings(self) -> DeformSettings:
+        """The default settings with the panel's fields (raises ParameterError on a broken rule)."""
+        return replace(DeformSettings(), **{name: widget.value() for name, widget in self.setting_widgets.items()})
+
+    def pin_points(self) -> np.ndarray:
+        """(p, 3) mm: the pins of the list, in order."""
+        return np.array([point for point, _ in self.pins], dtype=np.float64).reshape(-1, 3)
+
+    def _inputs_changed(self) -> None:
+        """An input changed: the result is stale; say so, or which setting breaks a rule."""
+        self.result = None
+        self.preview.remove()
+        self._show_result(None)
+        try:
+            self.settings()
+        except ValueError as error:
+            self.show_status(str(error), error=True)
+            return
+        self.show_status(STALE_TEXT)
+
+    # --- pins --------------------------------------------------------------------------
+
+    def _picked_points(self) -> list[np.ndarray]:
+        """The points (3,) mm picked on the source in the selection."""
+        picked = []
+        for selection in FreeCADGui.Selection.getSelectionEx(self.document.Name):
+            if selection.Object.Name == self.source.Name:
+                picked += [np.array([point.x, point.y, point.z], dtype=np.float64) for point in selection.PickedPoints]
+        return picked
+
+    def add_picked_pins(self) -> None:
+        """Add the points picked on the source (or their interior ray midpoints) as pins."""
+        picked = self._picked_points()
+        if not picked:
+            self.show_status(f"Pick a point on {self.source.Label} in the 3D view first, then press Add picked point.", error=True)
+            return
+        interior = self.interior_box.isChecked()
+        view = FreeCADGui.getDocument(self.document.Name).ActiveView
+        added = []
+        try:
+            for point in picked:
+                if interior:
+                    direction = view_direction(view, point)
+                    if direction is None:
+                        raise ValueError("no 3D view to take the view direction from")
+                    added.append((castable_feature.interior_pin(self.source, point, direction), "interior"))
+                else:
+                    added.append((point, "surface"))
+        except ValueError as error:
+            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            self.show_status(str(error), error=True)
+            return
+        self._add_pins(added)
+        FreeCADGui.Selection.clearSelection()
+
+    def add_suggested_pins(self) -> None:
+        """Compute the suggested pins, show them as spheres and add them."""
+        QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
+        try:
+            points = castable_feature.suggested_pin_points(self.source, self.suggestion_count.value())
+        except (ValueError, GeometryError) as error:
+            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            self.show_status(str(error), error=True)
+            return
+        finally:
+            QtGui.QApplication.restoreOverrideCursor()
+        known = self.pin_points()
+        new = [point for point in points if not len(known) or np.linalg.norm(known - point, axis=1).min() > 0.0]
+        self._add_pins([(point, "suggested") for point in new])
+
+    def _add_pins(self, pins: list[tuple[np.ndarray, str]]) -> None:
+        for point, kind in pins:
+            self.pins.append((np.asarray(point, dtype=np.float64), kind))
+            item = QtGui.QListWidgetItem(f"{_format_point(point)} \u2013 {kind}")
+            item.setForeground(QtGui.QColor(*(int(255 * value) for value in PIN_COLOURS[kind])))
+            self.pin_list.addItem(item)
+        self._show_pins()
+        self._inputs_changed()
+
+    def remove_pins(self) -> None:
+        rows = sorted((self.pin_list.row(item) for item in self.pin_list.selectedItems()), reverse=True)
+        for row in rows:
+            self.pin_list.takeItem(row)
+            del self.pins[row]
+        self._show_pins()
+        self._inputs_changed()
+
+    def clear_pins(self) -> None:
+        self.pin_list.clear()
+        self.pins = []
+        self._show_pins()
+        self._inputs_changed()
+
+    def _show_pins(self) -> None:
+        self.pin_markers.remove()
+        if self.pins:
+            box = self.source.Mesh.BoundBox if self.source.isDerivedFrom("Mesh::Feature") else self.source.Shape.BoundBox
+            self.pin_markers.add(pin_node(self.pins, PIN_RADIUS_FACTOR * box.DiagonalLength))
+
+    # --- weights -------------------------------------------------------------------------
+
+    def _selected_elements(self) -> tuple[list[str], list]:
+        """The sub-element names and the picked points of the source in the selection."""
+        names, points = [], []
+        for selection in FreeCADGui.Selection.getSelectionEx(self.document.Name):
+            if selection.Object.Name == self.source.Name:
+                names += list(selection.SubElementNames)
+                points += list(selection.PickedPoints)
+        return names, points
+
+    def weight_selected_faces(self) -> None:
+        """Mark the selected facets or faces of the source once more."""
+        names, points = self._selected_elements()
+        radius_box = self.field("BrushRadius")
+        reach = float(radius_box.property("rawValue")) if radius_box is not None else 0.0
+        try:
+            triangles = castable_feature.marked_triangles(self.source, names, points, reach)
+            if self.marks is None:
+                self.marks = np.zeros(len(castable_feature.source_arrays(self.source)[1]), dtype=np.int64)
+        except ValueError as error:
+            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            self.show_status(str(error), error=True)
+            return
+        if not len(triangles):
+            self.show_status(f"Select facets (mesh) or faces (solid) of {self.source.Label} in the 3D view first.", error=True)
+            return
+        self.marks[triangles] += 1
+        FreeCADGui.Selection.clearSelection()
+        if self.source.isDerivedFrom("Mesh::Feature") and getattr(self.source, "ViewObject", None) is not None:
+            self.source.ViewObject.clearSelection()  # facets picked with FreeCAD's mesh tools: counted
+        self._show_marks()
+        self._inputs_changed()
+
+    def clear_weights(self) -> None:
+        self.marks = None
+        self._show_marks()
+        self._inputs_changed()
+
+    def _show_marks(self) -> None:
+        if self.marks is None or not self.marks.any():
+            self.marks_label.setText("No faces weighted.")
+            return
+        count = int(np.count_nonzero(self.marks))
+        self.marks_label.setText(
+            f"{count} triangle{'s' if count != 1 else ''} weighted, up to {int(self.marks.max())} marks "
+            f"(stiffness x{2 ** int(self.marks.max())})"
+        )
+
+    # --- running -------------------------------------------------------------------------
+
+    def _set_running(self, running: bool) -> None:
+        self.running = running
+        self.run_button.setEnabled(not running)
+        self.stop_button.setEnabled(running)
+        for box in self.inputs:
+            box.setEnabled(not running)
+
+    def request_stop(self) -> None:
+        """Ask the loop to end after the current run (read by the ``stop`` callback)."""
+        if self.running:
+            self.stop_requested = True
+            self.stop_button.setEnabled(False)
+            self.show_status("Stopping after the current run, then post-processing\u2026")
+
+    def run(self) -> castable_feature.CastableResult | None:
+        """Run the deformation of the current inputs with the live energy display; preview
+        and return the result, or None (message in the panel and the report view)."""
+        if self.running:
+            return None
+        self._inputs_changed()
+        self.stop_requested = False
+        self._set_running(True)
+        progress = LiveProgress(self)
+        QtGui.QApplication.setOverrideCursor(RUNNING_CURSOR)
+        try:
+            result = castable_feature.castable_mesh(
+                self.source,
+                plane=self.plane(),
+                pins=self.pin_points(),
+                face_marks=self.marks,
+                settings=self.settings(),
+                progress=progress,
+                stop=lambda: self.stop_requested,
+            )
+        except (ValueError, GeometryError) as error:
+            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            self.show_status(str(error), error=True)
+            return None
+        finally:
+            QtGui.QApplication.restoreOverrideCursor()
+            progress.stop()
+            self._set_running(False)
+        self.result = result
+        self._show_result(result)
+        self._show_preview(result)
+        refused = castable_feature.refusal(result)
+        if refused:
+            self.show_status(refused, error=True)
+        else:
+            stopped = " (stopped by hand)" if result.stopped else ""
+            self.show_status(f"Castable{stopped}: the result is shown in blue beside the source. OK adds it in the source's place.")
+        return result
+
+    # --- display -----------------------------------------------------------------------
+
+    def show_status(self, text: str, error: bool = False) -> None:
+        self.status_label.setText(text)
+        self.status_label.setStyleSheet(ERROR_STYLE if error else "")
+
+    def show_energy(self, energy_text: str, runs: int) -> None:
+        """The live figures after a run: ``energy_text`` (mm^2) and the run count."""
+        self.result_labels["Energy"].setText(f"{energy_text} mm\u00b2 (tau = 0, after run {runs})")
+        self.result_labels["Runs"].setText(str(runs))
+
+
+    def _show_preview(self, result) -> None:
+        """Draw the result beside the source (which stays pickable, for more pins)."""
+        self.preview.remove()
+        vertices, faces = result.arrays()
+        self.preview.add(mesh_node(vertices, faces, result.beside_offset()))
+
+    def _show_result(self, result) -> None:
+        if result is None:
+            for label in self.result_labels.values():
+                label.setText("\u2013")
+            self.progress_bar.setValue(0)
+            return
+        report = result.report
+        texts = {
+            "Energy": f"{report['energy']:.6g} mm\u00b2 at tau = {report['tolerance']:g}",
+            "Runs": f"{report['runs']}{' (stopped)' if report['stopped'] else ' (stalled)' if report['stalled'] else ''}",
+            "Castable": "yes" if report["castable"] else "no",
+            "Distance": f"{report['relative_hausdorff']:.4g}",
+            "VolumeChange": f"{100 * report['volume_change']:+.2f} %",
+            "Limitations": "; ".join(report["limitations"]) or "none",
+        }
+        for name, text in texts.items():
+            self.result_labels[name].setText(text)
+        self.progress_bar.setValue(self.progress_bar.maximum())
+
+    def _clean_up(self) -> None:
+        self.preview.remove()
+        self.pin_markers.remove()
+
+    # --- OK / Cancel ---------------------------------------------------------------------
+
+    def getStandardButtons(self):
+        return int(QtGui.QDialogButtonBox.Ok | QtGui.QDialogButtonBox.Cancel)
+
+    def accept(self):
+        """Add the result (or run first) in the transaction "Make castable" and close; refused
+        (the panel stays, with the message) while running, or if the result is not castable."""
+        if self.running:
+            self.show_status("Running: press Stop and wait for the post-processing, then OK.", error=True)
+            return False
+        result = self.result or self.run()
+        if result is None:
+            return False
+        refused = castable_feature.refusal(result)
+        if refused:
+            self.show_status(refused, error=True)
+            return False
+        self.document.openTransaction(TITLE)
+        try:
+            obj = castable_feature.add_castable_object(self.document, result)
+        except Exception as error:
+            self.document.abortTransaction()
+            report_error(TITLE, error)
+            return False
+        self.document.commitTransaction()
+        self._clean_up()
+        self.source.Visibility = False  # the result lies where the source is
+        self.document.recompute()
+        FreeCADGui.Selection.clearSelection()
+        FreeCAD.Console.PrintMessage(
+            f"{TITLE}: added {obj.Label} (E = {obj.Energy:.3g} mm\u00b2, {obj.Runs} runs, "
+            f"Hausdorff/diagonal {obj.RelativeHausdorff:.3g})\n"
+        )
+        return True
+
+    def reject(self):
+        """Remove the markers and the preview and close; the document is unchanged.
+        While running, ask the loop to stop instead (Cancel again once it has ended)."""
+        if self.running:
+            self.request_stop()
+            return False
+        self._clean_up()
+        return True
+
+
+def selected_source():
+    """The one selected object if it can be made castable (a mesh or a solid, not a mold half), else None."""
+    selection = FreeCADGui.Selection.getSelection()
+    if len(selection) != 1 or not castable_feature.can_make_castable(selection[0]):
+        return None
+    return selection[0]
+
+
+class MakeCastableCommand:
+    """Open the Make castable task panel on the selected mesh or solid."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": icon_path(COMMAND_NAME),
+            "MenuText": "Make castable",
+            "ToolTip": "Select one mesh or solid: deforms it until a two-piece mold can cast it (seed 000 §5-6): "
+            "volumetric elastoplastic ARAP with injected rotations, on the optimal (or a given) cut plane. Pin "
+            "points to the plane (picked in the 3D view, or the suggested ones), weight faces that should keep "
+            "their shape, then Run (Stop ends the loop) and watch the energy fall. OK adds the castable mesh "
+            "with its report (energy, Hausdorff distance, volume change, limitations).",
+            # No automatic transaction: the panel changes nothing until OK, which opens its own.
+            "CmdType": "AlterDoc:Alter3DView:NoTransaction",
+        }
+
+    def IsActive(self):
+        return not FreeCADGui.Control.activeDialog() and selected_source() is not None
+
+    def Activated(self):
+        source = selected_source()
+        FreeCADGui.Selection.clearSelection()  # so that the first pick on the source is a point to pin
+        FreeCADGui.Control.showDialog(MakeCastableTaskPanel(source))
+
+
+def register_commands() -> None:
+    """Register FabKernel_MakeCastable with FreeCAD."""
+    FreeCADGui.addCommand(COMMAND_NAME, MakeCastableCommand())
