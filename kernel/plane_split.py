@@ -7,7 +7,8 @@ N.d2 >= tau at once. The post-processing (:func:`kernel.deform.postprocess`)
 therefore cuts the surface along the plane first: every edge that crosses
 the plane gets a vertex on it (shared by both faces of the edge), every
 straddling triangle becomes three, and vertices within
-``TOLERANCES.distance`` of the plane are moved onto it. The parting line is
+``TOLERANCES.distance`` of the plane, or ends of edges the plane crosses
+within :data:`SNAP_SHARE` of them, are moved onto it (no sliver triangles). The parting line is
 then a chain of mesh edges whose vertices can be held on the plane.
 """
 
@@ -16,6 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from kernel.tolerances import TOLERANCES
+
+SNAP_SHARE = 1e-3
+"""A crossing this close (share of the edge) to an end of an edge moves that end onto the plane."""
 
 
 def split_at_plane(vertices: np.ndarray, faces: np.ndarray, normal: np.ndarray, offset: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -41,6 +45,14 @@ def split_at_plane(vertices: np.ndarray, faces: np.ndarray, normal: np.ndarray, 
     faces = np.asarray(faces, dtype=np.int64)
     heights = vertices @ normal - offset
     near = np.abs(heights) <= TOLERANCES.distance
+    # An edge the plane crosses within SNAP_SHARE of an end would leave a sliver
+    # triangle (which single-precision files collapse): that end goes onto the plane.
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    first, second = heights[edges[:, 0]], heights[edges[:, 1]]
+    crossing = first * second < 0
+    along = np.where(crossing, first / np.where(crossing, first - second, 1.0), 0.5)
+    near[edges[crossing & (along < SNAP_SHARE), 0]] = True
+    near[edges[crossing & (along > 1 - SNAP_SHARE), 1]] = True
     vertices[near] -= np.outer(heights[near], normal)
     heights[near] = 0.0
     sides = np.sign(heights)
