@@ -267,7 +267,6 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **mold_report(mold, traces)}
     if arguments.deform:
         report["deformation"] = job.report()
-    output.mkdir(exist_ok=True)
     written = write_mold(mold, output, arguments.mesh.stem, report)
     volumes = report["volumes_mm3"]
     print(f"block {' x '.join(f'{size:.1f}' for size in report['block_size_mm'])} mm, halves {volumes['half_1']:.0f} + "

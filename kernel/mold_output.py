@@ -128,13 +128,15 @@ def _picture(mold: Mold, path: Path) -> Path:
 
 def write_mold(mold: Mold, out_dir: Path, stem: str, report: dict) -> list[Path]:
     """Write ``<stem>_half_1.stl/.3mf``, ``<stem>_half_2.stl/.3mf``, ``<stem>_mold.json``
-    and ``<stem>_mold.png`` into ``out_dir`` (which must exist); returns the paths."""
+    and ``<stem>_mold.png`` into ``out_dir`` (created if missing; its parent must
+    exist); returns the paths. Both halves are checked before anything is written."""
     out_dir = Path(out_dir)
-    if not out_dir.is_dir():
-        raise ValueError(f"output folder {out_dir} does not exist")
+    if not out_dir.parent.is_dir():
+        raise ValueError(f"output folder {out_dir}: its parent {out_dir.parent} does not exist")
+    meshes = {half: _posed_mesh(mold, half) for half in (1, 2)}
+    out_dir.mkdir(exist_ok=True)
     written = []
-    for half in (1, 2):
-        mesh = _posed_mesh(mold, half)
+    for half, mesh in meshes.items():
         for suffix in MOLD_SUFFIXES:
             path = out_dir / f"{stem}_half_{half}{suffix}"
             written.append(atomic_write(path, lambda temporary, mesh=mesh: mesh.export(temporary)))

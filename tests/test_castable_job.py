@@ -93,3 +93,27 @@ def test_linked_tori_are_refused_with_exit_2(tmp_path, capsys):
     assert main(["castable", str(source), "-o", str(tmp_path / "out.obj")]) == 2
     assert "linked parts" in capsys.readouterr().err
     assert sorted(path.name for path in tmp_path.iterdir()) == ["hopf.stl"]
+
+
+def test_castable_command_takes_suggested_pins_and_weighted_faces(tmp_path):
+    vertices, faces = _tilted_bar()
+    source = tmp_path / "bar.stl"
+    trimesh.Trimesh(vertices, faces).export(source)
+    marks = tmp_path / "marks.txt"
+    marks.write_text("0\n0\n3\n")  # face 0 twice, face 3 once
+    out = tmp_path / "pinned.obj"
+    status = main(["castable", str(source), "-o", str(out), "--plane", "0,0,1,0", "--suggest-pins", "1", "--weight-faces", str(marks), "--max-runs", "20"])
+    report = json.loads((tmp_path / "pinned_castable.json").read_text())
+    assert status in (0, 1) and len(report["pins"]) == 1  # one suggested medial point, snapped to a tetrahedral vertex
+
+
+@pytest.mark.parametrize("content, message", [("zero\n", "must be a file of face indices"), ("99\n", "indices must be in 0..11")])
+def test_bad_weight_face_files_exit_2_and_write_nothing(tmp_path, capsys, content, message):
+    vertices, faces = _tilted_bar()
+    source = tmp_path / "bar.stl"
+    trimesh.Trimesh(vertices, faces).export(source)
+    marks = tmp_path / "marks.txt"
+    marks.write_text(content)
+    assert main(["castable", str(source), "-o", str(tmp_path / "out.obj"), "--weight-faces", str(marks)]) == 2
+    assert message in capsys.readouterr().err
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["bar.stl", "marks.txt"]
