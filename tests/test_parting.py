@@ -16,18 +16,6 @@ from kernel.parting import DirectionTester, draft_angles, face_normals, insuffic
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 
 
-@pytest.fixture(scope="module")
-def notched_cube() -> trimesh.Trimesh:
-    """A 3 mm cube with a 1 mm slot through one side (seed 002 Fig. 1a)."""
-    cube = trimesh.creation.box(extents=(3, 3, 3))
-    cube.apply_translation((1.5, 1.5, 1.5))
-    slot = trimesh.creation.box(extents=(1, 4, 1))
-    slot.apply_translation((3, 1.5, 1.5))
-    part = cube.difference(slot)
-    assert part.is_watertight
-    return part
-
-
 def test_side_undercut_is_not_castable_vertically_but_is_horizontally(notched_cube):
     vertices, faces = notched_cube.vertices, notched_cube.faces
     assert not is_castable(vertices, faces, (0, 0, 1))

@@ -47,18 +47,6 @@ def _same_directions(first: np.ndarray, second: np.ndarray, tolerance: float = 1
 
 
 @pytest.fixture(scope="module")
-def notched_cube() -> trimesh.Trimesh:
-    """A 3 mm cube with a 1 mm slot through one side (seed 002 Fig. 1a), as in test_parting."""
-    cube = trimesh.creation.box(extents=(3, 3, 3))
-    cube.apply_translation((1.5, 1.5, 1.5))
-    slot = trimesh.creation.box(extents=(1, 4, 1))
-    slot.apply_translation((3, 1.5, 1.5))
-    part = cube.difference(slot)
-    assert part.is_watertight
-    return part
-
-
-@pytest.fixture(scope="module")
 def linked_rings() -> trimesh.Trimesh:
     """Two interlocked rings (major radius 2, tube radius 0.5, 1 mm apart): each is castable
     only near its own axis and the axes are square, so no direction casts both."""

@@ -27,7 +27,7 @@ from PySide import QtCore, QtGui
 from fabkernel_freecad import castability_analysis
 from fabkernel_freecad.commands_gui import report_error, wait_cursor
 from fabkernel_freecad.joint_gui import COMPACT_MARGIN, ERROR_STYLE, icon_path
-from fabkernel_freecad.editing_gui import EditableViewProvider
+from fabkernel_freecad.editing_gui import EditableViewProvider, single_selection
 from fabkernel_freecad.stateless import StatelessProxy
 
 COMMAND_NAME = "FabKernel_AnalyzeCastability"
@@ -500,10 +500,7 @@ class CastabilityTaskPanel:
 
 def selected_source():
     """The one selected object if it can be analysed (a mesh or a solid), else None."""
-    selection = FreeCADGui.Selection.getSelection()
-    if len(selection) != 1 or not castability_analysis.can_analyse(selection[0]):
-        return None
-    return selection[0]
+    return single_selection(castability_analysis.can_analyse)
 
 
 class AnalyzeCastabilityCommand:

@@ -48,8 +48,8 @@ from kernel.deform import DeformSettings, ImpossibleCastError
 from kernel.manifold_mesh import to_manifold
 from kernel.pin_suggestions import ray_midpoint, suggested_pins
 
-from fabkernel_freecad.castability_analysis import READ_ONLY, TESSELLATION_DEFLECTION, checked_triangles, is_mesh_object
-from fabkernel_freecad.mold_box_feature import _array, _vector, can_make_mold
+from fabkernel_freecad.castability_analysis import TESSELLATION_DEFLECTION, checked_triangles, is_mesh_object
+from fabkernel_freecad.mold_box_feature import _array, _vector, add_read_only_properties, can_make_mold
 
 Progress = Callable[[int, int, str], None]
 Stop = Callable[[], bool]
@@ -443,13 +443,6 @@ REPORT_PROPERTIES = (
 )
 
 
-def add_report_properties(obj) -> None:
-    """Add the read-only properties of :data:`REPORT_PROPERTIES` (group "Castable report") to ``obj``."""
-    for property_type, name, tooltip in REPORT_PROPERTIES:
-        obj.addProperty(property_type, name, REPORT_GROUP, tooltip)
-        obj.setEditorMode(name, READ_ONLY)
-
-
 def write_report(obj, result: CastableResult) -> None:
     """Fill the "Castable report" properties of ``obj`` from ``result``."""
     report = result.report
@@ -519,7 +512,7 @@ def add_castable_object(doc, result: CastableResult, name: str = OBJECT_NAME):
     try:
         obj.Label = f"{result.source_label}{LABEL_SUFFIX}"
         obj.Mesh = result.mesh()
-        add_report_properties(obj)
+        add_read_only_properties(obj, REPORT_PROPERTIES, REPORT_GROUP)
         write_report(obj, result)
         obj.purgeTouched()
     except Exception:

@@ -53,6 +53,7 @@ from kernel.deform import DeformSettings
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_gui import OFFSET_RANGE, TOLERANCE_RANGE, _form_layout
 from fabkernel_freecad.commands_gui import report_error
+from fabkernel_freecad.editing_gui import single_selection
 from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
 from fabkernel_freecad.mold_box_gui import _vector_row, initial_plane
 
@@ -737,10 +738,7 @@ class MakeCastableTaskPanel:
 
 def selected_source():
     """The one selected object if it can be made castable (a mesh or a solid, not a mold half), else None."""
-    selection = FreeCADGui.Selection.getSelection()
-    if len(selection) != 1 or not castable_feature.can_make_castable(selection[0]):
-        return None
-    return selection[0]
+    return single_selection(castable_feature.can_make_castable)
 
 
 class MakeCastableCommand:

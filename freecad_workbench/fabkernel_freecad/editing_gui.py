@@ -34,3 +34,11 @@ class EditableViewProvider(StatelessProxy):
             return None
         FreeCADGui.Control.closeDialog()
         return True
+
+
+def single_selection(accepts):
+    """The one selected object if ``accepts(object)``, else None (commands on a selected mesh or solid)."""
+    selection = FreeCADGui.Selection.getSelection()
+    if len(selection) != 1 or not accepts(selection[0]):
+        return None
+    return selection[0]

@@ -290,10 +290,10 @@ REPORT_PROPERTIES = (
 )
 
 
-def add_report_properties(obj) -> None:
-    """Add the read-only properties of :data:`REPORT_PROPERTIES` (group "Mold report") to ``obj``."""
-    for property_type, name, tooltip in REPORT_PROPERTIES:
-        obj.addProperty(property_type, name, REPORT_GROUP, tooltip)
+def add_read_only_properties(obj, properties, group: str) -> None:
+    """Add ``properties`` ((type, name, tooltip) triples) to ``obj`` in ``group``, read-only."""
+    for property_type, name, tooltip in properties:
+        obj.addProperty(property_type, name, group, tooltip)
         obj.setEditorMode(name, READ_ONLY)
 
 
@@ -349,7 +349,7 @@ def add_mold_objects(doc, result: MoldResult):
             created.append(obj)
             obj.Label = f"{result.source_label} mold half {half}"
             obj.Mesh = result.half_mesh(half)
-            add_report_properties(obj)
+            add_read_only_properties(obj, REPORT_PROPERTIES, REPORT_GROUP)
             write_report(obj, result, half)
             group.addObject(obj)
             halves.append(obj)

@@ -33,6 +33,7 @@ from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
 from fabkernel_freecad import castability_analysis, mold_box_feature
 from fabkernel_freecad.castability_gui import AXES, OFFSET_RANGE, VECTOR_DECIMALS, VECTOR_RANGE, ProgressBar, _form_layout
 from fabkernel_freecad.commands_gui import report_error, wait_cursor
+from fabkernel_freecad.editing_gui import single_selection
 from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
 
 COMMAND_NAME = "FabKernel_TwoPieceMold"
@@ -473,10 +474,7 @@ class TwoPieceMoldTaskPanel:
 
 def selected_source():
     """The one selected object if a mold can be made of it (a mesh or a solid, not a mold half), else None."""
-    selection = FreeCADGui.Selection.getSelection()
-    if len(selection) != 1 or not mold_box_feature.can_make_mold(selection[0]):
-        return None
-    return selection[0]
+    return single_selection(mold_box_feature.can_make_mold)
 
 
 class TwoPieceMoldCommand:
