@@ -82,7 +82,8 @@ def sliders(draw) -> Slider:
     slider_length = draw(st.floats(2.0, 30.0))
     room = draw(st.floats(2 * clearance + 0.5, 60.0))
     length = slider_length + 4 * clearance + room
-    start = clearance + draw(st.floats(0.0, 1.0)) * (room - 2 * clearance)
+    room = length - 4 * clearance - slider_length  # as the slider computes it, rounding included
+    start = min(clearance + draw(st.floats(0.0, 1.0)) * (room - 2 * clearance), room - clearance)
     return Slider(
         width=width, height=height, length=length, slider_length=slider_length, clearance=clearance, initial_translation=start
     )
