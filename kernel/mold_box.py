@@ -222,10 +222,13 @@ def _cavity_offsets(local: np.ndarray, box: MoldBox) -> np.ndarray:
     return np.array([(across, up) for up in rows for across in columns])
 
 
+def _frame_matrix(frame: MoldFrame) -> np.ndarray:
+    """(3, 4) affine map from frame coordinates to the world (manifold3d's transform)."""
+    return np.column_stack([frame.across, frame.up, frame.normal, frame.origin])
+
+
 def _block_solid(frame: MoldFrame, low: np.ndarray, high: np.ndarray) -> manifold3d.Manifold:
-    cube = manifold3d.Manifold.cube(tuple(high - low))
-    matrix = np.column_stack([frame.across, frame.up, frame.normal, frame.to_world(low[None])[0]])
-    return cube.transform(matrix)
+    return manifold3d.Manifold.cube(tuple(high - low)).translate(tuple(low)).transform(_frame_matrix(frame))
 
 
 def _column_channels(segments: np.ndarray, offsets: np.ndarray, box: MoldBox, top: float, spout_at) -> list[Channel]:
@@ -427,29 +430,35 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     high = np.append(extents[1, :2] + offsets.max(axis=0), extents[1, 2]) + box.wall
 
     report(1, steps, "cavities and channels")
-    cast = to_manifold(state.vertices, state.faces, "cast")
-    cavities = [translated(cast, frame.to_world(offset[None])[0] - frame.origin) for offset in offsets]
+    # The booleans run in frame coordinates, where the block's faces and the cut
+    # plane are axis-aligned: manifold3d's bounding-box tests then reject most
+    # triangle pairs (a tilted block's faces have boxes spanning the cast, which
+    # doubles the cost of every boolean). The results are moved to the world last.
+    axes = MoldFrame(np.zeros(3), *np.eye(3))
+    direction_1, direction_2 = frame.rotation @ state.direction_1, frame.rotation @ state.direction_2
+    cast = to_manifold(local, state.faces, "cast")
+    cavities = [translated(cast, np.append(offset, 0.0)) for offset in offsets]
     segments = parting_segments(state.vertices, state.faces, frame)
     spout_local = None if spout_at is None else frame.to_local(np.asarray(spout_at, dtype=np.float64)[None])[0, :2]
     channels = _column_channels(segments, offsets, box, high[1], spout_local)
     channels += _vents(segments, offsets, box, high[1], list(channels)) if box.vents else []
     drafted = []
     for channel in channels:
-        frustum = channel_frustum(channel, frame, 2 * math.ceil(box.channel_sides / 2))
+        frustum = channel_frustum(channel, axes, 2 * math.ceil(box.channel_sides / 2))
         reach = max(channel.start_radius, channel.end_radius)
-        drafted += drafted_channel(frustum, frame, state.direction_1, state.direction_2, reach)
+        drafted += drafted_channel(frustum, axes, direction_1, direction_2, reach)
 
     report(2, steps, "slits and keys")
     slits = _slits(box, low, high)
-    slit_solids = [slit.solid(frame) for slit in slits]
+    slit_solids = [slit.solid(axes) for slit in slits]
     points = [local[None] + np.append(offset, 0.0) for offset in offsets]
-    points += [frame.to_local(to_arrays(solid)[0])[None] for solid in drafted + slit_solids]
-    keys = _keys(box, frame, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
-    sockets = [key.socket(frame) for key in keys]
-    bumps = [key.bump(frame) for key in keys]
+    points += [to_arrays(solid)[0][None] for solid in drafted + slit_solids]
+    keys = _keys(box, axes, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
+    sockets = [key.socket(axes) for key in keys]
+    bumps = [key.bump(axes) for key in keys]
 
     report(3, steps, "halves")
-    block = _block_solid(frame, low, high)
+    block = _block_solid(axes, low, high)
     # Cut the block first and split it after: the split then crosses faces of the
     # cut block instead of meeting the channels' faces in the plane (coplanar
     # booleans leave zero-thickness fins; so do sockets whose floor lies in the
@@ -457,11 +466,14 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     # cutters go first, so one boolean meets the cavities' many triangles.
     featured = manifold3d.Manifold.batch_boolean([block, *drafted, *slit_solids], manifold3d.OpType.Subtract)
     body = checked(manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract), "mold body")
-    part_1, part_2 = body.split_by_plane(tuple(frame.normal), float(frame.normal @ frame.origin))
+    part_1, part_2 = body.split_by_plane((0.0, 0.0, 1.0), 0.0)
     half_1 = _one_piece(manifold3d.Manifold.batch_boolean([part_1, *sockets], manifold3d.OpType.Subtract), "mold half 1")
     half_2 = _one_piece(union([part_2, *bumps]), "mold half 2")
 
     report(4, steps, "measuring walls")
     walls = _minimum_wall(local, offsets, cavities, low, high, sockets + slit_solids, box.wall)
     report(steps, steps, "done")
+    world = _frame_matrix(frame)
+    half_1, half_2 = (checked(half.transform(world), what) for half, what in ((half_1, "mold half 1"), (half_2, "mold half 2")))
+    cavities, drafted = ([solid.transform(world) for solid in solids] for solids in (cavities, drafted))
     return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), tuple(drafted), tuple(channels), tuple(slits), tuple(keys), offsets, walls)
