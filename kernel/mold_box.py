@@ -41,12 +41,18 @@ from scipy.spatial import cKDTree
 from kernel.booleans import GeometryError
 from kernel.castability import CastState, castability_energy, face_geometry, violating_area, violating_faces
 from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
-from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_frustum, drafted_channel
+from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_cutters, channel_frustum, drafted_channel
 from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, check_positive, parameter, require
 from kernel.parting_line import MoldFrame, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 from kernel.tolerances import TOLERANCES
 
 Progress = Callable[[int, int, str], None]
+
+AXES = MoldFrame(np.zeros(3), *np.eye(3))
+"""The frame coordinates themselves, as a frame: the booleans run in them."""
+
+IN_PLANE = 1e-9
+"""mm: a cast vertex this close to the cut plane lies in it."""
 
 MINIMUM_LIFT_DEGREES = 80.0
 """A removal direction may lean at most this far from the plane normal (without
@@ -365,6 +371,69 @@ def _minimum_wall(cast_local: np.ndarray, offsets: np.ndarray, cavities: list, l
     return walls
 
 
+def _snapped_to_plane(local: np.ndarray) -> np.ndarray:
+    """Frame coordinates (n, 3) mm with heights within :data:`IN_PLANE` of the plane set to 0.
+
+    Rounding in the change of frame leaves a face lying in the plane a few
+    ulps off it; the booleans then see a sliver instead of a face in the
+    plane, which :func:`_mold_half` handles exactly.
+    """
+    snapped = local.copy()
+    snapped[np.abs(snapped[:, 2]) <= IN_PLANE, 2] = 0.0
+    return snapped
+
+
+def _faces_in_plane(local: np.ndarray, faces: np.ndarray) -> tuple[bool, bool]:
+    """Whether some face of the cast lies in the plane facing -n (where it
+    coincides with half 1's face, with the same orientation), and whether some
+    lies in it facing +n (half 2's face there); see :func:`_mold_half`.
+
+    Parameters
+    ----------
+    local : (n, 3) float, mm, frame coordinates (the plane is z = 0)
+    faces : (m, 3) int, outward
+    """
+    corners = local[faces]
+    lying = np.all(corners[:, :, 2] == 0.0, axis=1)
+    if not lying.any():
+        return False, False
+    facing = np.cross(corners[lying, 1] - corners[lying, 0], corners[lying, 2] - corners[lying, 0])[:, 2]
+    return bool((facing < 0).any()), bool((facing > 0).any())
+
+
+def _mold_half(low, high, side: int, joined: list, cuts: list, cavities: list, flat: bool, what: str) -> manifold3d.Manifold:
+    """One half of the mold in frame coordinates (the plane is z = 0).
+
+    Its side of the block (``side`` +1: above the plane) with the ``joined``
+    solids (key bumps) added and the ``cuts`` (sockets, channel cutters,
+    slits) cut, both small, and then the cavities cut: one boolean per half
+    meets the cavities' many triangles. The cuts cross the plane
+    (:func:`kernel.mold_features.channel_cutters`; sockets and bumps reach
+    :data:`EMBED` below it), so only the cast's own faces can lie in it.
+
+    ``flat``: some cast face lies in the plane facing away from this half
+    (its outward normal is ``-side`` n), so it coincides with the half's face
+    there with the same orientation, and manifold3d would leave pinched
+    vertices along its rim. The half's block then reaches :data:`EMBED` past
+    the plane and is trimmed at the plane after the cavities are cut, where
+    those faces meet the trim's face with the opposite orientation, which
+    resolves cleanly; the features come after the trim (cut before it, a
+    channel's end meeting the rim of such a face pinches too).
+    """
+    reach = EMBED if flat else 0.0
+    if side > 0:
+        part = _block_solid(AXES, np.append(low[:2], -reach), high)
+    else:
+        part = _block_solid(AXES, low, np.append(high[:2], reach))
+    if flat:
+        cut = manifold3d.Manifold.batch_boolean([part, *cavities], manifold3d.OpType.Subtract).trim_by_plane((0.0, 0.0, float(side)), 0.0)
+        half = manifold3d.Manifold.batch_boolean([union([cut, *joined]), *cuts], manifold3d.OpType.Subtract)
+    else:
+        featured = manifold3d.Manifold.batch_boolean([union([part, *joined]), *cuts], manifold3d.OpType.Subtract)
+        half = manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract)
+    return _one_piece(half, what)
+
+
 def _one_piece(half: manifold3d.Manifold, what: str) -> manifold3d.Manifold:
     """The one solid piece of a half, without the zero-volume slivers booleans can
     leave where the cast touches the cut plane."""
@@ -423,7 +492,7 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     report(0, steps, "layout")
     frame = mold_frame(state.vertices, state.plane_normal, state.plane_offset, up)
     state = _scaled_state(state, frame, box.shrinkage)
-    local = frame.to_local(state.vertices)
+    local = _snapped_to_plane(frame.to_local(state.vertices))
     offsets = _cavity_offsets(local, box)
     extents = np.array([local.min(axis=0), local.max(axis=0)])
     low = np.append(extents[0, :2] + offsets.min(axis=0), extents[0, 2]) - box.wall
@@ -434,7 +503,6 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     # plane are axis-aligned: manifold3d's bounding-box tests then reject most
     # triangle pairs (a tilted block's faces have boxes spanning the cast, which
     # doubles the cost of every boolean). The results are moved to the world last.
-    axes = MoldFrame(np.zeros(3), *np.eye(3))
     direction_1, direction_2 = frame.rotation @ state.direction_1, frame.rotation @ state.direction_2
     cast = to_manifold(local, state.faces, "cast")
     cavities = [translated(cast, np.append(offset, 0.0)) for offset in offsets]
@@ -442,33 +510,25 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     spout_local = None if spout_at is None else frame.to_local(np.asarray(spout_at, dtype=np.float64)[None])[0, :2]
     channels = _column_channels(segments, offsets, box, high[1], spout_local)
     channels += _vents(segments, offsets, box, high[1], list(channels)) if box.vents else []
-    drafted = []
+    cutters = []
     for channel in channels:
-        frustum = channel_frustum(channel, axes, 2 * math.ceil(box.channel_sides / 2))
-        reach = max(channel.start_radius, channel.end_radius)
-        drafted += drafted_channel(frustum, axes, direction_1, direction_2, reach)
+        frustum = channel_frustum(channel, AXES, 2 * math.ceil(box.channel_sides / 2))
+        cutters.append(channel_cutters(frustum, AXES, direction_1, direction_2, max(channel.start_radius, channel.end_radius)))
+    drafted = [solid for pair in cutters for solid in drafted_channel(pair, AXES)]
 
     report(2, steps, "slits and keys")
     slits = _slits(box, low, high)
-    slit_solids = [slit.solid(axes) for slit in slits]
+    slit_solids = [slit.solid(AXES) for slit in slits]
     points = [local[None] + np.append(offset, 0.0) for offset in offsets]
     points += [to_arrays(solid)[0][None] for solid in drafted + slit_solids]
-    keys = _keys(box, axes, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
-    sockets = [key.socket(axes) for key in keys]
-    bumps = [key.bump(axes) for key in keys]
+    keys = _keys(box, AXES, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
+    sockets = [key.socket(AXES) for key in keys]
+    bumps = [key.bump(AXES) for key in keys]
 
     report(3, steps, "halves")
-    block = _block_solid(axes, low, high)
-    # Cut the block first and split it after: the split then crosses faces of the
-    # cut block instead of meeting the channels' faces in the plane (coplanar
-    # booleans leave zero-thickness fins; so do sockets whose floor lies in the
-    # split plane, hence they are cut from half 1 after the split). The small
-    # cutters go first, so one boolean meets the cavities' many triangles.
-    featured = manifold3d.Manifold.batch_boolean([block, *drafted, *slit_solids], manifold3d.OpType.Subtract)
-    body = checked(manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract), "mold body")
-    part_1, part_2 = body.split_by_plane((0.0, 0.0, 1.0), 0.0)
-    half_1 = _one_piece(manifold3d.Manifold.batch_boolean([part_1, *sockets], manifold3d.OpType.Subtract), "mold half 1")
-    half_2 = _one_piece(union([part_2, *bumps]), "mold half 2")
+    flat_1, flat_2 = _faces_in_plane(local, state.faces)
+    half_1 = _mold_half(low, high, 1, [], [*sockets, *(pair[0] for pair in cutters), *slit_solids], cavities, flat_1, "mold half 1")
+    half_2 = _mold_half(low, high, -1, bumps, [*(pair[1] for pair in cutters), *slit_solids], cavities, flat_2, "mold half 2")
 
     report(4, steps, "measuring walls")
     walls = _minimum_wall(local, offsets, cavities, low, high, sockets + slit_solids, box.wall)

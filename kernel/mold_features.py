@@ -77,24 +77,41 @@ def channel_frustum(channel: Channel, frame: MoldFrame, segments: int) -> manifo
     return placed(frustum, start, frame.up, first_vertex)
 
 
-def drafted_channel(solid: manifold3d.Manifold, frame: MoldFrame, direction_1: np.ndarray, direction_2: np.ndarray, reach: float) -> list[manifold3d.Manifold]:
-    """The solids (world coordinates) a channel cuts from the mold, drafted for removal.
+def channel_cutters(solid: manifold3d.Manifold, frame: MoldFrame, direction_1: np.ndarray, direction_2: np.ndarray, reach: float) -> tuple[manifold3d.Manifold, manifold3d.Manifold]:
+    """What a channel cuts from half 1 and from half 2 (in the coordinates ``frame`` lives in).
 
-    When the removal directions are the plane normal and its opposite (to
-    1e-12), the channel itself, which then comes off both halves as it is;
-    otherwise its two :func:`drafted_half` parts. The whole frustum avoids
-    faces in the plane, which coincide with a cast's own faces there (the
-    flat back of a relief) and leave pinched vertices after the booleans.
+    Each cutter reaches past the plane into the other half's side, so that it
+    crosses the plane instead of having a face in it (such a face would
+    coincide with a half's face there, or with a cast's flat back, and leave
+    pinched vertices after the booleans); only its part on its own half's
+    side is cut. When the removal directions are the plane normal and its
+    opposite (to 1e-12), both cutters are the channel itself, which then
+    comes off both halves as it is; otherwise each is the channel drafted
+    along its half's direction (:func:`drafted_sweep`).
     """
     normal = frame.normal
     if 1.0 - float(direction_1 @ normal) <= 1e-12 and 1.0 + float(direction_2 @ normal) <= 1e-12:
-        return [solid]
-    return [drafted_half(solid, frame, 1, direction_1, reach), drafted_half(solid, frame, -1, direction_2, reach)]
+        return solid, solid
+    return drafted_sweep(solid, frame, 1, direction_1, reach), drafted_sweep(solid, frame, -1, direction_2, reach)
 
 
-def drafted_half(solid: manifold3d.Manifold, frame: MoldFrame, side: int, direction: np.ndarray, reach: float) -> manifold3d.Manifold:
-    """The part of a convex ``solid`` on ``side`` (+1: the normal's side) swept along
-    ``-direction`` to the plane and cut there.
+def drafted_channel(cutters: tuple[manifold3d.Manifold, manifold3d.Manifold], frame: MoldFrame) -> list[manifold3d.Manifold]:
+    """The void a channel leaves in the closed mold: each of its :func:`channel_cutters`
+    on its own half's side (the channel itself when both cutters are it)."""
+    cutter_1, cutter_2 = cutters
+    if cutter_1 is cutter_2:
+        return [cutter_1]
+    offset = float(frame.normal @ frame.origin)
+    return [cutter_1.trim_by_plane(tuple(frame.normal), offset), cutter_2.trim_by_plane(tuple(-frame.normal), -offset)]
+
+
+def drafted_sweep(solid: manifold3d.Manifold, frame: MoldFrame, side: int, direction: np.ndarray, reach: float) -> manifold3d.Manifold:
+    """A convex ``solid`` swept along ``-direction`` until it lies past the plane on the
+    side opposite ``side`` (+1: the normal's side).
+
+    Its part on ``side`` is what that half must lose for the channel's
+    content to slide out along ``direction``: every point of the solid,
+    with everything behind it along ``-direction`` down to the plane.
 
     Parameters
     ----------
@@ -107,9 +124,7 @@ def drafted_half(solid: manifold3d.Manifold, frame: MoldFrame, side: int, direct
     """
     lift = side * float(direction @ frame.normal)
     sweep = -np.asarray(direction) * (reach + EMBED) / lift
-    swept = manifold3d.Manifold.batch_hull([solid, solid.translate(tuple(sweep))])
-    plane_offset = float(frame.normal @ frame.origin)
-    return swept.trim_by_plane(tuple(side * frame.normal), side * plane_offset)
+    return manifold3d.Manifold.batch_hull([solid, solid.translate(tuple(sweep))])
 
 
 @dataclass(frozen=True)
