@@ -10,6 +10,8 @@ Times, in one run on this machine, on ``../shared/meshes/spot/spot.obj``
     directions search and post-processing, which are timed apart);
   - the removal-direction optimization of one step (seed 000 Table 1's
     "1st directions" column);
+  - the same first step with an unfactored sparse solve (SuperLU factoring
+    the system again) in every global step, and the ratio of the two;
 
 next to seed 000 Table 1 (2012 iMac): first ARAP step 2.62 s for a
 14,290-vertex bunny, 1.85 s for a 4,290-vertex dragon, 41.3 s for a
@@ -34,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from scipy.sparse.linalg import spsolve
+
 from kernel.arap import ARAPSolver, cotangent_weights
 from kernel.castability_search import best_state, optimal_directions
 from kernel.castable_job import deform_to_castable
@@ -47,6 +51,24 @@ SPOT = MESHES / "spot" / "spot.obj"
 TARGET_SECONDS = 0.5
 TABLE_C2_PERCENT = {"spot": "0.297", "fish": "1.032 / 0.108", "goathead": "-", "hand_closed": "-"}
 """Seed 000 Table C.2's Hausdorff distances (per cent of the diagonal; goat head and hand are not in it)."""
+
+
+class _Unfactored:
+    """A system solved from scratch at every call (the peer of a kept factorization)."""
+
+    def __init__(self, matrix):
+        self.matrix = matrix
+
+    def solve(self, right: np.ndarray) -> np.ndarray:
+        return spsolve(self.matrix, right)
+
+
+class UnfactoredARAPSolver(ARAPSolver):
+    """:class:`ARAPSolver` whose global step solves its systems unfactored."""
+
+    def _factor(self, fixed: np.ndarray):
+        free = np.setdiff1d(np.arange(len(self.rest)), fixed)
+        return free, fixed, _Unfactored(self.laplacian[free][:, free].tocsc())
 
 
 def end_to_end() -> None:
@@ -75,21 +97,30 @@ def main() -> None:
     start = time.perf_counter()
     surface = optimal_directions(_surface_state(cast, cast.vertices, state)).state
     directions = time.perf_counter() - start
-    start = time.perf_counter()
     normal = surface.plane_normal
     helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
     across = np.cross(normal, helper)
     across /= np.linalg.norm(across)
-    solver = ARAPSolver(cast.vertices, cast.tets, cotangent_weights(cast.vertices, cast.tets), np.array([across, np.cross(normal, across), normal]), surface.plane_offset)
-    factoring = time.perf_counter() - start
+    frame = np.array([across, np.cross(normal, across), normal])
+    neighbours = face_neighbours(cast.tets)
     start = time.perf_counter()
-    _, energies = _run(solver, cast, cast.vertices, surface, face_neighbours(cast.tets), settings)
+    solver = ARAPSolver(cast.vertices, cast.tets, cotangent_weights(cast.vertices, cast.tets), frame, surface.plane_offset)
+    factoring = time.perf_counter() - start
+    _run(solver, cast, cast.vertices, surface, neighbours, settings)  # compiles the numba kernels (cached on disk)
+    start = time.perf_counter()
+    _, energies = _run(solver, cast, cast.vertices, surface, neighbours, settings)
     step = time.perf_counter() - start
+    unfactored = UnfactoredARAPSolver(cast.vertices, cast.tets, cotangent_weights(cast.vertices, cast.tets), frame, surface.plane_offset)
+    start = time.perf_counter()
+    _, unfactored_energies = _run(unfactored, cast, cast.vertices, surface, neighbours, settings)
+    unfactored_step = time.perf_counter() - start
     print(f"spot.obj: {len(mesh.vertices)} vertices; {len(tets.vertices)} tetrahedral-mesh vertices, {len(tets.tets)} tetrahedra ({meshing:.1f} s fTetWild)")
     print(f"  weights and factorization (once): {factoring:.3f} s")
     print(f"  first elastoplastic step: {step:.3f} s for {len(energies)} local-global iterations "
-          f"(seed 000 Table 1: bunny 2.62 s, dragon 1.85 s, hand 41.3 s); target <= {TARGET_SECONDS} s: "
-          f"{'met' if step <= TARGET_SECONDS else 'NOT met'}")
+          f"({1000 * step / len(energies):.1f} ms each; seed 000 Table 1: bunny 2.62 s, dragon 1.85 s, hand 41.3 s); "
+          f"target <= {TARGET_SECONDS} s: {'met' if step <= TARGET_SECONDS else 'NOT met'}")
+    print(f"  the same step, unfactored sparse solve in every global step: {unfactored_step:.3f} s for "
+          f"{len(unfactored_energies)} iterations; unfactored / factored: {unfactored_step / step:.1f}x")
     print(f"  directions of one step: {directions:.3f} s (Table 1: bunny 0.0529 s)")
     if arguments.end_to_end:
         end_to_end()

@@ -36,6 +36,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
@@ -211,11 +212,21 @@ def injected_rotations(cast: TetrahedralCast, positions: np.ndarray, state: Cast
     violating = (side_1 ^ side_2) & (cosine < 0)
     needed = np.zeros(len(normals))
     needed[violating] = np.arccos(np.clip(cosine[violating], -1, 1)) - np.arccos(overshoot)
-    rotations = np.tile(np.eye(3), (len(cast.tets), 1, 1))
     turns = _rotation_towards(normals[violating], directions[violating], needed[violating])
-    for tet, turn in zip(cast.boundary_tets[violating], turns):
-        rotations[tet] = turn @ rotations[tet]
-    return rotations, needed
+    return _products(len(cast.tets), np.asarray(cast.boundary_tets[violating], dtype=np.int64), turns), needed
+
+
+@njit(cache=True)
+def _products(count: int, tets: np.ndarray, turns: np.ndarray) -> np.ndarray:
+    """Per-tetrahedron rotations (count, 3, 3): the product of the ``turns`` (k, 3, 3)
+    of each tetrahedron in ``tets`` (k,), later ones applied after earlier ones."""
+    rotations = np.zeros((count, 3, 3))
+    for t in range(count):
+        for a in range(3):
+            rotations[t, a, a] = 1.0
+    for index in range(tets.shape[0]):
+        rotations[tets[index]] = turns[index] @ rotations[tets[index]]
+    return rotations
 
 
 @dataclass(frozen=True)
@@ -259,7 +270,7 @@ def _run(solver: ARAPSolver, cast: TetrahedralCast, positions: np.ndarray, state
     current = positions
     for _ in range(settings.iterations_per_run):
         injected, _ = injected_rotations(cast, current, state, settings.overshoot)
-        rotations = np.einsum("tij,tjk->tik", injected, rotations)
+        rotations = injected @ rotations
         rotations = smooth_rotations(rotations, neighbours, settings.smoothing_strength, settings.smoothing_iterations)
         current = solver.global_step(rotations, current=positions)
         rotations = solver.local_step(current)

@@ -10,8 +10,9 @@ t's (q and -q are one rotation), summed with the weights and normalized.
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.spatial.transform import Rotation
+from numba import njit, prange
+
+from kernel.quaternions import quaternion_of, write_matrix
 
 
 def face_neighbours(tets: np.ndarray) -> np.ndarray:
@@ -39,18 +40,57 @@ def smooth_rotations(rotations: np.ndarray, neighbours: np.ndarray, strength: fl
     """
     if not 0.0 <= strength <= 1.0:
         raise ValueError(f"smoothing strength = {strength}: must be in [0, 1]")
-    if strength == 0.0:
+    if strength == 0.0 or iterations == 0:
         return rotations
-    quaternions = Rotation.from_matrix(rotations).as_quat()
-    count = np.bincount(neighbours.ravel(), minlength=len(rotations)).astype(np.float64)
-    share = np.where(count > 0, strength / np.maximum(count, 1.0), 0.0)
-    first, second = neighbours[:, 0], neighbours[:, 1]
+    offsets, adjacent = _adjacency(np.asarray(neighbours, dtype=np.int64), len(rotations))
+    return _smoothed(np.ascontiguousarray(rotations, dtype=np.float64), offsets, adjacent, float(strength), int(iterations))
+
+
+@njit(cache=True)
+def _adjacency(neighbours: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Compressed rows of the face-neighbour graph: tetrahedron t's neighbours are
+    ``adjacent[offsets[t]:offsets[t + 1]]``."""
+    offsets = np.zeros(count + 1, dtype=np.int64)
+    for pair in range(neighbours.shape[0]):
+        offsets[neighbours[pair, 0] + 1] += 1
+        offsets[neighbours[pair, 1] + 1] += 1
+    for t in range(count):
+        offsets[t + 1] += offsets[t]
+    filled = offsets[:-1].copy()
+    adjacent = np.empty(offsets[-1], dtype=np.int64)
+    for pair in range(neighbours.shape[0]):
+        first, second = neighbours[pair, 0], neighbours[pair, 1]
+        adjacent[filled[first]] = second
+        filled[first] += 1
+        adjacent[filled[second]] = first
+        filled[second] += 1
+    return offsets, adjacent
+
+
+@njit(cache=True, parallel=True)
+def _smoothed(rotations: np.ndarray, offsets: np.ndarray, adjacent: np.ndarray, strength: float, iterations: int) -> np.ndarray:
+    count = rotations.shape[0]
+    quaternions = np.empty((count, 4))
+    for t in prange(count):
+        quaternions[t] = quaternion_of(rotations[t])
+    blended = np.empty_like(quaternions)
     for _ in range(iterations):
-        sign = np.sign(np.einsum("ij,ij->i", quaternions[first], quaternions[second]))
-        sign[sign == 0] = 1.0
-        # Each tetrahedron gathers its neighbours' quaternions, turned to its own hemisphere.
-        gather = csr_matrix((np.concatenate([sign, sign]), (np.concatenate([first, second]), np.concatenate([second, first]))), shape=(len(rotations), len(rotations)))
-        gathered = gather @ quaternions
-        blended = (1.0 - np.where(count > 0, strength, 0.0))[:, None] * quaternions + share[:, None] * gathered
-        quaternions = blended / np.linalg.norm(blended, axis=1, keepdims=True)
-    return Rotation.from_quat(quaternions).as_matrix()
+        for t in prange(count):
+            own = quaternions[t]
+            degree = offsets[t + 1] - offsets[t]
+            if degree == 0:
+                blended[t] = own
+                continue
+            # The neighbours' quaternions, each turned to t's hemisphere (q and -q are one rotation).
+            gathered = np.zeros(4)
+            for slot in range(offsets[t], offsets[t + 1]):
+                other = quaternions[adjacent[slot]]
+                gathered += other if own @ other >= 0.0 else -other
+            mixed = (1.0 - strength) * own + (strength / degree) * gathered
+            blended[t] = mixed / np.sqrt(mixed @ mixed)
+        quaternions, blended = blended, quaternions
+    smoothed = np.empty_like(rotations)
+    for t in prange(count):
+        w, x, y, z = quaternions[t]
+        write_matrix(w, x, y, z, smoothed[t])
+    return smoothed

@@ -36,6 +36,29 @@ def test_best_rotations_recover_rotations_and_never_reflect():
     assert np.linalg.det(found) == pytest.approx(np.ones(4))
 
 
+def _svd_rotations(covariances):
+    """The paper's local step (eq. 6-7): R = V U^T, U's last column flipped where det < 0."""
+    left, _, right_t = np.linalg.svd(covariances)
+    flip = np.where(np.linalg.det(np.transpose(right_t, (0, 2, 1)) @ np.transpose(left, (0, 2, 1))) < 0, -1.0, 1.0)
+    left = left * np.stack([np.ones_like(flip), np.ones_like(flip), flip], axis=1)[:, None, :]
+    return np.transpose(right_t, (0, 2, 1)) @ np.transpose(left, (0, 2, 1))
+
+
+def test_best_rotations_reach_the_svd_optimum_with_the_reflection_fix():
+    """Horn's quaternion method finds the rotation of the SVD with the reflection fix:
+    the same tr(R S) on random, reflecting and nearly singular covariances."""
+    generator = np.random.default_rng(7)
+    covariances = generator.normal(size=(400, 3, 3))
+    covariances[100:200] *= np.array([1.0, 1.0, -1.0])  # many with det < 0
+    covariances[200:300, :, 2] = 1e-9 * generator.normal(size=(100, 3))  # nearly rank 2
+    found = best_rotations(covariances)
+    assert np.linalg.det(found) == pytest.approx(np.ones(len(found)), abs=1e-12)
+    assert np.abs(np.transpose(found, (0, 2, 1)) @ found - np.eye(3)).max() < 1e-12
+    reached = np.einsum("tij,tji->t", found, covariances)
+    optimum = np.einsum("tij,tji->t", _svd_rotations(covariances), covariances)
+    assert reached == pytest.approx(optimum, rel=1e-12, abs=1e-12)
+
+
 def test_one_iteration_from_rest_changes_nothing():
     cast = box_cast((12, 6, 4), (3, 2, 2))
     solver = _solver(cast)

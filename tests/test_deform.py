@@ -65,7 +65,18 @@ def test_smoothing_keeps_a_uniform_field_and_blends_a_lone_rotation():
     lone[0] = Rotation.from_euler("z", 60, degrees=True).as_matrix()
     smoothed = smooth_rotations(lone, neighbours, 0.2, 1)
     angles = np.degrees(np.linalg.norm(Rotation.from_matrix(smoothed).as_rotvec(), axis=1))
-    assert 0 < angles[0] < 60 and angles[neighbours[neighbours[:, 0] == 0, 1]].max() > 0
+    # Eq. (8) on unit quaternions about z, (cos, sin) of the half angle: the lone
+    # tetrahedron keeps 0.8 of its own and gets 0.2 of its neighbours' identity.
+    half = np.radians(30.0)
+    assert angles[0] == pytest.approx(2 * np.degrees(np.arctan2(0.8 * np.sin(half), 0.8 * np.cos(half) + 0.2)), abs=1e-9)
+    degree = np.bincount(neighbours.ravel(), minlength=len(cast.tets))
+    touching = neighbours[(neighbours == 0).any(axis=1)]
+    for other in touching[touching != 0]:
+        share = 0.2 / degree[other]
+        identity_share = 0.8 + share * (degree[other] - 1)  # its own and its other neighbours' identity
+        assert angles[other] == pytest.approx(2 * np.degrees(np.arctan2(share * np.sin(half), identity_share + share * np.cos(half))), abs=1e-9)
+    untouched = np.setdiff1d(np.arange(len(cast.tets)), touching.ravel())
+    assert angles[untouched] == pytest.approx(0.0, abs=1e-9)
     with pytest.raises(ValueError, match="smoothing strength"):
         smooth_rotations(lone, neighbours, 1.5, 1)
 
