@@ -189,7 +189,7 @@ def _add_mold_parser(commands) -> None:
     for name, default, meta in field_info(MoldBox):
         if name in MOLD_GRID_FIELDS:
             continue
-        unit = f" [{meta['unit']}]" if meta["unit"] else ""
+        unit = f" [{meta['unit']}]".replace("%", "%%") if meta["unit"] else ""  # argparse formats help with %
         parse = _whole_number(name) if meta["unit"] == "" else _number(name)
         mold.add_argument(_option(name), dest=name, type=parse, default=default, metavar="VALUE",
                           help=f"{meta['description']}{unit} (default: {default})")

@@ -36,6 +36,23 @@ def test_split_writes_one_stl_per_body(tmp_path):
     assert sorted(path.name for path in tmp_path.iterdir()) == ["slider_A.stl", "slider_B.stl"]
 
 
+@pytest.mark.parametrize(
+    "command, shown",
+    [
+        (["analyze"], "--exact"),
+        (["castable"], "--suggest-pins"),
+        (["mold"], "--shrinkage VALUE scale of the cavity for the material's shrinkage [%] (default: 0.0)"),
+        (["demo"], "--output"),
+    ],
+)
+def test_every_command_has_help(command, shown, capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")
+    with pytest.raises(SystemExit) as exited:
+        main([*command, "--help"])
+    assert exited.value.code == 0
+    assert shown in " ".join(capsys.readouterr().out.split())
+
+
 @pytest.mark.parametrize("command", ["hinge", "ball-socket", "slider"])
 def test_help_lists_parameters_with_units_and_defaults(command, capsys, monkeypatch):
     monkeypatch.setenv("COLUMNS", "200")
