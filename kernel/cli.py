@@ -116,6 +116,7 @@ def _add_analyze_parser(commands) -> None:
     analyze.add_argument("--tolerance", type=_number("tolerance"), default=0.0, help="tau of the removability condition N.d >= tau (default: 0)")
     analyze.add_argument("--exact", action="store_true", help="test the exact candidate directions of seed 002 §4.2 (parts up to 5,000 faces)")
     analyze.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before analysing")
+    _add_scale_argument(analyze)
     analyze.set_defaults(handler=_run_analyze)
 
 
@@ -155,6 +156,21 @@ def _read_marks(path: Path, faces: int):
     return np.bincount(np.array(indices, dtype=np.int64), minlength=faces)
 
 
+def _add_scale_argument(parser) -> None:
+    parser.add_argument("--scale", type=_number("scale"), default=1.0, metavar="FACTOR",
+                        help="multiply the mesh's coordinates by FACTOR first, to make them mm (25.4 for inches; default: 1)")
+
+
+def _read_input(arguments: argparse.Namespace) -> trimesh.Trimesh:
+    """The input mesh, repaired if asked, scaled to mm (``--scale``)."""
+    if not (math.isfinite(arguments.scale) and arguments.scale > 0):
+        raise ValueError(f"scale = {arguments.scale}: must be a positive number")
+    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    if arguments.scale != 1.0:
+        mesh = trimesh.Trimesh(mesh.vertices * arguments.scale, mesh.faces, process=False)
+    return mesh
+
+
 def _add_deform_arguments(parser) -> None:
     parser.add_argument("--pin", type=_numbers(3, "pin"), action="append", help="x,y,z (mm) to hold on the cut plane; repeat")
     parser.add_argument("--suggest-pins", type=_whole_number("suggest_pins"), default=0, metavar="N", help="also pin N suggested medial points (default: 0)")
@@ -170,6 +186,7 @@ def _add_castable_parser(commands) -> None:
     castable.add_argument("-o", "--output", type=Path, help="deformed mesh, format by suffix (default: <mesh stem>_castable.obj)")
     castable.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
     castable.add_argument("--repair", action="store_true", help="fix orientation and fill small holes first")
+    _add_scale_argument(castable)
     _add_deform_arguments(castable)
     castable.set_defaults(handler=_run_castable)
 
@@ -184,6 +201,7 @@ def _add_mold_parser(commands) -> None:
     mold.add_argument("--spout", type=_numbers(3, "spout"), help="x,y,z (mm) near which the spout leaves the parting line; default: its highest point")
     mold.add_argument("--proof-step", type=_number("proof_step"), default=0.5, help="step (mm) of the demolding proof by translation (default: 0.5)")
     mold.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before building")
+    _add_scale_argument(mold)
     mold.add_argument("--deform", action="store_true", help="first deform the shape until it is castable (as `fabkernel castable`)")
     _add_deform_arguments(mold)
     for name, default, meta in field_info(MoldBox):
@@ -230,7 +248,7 @@ def _run_analyze(arguments: argparse.Namespace) -> int:
     output = arguments.output or Path(f"{arguments.mesh.stem}_analysis.json")
     if not output.parent.is_dir():
         raise ValueError(f"output {output}: folder {output.parent} does not exist")
-    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    mesh = _read_input(arguments)
     result, report = analyze(
         mesh.vertices, mesh.faces, plane=arguments.plane, tolerance=arguments.tolerance,
         directions=arguments.direction, progress=_report_progress, exact=arguments.exact,
@@ -252,7 +270,7 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     output = arguments.output or Path(f"{arguments.mesh.stem}_mold")
     if not output.parent.is_dir():
         raise ValueError(f"output {output}: folder {output.parent} does not exist")
-    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    mesh = _read_input(arguments)
     if arguments.deform:
         job = _deform(arguments, mesh)
         state = job.deformation.state
@@ -293,7 +311,7 @@ def _run_castable(arguments: argparse.Namespace) -> int:
         raise ValueError(f"output {output}: folder {output.parent} does not exist")
     if output.suffix.lower() not in MESH_SUFFIXES:
         raise ValueError(f"output {output}: unknown format {output.suffix!r}; use one of {', '.join(MESH_SUFFIXES)}")
-    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    mesh = _read_input(arguments)
     job = _deform(arguments, mesh)
     state = job.deformation.state
     written = [atomic_write(output, lambda temporary: trimesh.Trimesh(state.vertices, state.faces, process=False).export(temporary))]

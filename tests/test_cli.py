@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 
 from kernel.cli import main
 from kernel.export import read_step_bodies
@@ -132,8 +133,6 @@ MESHES = ROOT.parent / "shared" / "meshes"
 
 @pytest.fixture(scope="module")
 def figurine_file(tmp_path_factory):
-    import trimesh
-
     from kernel.figurine import figurine
 
     path = tmp_path_factory.mktemp("cast") / "bear.stl"
@@ -165,6 +164,24 @@ def test_mold_command_writes_halves_report_and_picture(figurine_file, tmp_path, 
             assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-4)  # print pose: on the bed
 
 
+def test_scale_makes_the_mesh_mm_first(figurine_file, tmp_path, capsys):
+    """The same figurine at twice the size, given as half-size coordinates with --scale 2."""
+    import json
+
+    from kernel.mesh_io import read_mesh
+
+    small = tmp_path / "small.obj"
+    mesh = read_mesh(figurine_file)
+    trimesh.Trimesh(mesh.vertices / 2.0, mesh.faces).export(small)
+    reports = []
+    for path, scale in ((figurine_file, []), (small, ["--scale", "2"])):
+        out = tmp_path / f"{path.stem}_mold"
+        assert main(["mold", str(path), "-o", str(out), "--plane", "0,0,1,0", *scale]) == 0
+        reports.append(json.loads((out / f"{path.stem}_mold.json").read_text()))
+    assert reports[1]["block_size_mm"] == pytest.approx(reports[0]["block_size_mm"], rel=1e-9)
+    assert reports[1]["volumes_mm3"]["cavities"] == pytest.approx(reports[0]["volumes_mm3"]["cavities"], rel=1e-9)
+
+
 @pytest.mark.parametrize(
     "arguments, message",
     [
@@ -173,6 +190,7 @@ def test_mold_command_writes_halves_report_and_picture(figurine_file, tmp_path, 
         (["--key-clearance", "1000"], "must fit in the wall"),
         (["--cavities", "0x1"], "cavities = (0, 1): needs at least 1 x 1"),
         (["--keys", "2.5"], "keys = '2.5': must be a whole number"),
+        (["--scale", "0"], "scale = 0.0: must be a positive number"),
     ],
 )
 def test_mold_command_refuses_with_exit_2_and_writes_nothing(figurine_file, tmp_path, capsys, arguments, message):
@@ -208,7 +226,6 @@ def test_analyze_exact_finds_the_castable_direction_of_a_notched_cube(tmp_path, 
     import json
 
     import manifold3d
-    import trimesh
 
     from kernel.manifold_mesh import to_arrays
 
