@@ -20,9 +20,10 @@ next to seed 000 Table 1 (2012 iMac): first ARAP step 2.62 s for a
 With ``--end-to-end`` it also runs spot, fish, goathead and hand_closed to
 the end with default settings and no pins (:func:`kernel.castable_job.deform_to_castable`,
 optimal plane) and prints, for each, whether it became castable at
-tau = 0.02, the runs, the time, and the two-sided Hausdorff distance over the
+tau = 0.02, the runs, the time, the two-sided Hausdorff distance over the
 bounding-box diagonal beside seed 000 Table C.2 (Spot 0.297, fish 1.032 and
-0.108, read as per cent of the diagonal: 1.032 can't be a plain ratio).
+0.108, read as per cent of the diagonal: 1.032 can't be a plain ratio), and
+whether the mold built from it passes the demolding proof.
 Printed figures, not a test.
 
     .venv/bin/python benchmarks/deform.py [--end-to-end]
@@ -41,14 +42,18 @@ from scipy.sparse.linalg import spsolve
 from kernel.arap import ARAPSolver, cotangent_weights
 from kernel.castability_search import best_state, optimal_directions
 from kernel.castable_job import deform_to_castable
+from kernel.demolding import mold_demolding
 from kernel.deform import DeformSettings, TetrahedralCast, _run, _surface_state
 from kernel.mesh_io import read_mesh
+from kernel.mold_box import build_mold
 from kernel.rotation_smoothing import face_neighbours
 from kernel.tet_mesh import tetrahedralize
 
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 SPOT = MESHES / "spot" / "spot.obj"
 TARGET_SECONDS = 0.5
+SHARED_SCALE = 50.0
+"""mm per unit of the shared meshes' files (Spot is about 1.8 units tall)."""
 TABLE_C2_PERCENT = {"spot": "0.297", "fish": "1.032 / 0.108", "goathead": "-", "hand_closed": "-"}
 """Seed 000 Table C.2's Hausdorff distances (per cent of the diagonal; goat head and hand are not in it)."""
 
@@ -60,7 +65,7 @@ class _Unfactored:
         self.matrix = matrix
 
     def solve(self, right: np.ndarray) -> np.ndarray:
-        return spsolve(self.matrix, right)
+        return np.reshape(spsolve(self.matrix, right), right.shape)
 
 
 class UnfactoredARAPSolver(ARAPSolver):
@@ -72,15 +77,24 @@ class UnfactoredARAPSolver(ARAPSolver):
 
 
 def end_to_end() -> None:
+    """Each shared mesh (files in units of about 50 mm, scaled to mm) to a castable
+    state and, when it is castable, to a mold proven to open."""
     for name in ("spot/spot.obj", "fish/fish.obj", "goathead/goathead.obj", "hand/hand_closed.obj"):
         mesh = read_mesh(MESHES / name)
         start = time.perf_counter()
-        job = deform_to_castable(mesh.vertices, mesh.faces)
+        job = deform_to_castable(mesh.vertices * SHARED_SCALE, mesh.faces)
         elapsed = time.perf_counter() - start
         stem = Path(name).stem
         print(f"  {stem}: castable {job.deformation.castable} (energy {job.deformation.energy:.3g} at tau 0.02), "
               f"{job.deformation.runs} runs, {elapsed:.0f} s, Hausdorff {100 * job.relative_hausdorff:.3f} % of the diagonal "
               f"(Table C.2: {TABLE_C2_PERCENT[stem]} %), volume {100 * job.volume_change:+.2f} %")
+        for limitation in job.deformation.limitations:
+            print(f"    limitation: {limitation}")
+        if job.deformation.castable:
+            traces = mold_demolding(build_mold(job.deformation.state))
+            worst = max(trace.largest_interference for trace in traces.values())
+            print(f"    mold: demolding proof {'clear' if all(trace.clear for trace in traces.values()) else 'FAILED'} "
+                  f"(largest interference {worst:.3g} mm^3)")
 
 
 def main() -> None:

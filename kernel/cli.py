@@ -274,6 +274,10 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     if arguments.deform:
         job = _deform(arguments, mesh)
         state = job.deformation.state
+        if not job.deformation.castable:
+            raise ValueError(f"the deformation did not make it castable (energy {job.deformation.energy:.3g} at tau {state.tolerance}"
+                             f"{''.join('; ' + limitation for limitation in job.deformation.limitations)}); no mold written; "
+                             "`fabkernel castable` writes its best result to look at")
     else:
         state = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=_report_progress).state
     mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=_report_progress)

@@ -47,6 +47,7 @@ from kernel.castable_limits import linked_parts, limitations as shape_limitation
 from kernel.parameters import ParameterError, require
 from kernel.plane_split import split_at_plane
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
+from kernel.self_intersection import self_intersections
 from kernel.tolerances import TOLERANCES
 
 Progress = Callable[[int, int, str], None]
@@ -143,7 +144,8 @@ class Deformation:
     energy : float, mm^2
         Castability energy (2) of ``state`` (at its tolerance).
     castable : bool
-        No face violates N.d >= tau on its side (beyond ``TOLERANCES.removability``).
+        No face violates N.d >= tau on its side (beyond ``TOLERANCES.removability``),
+        and the surface does not pass through itself (:mod:`kernel.self_intersection`).
     runs : int
         Elastoplastic runs done.
     castability_energies : list of float
@@ -302,22 +304,21 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
     ``TOLERANCES.removability``).
 
     The surface is first cut along the plane (:func:`kernel.plane_split.split_at_plane`):
-    no face straddles it, and the vertices of the parting line only slide
-    in the plane. Each round aims at a slightly larger tolerance than asked
-    (tau + 0.01 * round), so that faces cross tau instead of creeping towards it.
+    no face straddles it, and the vertices of the parting line hold still
+    (when they slid in the plane, the line could cross itself there, and
+    the faces beside it then crossed each other: seen on Spot and the
+    fish). Each round aims at a slightly larger tolerance than asked (tau +
+    0.01 * round), so that faces cross tau instead of creeping towards it.
     """
     vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
+    vertices[on_plane] -= np.outer(vertices[on_plane] @ state.plane_normal - state.plane_offset, state.plane_normal)
     state = state.with_(vertices=vertices, faces=faces, tolerance=tolerance)
     shape = vertices.shape
-    normal = state.plane_normal
+    held = np.repeat(on_plane, 3)
+    bounds = [(value, value) if hold else (None, None) for value, hold in zip(vertices.ravel(), held)]
 
     def castable(candidate: CastState) -> bool:
         return not violating_faces(candidate, None, TOLERANCES.removability).any()
-
-    def on_the_plane(flat: np.ndarray) -> np.ndarray:
-        points = flat.reshape(shape).copy()
-        points[on_plane] -= np.outer(points[on_plane] @ normal - state.plane_offset, normal)
-        return points
 
     for round_index in range(rounds):
         if castable(state):
@@ -326,16 +327,14 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
 
         def objective(flat: np.ndarray) -> tuple[float, np.ndarray]:
             gradient = energy_and_gradient(aimed.with_(vertices=flat.reshape(shape)))
-            moves = gradient.vertices.copy()
-            moves[on_plane] -= np.outer(moves[on_plane] @ normal, normal)  # the parting line slides in the plane
-            return gradient.energy, moves.ravel()
+            return gradient.energy, gradient.vertices.ravel()
 
         def done(intermediate_result) -> None:
-            if castable(state.with_(vertices=on_the_plane(intermediate_result.x))):
+            if castable(state.with_(vertices=intermediate_result.x.reshape(shape))):
                 raise StopIteration  # castable at the asked tolerance: stop here
 
-        found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", callback=done, options={"maxiter": iterations})
-        state = state.with_(vertices=on_the_plane(found.x))
+        found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", bounds=bounds, callback=done, options={"maxiter": iterations})
+        state = state.with_(vertices=found.x.reshape(shape))
     return state
 
 
@@ -410,5 +409,11 @@ def make_castable(
             break
     final = postprocess(current, settings.tolerance, settings.postprocess_iterations)
     energy = castability_energy(final)
-    castable = not violating_faces(final, None, TOLERANCES.removability).any()
+    crossings = self_intersections(final.vertices, final.faces)
+    if len(crossings):
+        where = final.vertices[final.faces[crossings[0, 0]]].mean(axis=0)
+        limitations.append(f"the deformed surface passes through itself at {len(crossings)} pairs of faces "
+                           f"(first near {', '.join(f'{value:.1f}' for value in where)} mm): no mold can be made of it; "
+                           "pin the shape near there or choose another plane")
+    castable = not violating_faces(final, None, TOLERANCES.removability).any() and not len(crossings)
     return Deformation(positions, final, energy, castable, runs, castability_energies, arap_energies, stalled, tuple(limitations))

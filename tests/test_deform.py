@@ -13,6 +13,7 @@ from kernel.castability import CastState, castability_energy, violating_faces
 from kernel.deform import DeformSettings, ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
 from kernel.manifold_mesh import to_arrays, union
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
+from kernel.self_intersection import self_intersections
 from tet_grids import box_cast
 
 UP, DOWN = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0])
@@ -103,6 +104,7 @@ def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
     axis_after = np.linalg.svd(after - after.mean(axis=0))[2][0]
     assert np.degrees(np.arccos(abs(axis_before @ axis_after))) > 20  # it turned
     assert volumetric < 0.4 * skewed
+    assert len(self_intersections(result.state.vertices, result.state.faces)) == 0  # still a solid
 
 
 def test_energy_of_each_run_and_the_loop_go_down():
