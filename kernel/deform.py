@@ -298,27 +298,36 @@ def arap_run(solver: ARAPSolver, rest: np.ndarray, iterations: int, progress: fl
     return current, energies
 
 
-def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 12) -> CastState:
+def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 12, hold_parting_line: bool = False) -> CastState:
     """Minimize the castability energy (2) over the vertex positions at ``tolerance``
     (Algorithm 1, line 100) until no face violates N.d >= tau (beyond
     ``TOLERANCES.removability``).
 
     The surface is first cut along the plane (:func:`kernel.plane_split.split_at_plane`):
-    no face straddles it, and the vertices of the parting line hold still
-    (when they slid in the plane, the line could cross itself there, and
-    the faces beside it then crossed each other: seen on Spot and the
-    fish). Each round aims at a slightly larger tolerance than asked (tau +
+    no face straddles it, and the vertices of the parting line only slide
+    in the plane, or hold still with ``hold_parting_line`` (sliding, the
+    line can cross itself in the plane, and the faces beside it then cross
+    each other: seen on Spot and the fish; held, the rest of the surface
+    does all the moving, and the tilted bar lost 20 % of its volume instead
+    of 3 %). Each round aims at a slightly larger tolerance than asked (tau +
     0.01 * round), so that faces cross tau instead of creeping towards it.
     """
     vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
-    vertices[on_plane] -= np.outer(vertices[on_plane] @ state.plane_normal - state.plane_offset, state.plane_normal)
     state = state.with_(vertices=vertices, faces=faces, tolerance=tolerance)
     shape = vertices.shape
-    held = np.repeat(on_plane, 3)
-    bounds = [(value, value) if hold else (None, None) for value, hold in zip(vertices.ravel(), held)]
+    normal = state.plane_normal
+    bounds = None
+    if hold_parting_line:
+        held = np.repeat(on_plane, 3)
+        bounds = [(value, value) if hold else (None, None) for value, hold in zip(vertices.ravel(), held)]
 
     def castable(candidate: CastState) -> bool:
         return not violating_faces(candidate, None, TOLERANCES.removability).any()
+
+    def on_the_plane(flat: np.ndarray) -> np.ndarray:
+        points = flat.reshape(shape).copy()
+        points[on_plane] -= np.outer(points[on_plane] @ normal - state.plane_offset, normal)
+        return points
 
     for round_index in range(rounds):
         if castable(state):
@@ -327,14 +336,16 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
 
         def objective(flat: np.ndarray) -> tuple[float, np.ndarray]:
             gradient = energy_and_gradient(aimed.with_(vertices=flat.reshape(shape)))
-            return gradient.energy, gradient.vertices.ravel()
+            moves = gradient.vertices.copy()
+            moves[on_plane] -= np.outer(moves[on_plane] @ normal, normal)  # the parting line slides in the plane
+            return gradient.energy, moves.ravel()
 
         def done(intermediate_result) -> None:
-            if castable(state.with_(vertices=intermediate_result.x.reshape(shape))):
+            if castable(state.with_(vertices=on_the_plane(intermediate_result.x))):
                 raise StopIteration  # castable at the asked tolerance: stop here
 
         found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", bounds=bounds, callback=done, options={"maxiter": iterations})
-        state = state.with_(vertices=found.x.reshape(shape))
+        state = state.with_(vertices=on_the_plane(found.x))
     return state
 
 
@@ -408,8 +419,11 @@ def make_castable(
             stalled = True
             break
     final = postprocess(current, settings.tolerance, settings.postprocess_iterations)
-    energy = castability_energy(final)
     crossings = self_intersections(final.vertices, final.faces)
+    if len(crossings):  # the parting line crossed itself as it slid: hold it instead
+        final = postprocess(current, settings.tolerance, settings.postprocess_iterations, hold_parting_line=True)
+        crossings = self_intersections(final.vertices, final.faces)
+    energy = castability_energy(final)
     if len(crossings):
         where = final.vertices[final.faces[crossings[0, 0]]].mean(axis=0)
         limitations.append(f"the deformed surface passes through itself at {len(crossings)} pairs of faces "

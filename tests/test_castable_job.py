@@ -25,6 +25,7 @@ from kernel.cli import main
 from kernel.deform import DeformSettings
 from kernel.manifold_mesh import to_arrays
 from kernel.mesh_io import check_mesh, read_mesh
+from kernel.self_intersection import self_intersections
 from kernel.shape_distance import relative_hausdorff
 
 PLANE = (0.0, 0.0, 1.0, 0.0)
@@ -48,7 +49,7 @@ def test_the_tilted_bar_job_reports_the_truth(bar_job):
     assert result.state.tolerance == 0.02
     assert result.state.plane_offset == 0.0 and result.state.plane_normal.tolist() == [0.0, 0.0, 1.0]
     independent = not violating_faces(result.state, None, 1e-9).any()  # the per-face check at tau = 0.02
-    assert result.castable == independent
+    assert result.castable == (independent and len(self_intersections(result.state.vertices, result.state.faces)) == 0)
     assert result.energy < 1e-2 * castability_energy(CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1)))
     # The figures are what they say: recomputed here from the meshes. (Their size varies
     # with fTetWild's tetrahedra, from -1 % to -15 % in volume; the bound is a sanity one.)
