@@ -232,6 +232,7 @@ class ARAPSolver:
     def __post_init__(self) -> None:
         self.rest = np.asarray(self.rest, dtype=np.float64)
         self.tets = np.asarray(self.tets, dtype=np.int64)
+        self.weights = np.ascontiguousarray(self.weights, dtype=np.float64)
         self.pins = np.unique(np.asarray(self.pins, dtype=np.int64))
         count = len(self.rest)
         rows = self.tets[:, TET_EDGES[:, 0]].ravel()
@@ -246,7 +247,6 @@ class ARAPSolver:
         self.anchor = int(self.pins[0]) if len(self.pins) else int(np.argmin(np.linalg.norm(self.rest - centre, axis=1)))
         self._in_plane = self._factor(np.array([self.anchor]))
         self._height = self._factor(self.pins if len(self.pins) else np.array([self.anchor]))
-        self.weights = np.ascontiguousarray(self.weights, dtype=np.float64)
         self.restart(self.rest)
 
     def _factor(self, fixed: np.ndarray):

@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 
 import manifold3d
-import numpy as np
 import pytest
 import trimesh
 

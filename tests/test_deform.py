@@ -12,6 +12,7 @@ from kernel.arap import tet_volumes
 from kernel.castability import CastState, castability_energy, violating_faces
 from kernel.deform import DeformSettings, ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
 from kernel.manifold_mesh import to_arrays, union
+from kernel.plane_split import split_at_plane
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
 from kernel.self_intersection import self_intersections
 from tet_grids import box_cast
@@ -105,6 +106,22 @@ def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
     assert np.degrees(np.arccos(abs(axis_before @ axis_after))) > 20  # it turned
     assert volumetric < 0.4 * skewed
     assert len(self_intersections(result.state.vertices, result.state.faces)) == 0  # still a solid
+
+
+def test_post_processing_slides_the_parting_line_in_the_plane_or_holds_it():
+    """A bar tilted 8 degrees, post-processed alone: castable either way; sliding, the
+    parting line's vertices move but stay in the plane; held, they stay where they are."""
+    state = _state(_tilted_bar(8.0))
+    vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
+    assert castability_energy(state) > 0
+    slid = postprocess(state, 0.02, 300)
+    held = postprocess(state, 0.02, 300, hold_parting_line=True)
+    for result in (slid, held):
+        assert np.array_equal(result.faces, faces) and not violating_faces(result).any()
+        assert len(self_intersections(result.vertices, result.faces)) == 0
+    assert slid.vertices[on_plane, 2] == pytest.approx(0.0, abs=1e-12)
+    assert np.abs(slid.vertices[on_plane] - vertices[on_plane]).max() > 1e-3
+    assert np.array_equal(held.vertices[on_plane], vertices[on_plane])
 
 
 def test_energy_of_each_run_and_the_loop_go_down():

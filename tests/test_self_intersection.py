@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import manifold3d
 import numpy as np
-import pytest
 
 from kernel.manifold_mesh import to_arrays
 from kernel.self_intersection import self_intersections
