@@ -22,8 +22,15 @@ the end with default settings and no pins (:func:`kernel.castable_job.deform_to_
 optimal plane) and prints, for each, whether it became castable at
 tau = 0.02, the runs, the time, the two-sided Hausdorff distance over the
 bounding-box diagonal beside seed 000 Table C.2 (Spot 0.297, fish 1.032 and
-0.108, read as per cent of the diagonal: 1.032 can't be a plain ratio), and
-whether the mold built from it passes the demolding proof.
+0.108), and whether the mold built from it passes the demolding proof.
+
+Table C.2's values are read as they are captioned, the distance divided by
+the diagonal: a plain ratio. Read as per cent, Spot's 0.297 would be 0.008
+units on a 1.8-unit cow, a change no picture shows, where Fig. 17 says "the
+shapes undergo large deformations"; and the paper's other designs (hand 0.10
+and 0.16, fox ring 0.076, lion 0.073, armadillo 0.20) sit where ours do.
+The fish's 1.032 exceeds the diagonal, which only a design that moved as a
+whole (no rigid alignment before the distance) can reach.
 Printed figures, not a test.
 
     .venv/bin/python benchmarks/deform.py [--end-to-end]
@@ -54,8 +61,17 @@ SPOT = MESHES / "spot" / "spot.obj"
 TARGET_SECONDS = 0.5
 SHARED_SCALE = 50.0
 """mm per unit of the shared meshes' files (Spot is about 1.8 units tall)."""
-TABLE_C2_PERCENT = {"spot": "0.297", "fish": "1.032 / 0.108", "goathead": "-", "hand_closed": "-"}
-"""Seed 000 Table C.2's Hausdorff distances (per cent of the diagonal; goat head and hand are not in it)."""
+TABLE_C2 = {"spot": (0.297,), "fish": (1.032, 0.108), "goathead": (), "hand_closed": ()}
+"""Seed 000 Table C.2's Hausdorff distances over the diagonal, each design's (goat head and this hand are not in it)."""
+
+
+def _against_table(stem: str, relative: float) -> str:
+    """Our relative Hausdorff distance beside Table C.2's values for the mesh, and whether it is within the smallest."""
+    paper = TABLE_C2[stem]
+    if not paper:
+        return "not in Table C.2"
+    listed = " / ".join(f"{value:.3f}" for value in paper)
+    return f"Table C.2 {listed}: {'within' if relative <= min(paper) else 'ABOVE'} the smallest"
 
 
 class _Unfactored:
@@ -86,8 +102,8 @@ def end_to_end() -> None:
         elapsed = time.perf_counter() - start
         stem = Path(name).stem
         print(f"  {stem}: castable {job.deformation.castable} (energy {job.deformation.energy:.3g} at tau 0.02), "
-              f"{job.deformation.runs} runs, {elapsed:.0f} s, Hausdorff {100 * job.relative_hausdorff:.3f} % of the diagonal "
-              f"(Table C.2: {TABLE_C2_PERCENT[stem]} %), volume {100 * job.volume_change:+.2f} %")
+              f"{job.deformation.runs} runs, {elapsed:.0f} s, Hausdorff / diagonal {job.relative_hausdorff:.3f} "
+              f"({_against_table(stem, job.relative_hausdorff)}), volume {100 * job.volume_change:+.2f} %")
         for limitation in job.deformation.limitations:
             print(f"    limitation: {limitation}")
         if job.deformation.castable:
