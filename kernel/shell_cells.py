@@ -1,0 +1,310 @@
+"""Cell optimization of a rib reinforcement: the local-global iteration of thesis 003 §3.7.1.
+
+On a triangulated cell network (:mod:`kernel.shell_network`), every block
+(one per triangle side, :mod:`kernel.shell_beams`) gets a width and a
+thickness that minimize the total cell volume (3.1) under the stress bound
+(3.6):
+
+- **global step**: solve ``K u = f`` with ``K = K^B + K^S`` for the current
+  widths and thicknesses, and compute the block forces ``g^t``, ``g^b`` (3.15);
+- **local step**: with the block forces fixed, each cell's critically stressed
+  blocks of least volume (3.16), by the enumeration of Proposition 1
+  (:func:`kernel.cell_local_step.solve_local_step`);
+- the widths and thicknesses move a ``step`` of the way to the local optimum
+  (Table 3.1's step size ``s``), and the two steps repeat.
+
+Post-processing, which never removes material: the blocks on the two sides of
+a diagonal take the larger thickness; then every block whose stress exceeds
+``sigma_0`` is widened (or, in a full cell, thickened) until the final global
+step satisfies the bound.
+
+The shell problem lives on its own mesh; :func:`network_supports` and
+:func:`network_loads` move the supports and loads onto the network.
+
+Units: mm, N, MPa.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sparse
+import trimesh
+from scipy.spatial import cKDTree
+
+from kernel.cell_local_step import cell_volume, solve_local_step
+from kernel.shell_beams import (
+    BeamNetwork,
+    beam_network,
+    beam_stiffness,
+    block_forces,
+    block_stress,
+    check_supports,
+    shell_stiffness,
+    solve_displacements,
+)
+from kernel.shell_problem import ShellProblem
+
+Progress = Callable[[int, int, str], None]
+STRESS_SLACK = 1e-6
+"""The final design's block stresses are at most ``sigma_0 (1 + STRESS_SLACK)`` (the issue's bound)."""
+REPAIR_OVERSHOOT = 1e-3
+"""Stress repair widens an overstressed block by its stress ratio times 1 + this, so it lands below the bound."""
+NEAREST_CANDIDATES = 16
+"""Triangles, by centroid distance, among which a load finds its nearest network triangle."""
+ON_EDGE = 1e-9
+"""A network vertex whose barycentric weight for an input vertex is at most this does not touch that vertex."""
+
+
+@dataclass(frozen=True)
+class CellSettings:
+    """Settings of the local-global iteration.
+
+    Attributes
+    ----------
+    iterations : int
+        Largest number of local-global iterations (Table 3.1: 29-100).
+    step : float
+        Share of the way to the local optimum taken per iteration, in (0, 1]
+        (Table 3.1's step size: 0.2-0.5).
+    tolerance : float
+        The iteration stops when the volume changes by less than this share.
+    min_width : float
+        Smallest block width as a share of the triangle height over its side:
+        a trace of every network edge stays, so the stiffness never loses a
+        load path (the thesis keeps "a minimal width/thickness beam").
+    repair_rounds : int
+        Largest number of global solves in the stress repair.
+    """
+
+    iterations: int = 20
+    step: float = 0.5
+    tolerance: float = 1e-4
+    min_width: float = 1e-3
+    repair_rounds: int = 100
+
+    def __post_init__(self):
+        if self.iterations < 1:
+            raise ValueError(f"iterations must be >= 1, got {self.iterations!r}")
+        if not 0 < self.step <= 1:
+            raise ValueError(f"step must be in (0, 1], got {self.step!r}")
+        if not 0 <= self.min_width < 1.0 / 3.0:
+            raise ValueError(f"min_width must be in [0, 1/3), got {self.min_width!r}")
+
+
+@dataclass(frozen=True)
+class CellDesign:
+    """An optimized reinforcement on a cell network.
+
+    Attributes
+    ----------
+    beams : BeamNetwork
+        The network's geometry and strain operators.
+    width, thickness : (t, 3) float, mm
+        Every block's width (into its triangle) and thickness (out of the surface).
+    volume : float, mm^3
+        The reinforcement's volume, the sum of (3.1) over the cells.
+    volume_history : (k,) float, mm^3
+        The volume after each local-global iteration (Fig. 3.18), then after post-processing.
+    displacements : (p, 3) float, mm
+        The final global step's displacements.
+    stress_ratio : (t, 3) float
+        Each block's largest stress over ``sigma_0`` at the final global step.
+    supports : (s,) int
+        The network's fixed vertices.
+    forces : (p, 3) float, N
+        The loads moved onto the network.
+    overloaded : int
+        Blocks the repair could not bring under the bound (their cells are
+        full at the largest thickness): 0 for a design that holds.
+    """
+
+    beams: BeamNetwork
+    width: np.ndarray
+    thickness: np.ndarray
+    volume: float
+    volume_history: np.ndarray
+    displacements: np.ndarray
+    stress_ratio: np.ndarray
+    supports: np.ndarray
+    forces: np.ndarray
+    overloaded: int
+
+    @property
+    def max_stress_ratio(self) -> float:
+        """The largest block stress over ``sigma_0``."""
+        return float(self.stress_ratio.max(initial=0.0))
+
+
+def network_supports(problem: ShellProblem, network) -> np.ndarray:
+    """(s,) int: network vertices that touch only supported input vertices.
+
+    A network vertex lies on an input face; it is fixed when every input
+    vertex with a non-zero barycentric weight is supported: inside a
+    supported patch, on an edge between two supported vertices (a supported
+    boundary line), or on a supported vertex.
+    """
+    weights = _barycentric(problem, network.vertices, network.source_face)
+    supported = np.zeros(len(problem.vertices), dtype=bool)
+    supported[problem.supports] = True
+    touches = weights > ON_EDGE
+    corner_supported = supported[problem.faces[network.source_face]]
+    return np.flatnonzero(np.all(corner_supported | ~touches, axis=1))
+
+
+def _barycentric(problem: ShellProblem, points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(k, 3) float: barycentric coordinates of ``points`` (k, 3) in the input ``faces`` (k,)."""
+    triangles = problem.vertices[problem.faces[faces]]
+    return trimesh.triangles.points_to_barycentric(triangles, points)
+
+
+def network_loads(problem: ShellProblem, network) -> np.ndarray:
+    """(p, 3) float, N: each input vertex's load split over the network triangle nearest to it.
+
+    The split is barycentric, so the total force is kept exactly; loads on
+    supported input vertices go to the supports and are dropped.
+    """
+    loads = problem.free_loads
+    loaded = np.flatnonzero(np.any(loads != 0, axis=1))
+    forces = np.zeros((len(network.vertices), 3))
+    if len(loaded) == 0:
+        return forces
+    corners = network.triangles[_nearest_triangles(network.vertices, network.triangles, problem.vertices[loaded])]
+    weights = trimesh.triangles.points_to_barycentric(
+        network.vertices[corners], _closest_points(network.vertices[corners], problem.vertices[loaded]))
+    for corner in range(3):
+        np.add.at(forces, corners[:, corner], weights[:, corner, None] * loads[loaded])
+    return forces
+
+
+def _nearest_triangles(vertices: np.ndarray, triangles: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(k,) int: the triangle nearest to each of ``points`` (k, 3), among the NEAREST_CANDIDATES closest centroids."""
+    corners = vertices[triangles]
+    count = min(NEAREST_CANDIDATES, len(triangles))
+    _, candidates = cKDTree(corners.mean(axis=1)).query(points, k=count)
+    candidates = candidates.reshape(len(points), count)
+    flat_points = np.repeat(points, count, axis=0)
+    closest = _closest_points(corners[candidates.ravel()], flat_points)
+    distances = np.linalg.norm(closest - flat_points, axis=1).reshape(len(points), count)
+    return candidates[np.arange(len(points)), np.argmin(distances, axis=1)]
+
+
+def _closest_points(corners: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(k, 3): the point of each triangle ``corners`` (k, 3, 3) closest to the matching point (k, 3)."""
+    return trimesh.triangles.closest_point(corners, points)
+
+
+def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None = None,
+                   progress: Progress | None = None) -> CellDesign:
+    """The lightest blocks on ``network`` that keep every block stress under ``sigma_0``.
+
+    Parameters
+    ----------
+    problem : ShellProblem
+    network : CellNetwork
+        From :func:`kernel.shell_network.build_cell_network` on the problem's surface.
+    settings : CellSettings, optional
+    progress : callable, optional
+        ``progress(done, total, message)`` after each iteration, the message
+        holding the volume.
+
+    Raises ValueError when the supports leave the network a mechanism.
+    """
+    settings = settings or CellSettings()
+    beams = beam_network(network.vertices, network.triangles)
+    supports = network_supports(problem, network)
+    check_supports(beams.vertices, supports)
+    forces = network_loads(problem, network)
+    material = problem.material
+    shell = shell_stiffness(beams.vertices, beams.triangles, problem.shell_thickness, material.youngs_modulus)
+    if not np.any(forces):
+        empty = np.zeros(beams.block_edge.shape)
+        return CellDesign(beams, empty, empty.copy(), 0.0, np.zeros(1), np.zeros_like(beams.vertices), empty.copy(),
+                          supports, forces, 0)
+    smallest = settings.min_width * beams.side_height
+    width, thickness = beams.side_height / 3.0, np.full(beams.block_edge.shape, problem.max_thickness)
+    history = []
+    for iteration in range(settings.iterations):
+        displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
+        tension, bending = block_forces(beams, displacements, width, thickness, material.youngs_modulus)
+        local = solve_local_step(tension, bending, beams.side_height, beams.area, problem.max_thickness,
+                                 problem.min_thickness, material.allowed_stress)
+        width = width + settings.step * (_with_floor(local.width, smallest, beams.side_height) - width)
+        thickness = thickness + settings.step * (local.thickness - thickness)
+        history.append(_volume(beams, width, thickness))
+        if progress is not None:
+            progress(iteration + 1, settings.iterations, f"volume {history[-1]:.6g} mm^3")
+        if len(history) > 1 and abs(history[-2] - history[-1]) <= settings.tolerance * history[-2]:
+            break
+    thickness = _diagonals_matched(beams, network, thickness)
+    width, thickness, displacements, ratio = _stress_repaired(beams, shell, width, thickness, forces, supports,
+                                                              problem, settings)
+    history.append(_volume(beams, width, thickness))
+    overloaded = int(np.sum(ratio > 1 + STRESS_SLACK))
+    return CellDesign(beams, width, thickness, history[-1], np.array(history), displacements, ratio, supports,
+                      forces, overloaded)
+
+
+def _with_floor(width: np.ndarray, smallest: np.ndarray, side_height: np.ndarray) -> np.ndarray:
+    """(t, 3) mm: widths raised to ``smallest``, scaled back where the cell would overfill (3.2)."""
+    floored = np.maximum(width, smallest)
+    fill = (floored / side_height).sum(axis=1, keepdims=True)
+    return floored / np.maximum(fill, 1.0)
+
+
+def _global_step(beams: BeamNetwork, shell: sparse.csr_matrix, width: np.ndarray, thickness: np.ndarray,
+                 forces: np.ndarray, supports: np.ndarray, youngs_modulus: float) -> np.ndarray:
+    """(p, 3) float, mm: the displacements of ``K u = f`` for these blocks."""
+    stiffness = beam_stiffness(beams, width, thickness, youngs_modulus) + shell
+    return solve_displacements(stiffness, forces, supports)
+
+
+def _volume(beams: BeamNetwork, width: np.ndarray, thickness: np.ndarray) -> float:
+    """The reinforcement volume (3.1) summed over the cells, mm^3."""
+    return float(cell_volume(width / beams.side_height, thickness, beams.area).sum())
+
+
+def _diagonals_matched(beams: BeamNetwork, network, thickness: np.ndarray) -> np.ndarray:
+    """(t, 3): the two blocks along each diagonal raised to the larger of their thicknesses."""
+    diagonal_pairs = {tuple(pair) for pair in np.sort(network.edges[network.is_diagonal], axis=1).tolist()}
+    on_diagonal = np.array([tuple(edge) in diagonal_pairs for edge in beams.edges.tolist()], dtype=bool)
+    largest = np.zeros(len(beams.edges))
+    np.maximum.at(largest, beams.block_edge.ravel(), thickness.ravel())
+    return np.where(on_diagonal[beams.block_edge], largest[beams.block_edge], thickness)
+
+
+def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np.ndarray, forces: np.ndarray,
+                     supports: np.ndarray, problem: ShellProblem, settings: CellSettings):
+    """Widen or thicken overstressed blocks until the global step holds the bound; never removes material.
+
+    A block over the bound by the ratio ``r`` asks for ``r (1 + REPAIR_OVERSHOOT)``
+    times its width. A cell with too little room left gives its overstressed
+    blocks what room it has, in proportion, and thickens them by ``sqrt(r)``
+    (bending stress falls with the square of the thickness), up to the largest
+    thickness. It stops when no block is over the bound, when every
+    overstressed block is in a full cell at the largest thickness, or after
+    ``repair_rounds`` global steps.
+
+    Returns widths, thicknesses (t, 3) mm, displacements (p, 3) mm and stress ratios (t, 3), all of one state.
+    """
+    material = problem.material
+    for _ in range(settings.repair_rounds):
+        displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
+        ratio = block_stress(beams, displacements, thickness, material.youngs_modulus) / material.allowed_stress
+        over = ratio > 1.0
+        room = 1.0 - (width / beams.side_height).sum(axis=1)
+        stuck = over & (room[:, None] <= ON_EDGE) & (thickness >= problem.max_thickness)
+        if not np.any(over & ~stuck):
+            return width, thickness, displacements, ratio
+        wanted = np.where(over, width * (ratio * (1 + REPAIR_OVERSHOOT) - 1.0), 0.0) / beams.side_height
+        asked = wanted.sum(axis=1)
+        share = np.minimum(1.0, room / np.where(asked > 0, asked, 1.0))
+        width = width + wanted * share[:, None] * beams.side_height
+        short = over & (share < 1.0)[:, None]
+        thickness = np.where(short, np.minimum(problem.max_thickness,
+                                               thickness * np.sqrt(ratio) * (1 + REPAIR_OVERSHOOT)), thickness)
+    displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
+    ratio = block_stress(beams, displacements, thickness, material.youngs_modulus) / material.allowed_stress
+    return width, thickness, displacements, ratio

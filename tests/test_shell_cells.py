@@ -1,0 +1,122 @@
+"""Tests of the local-global cell optimization (thesis 003 §3.7.1) on cell networks of the samples.
+
+The networks here are the plate samples' own grids (:func:`kernel.shell_samples.grid_cell_network`):
+valid cell networks, so these tests don't depend on the field-aligned builder.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numpy as np
+import pytest
+
+from kernel import shell_samples
+from kernel.shell_beams import beam_stiffness, block_stress, shell_stiffness, solve_displacements
+from kernel.shell_cells import CellSettings, network_loads, network_supports, optimize_cells
+from kernel.shell_samples import grid_cell_network
+
+
+def _design(problem, **settings):
+    return optimize_cells(problem, grid_cell_network(problem), CellSettings(**settings))
+
+
+@pytest.fixture(scope="module")
+def shelf_design():
+    problem = shell_samples.shelf(resolution=0.5)
+    messages = []
+    design = optimize_cells(problem, grid_cell_network(problem), progress=lambda done, total, text: messages.append(text))
+    return problem, design, messages
+
+
+def _fill(design):
+    return (design.width / design.beams.side_height).sum(axis=1)
+
+
+def test_shelf_design_holds_the_stress_bound(shelf_design):
+    """Every block stress, from an independent global solve of the final design, is at most sigma_0 (1 + 1e-6)."""
+    problem, design, _ = shelf_design
+    material = problem.material
+    stiffness = (beam_stiffness(design.beams, design.width, design.thickness, material.youngs_modulus)
+                 + shell_stiffness(design.beams.vertices, design.beams.triangles, problem.shell_thickness,
+                                   material.youngs_modulus))
+    displacements = solve_displacements(stiffness, design.forces, design.supports)
+    stress = block_stress(design.beams, displacements, design.thickness, material.youngs_modulus)
+    assert stress.max() <= material.allowed_stress * (1 + 1e-6)
+    assert stress.max() >= 0.99 * material.allowed_stress  # the lightest design is critically stressed somewhere
+    assert design.overloaded == 0
+    assert np.all(_fill(design) <= 1 + 1e-9)
+    assert np.all((design.thickness >= 0) & (design.thickness <= problem.max_thickness))
+    assert np.all(design.width >= 0)
+
+
+def test_shelf_volume_converges_within_20_iterations(shelf_design):
+    problem, design, messages = shelf_design
+    iterated = design.volume_history[:-1]
+    assert len(iterated) <= 20
+    assert abs(iterated[-1] - iterated[-2]) <= 1e-3 * iterated[-2]
+    filled = problem.max_thickness * design.beams.area.sum()
+    assert iterated[0] < filled and design.volume < 0.2 * filled
+    assert design.volume >= iterated[-1]  # post-processing only adds material
+    assert len(messages) == len(iterated) and "volume" in messages[-1]
+
+
+@pytest.mark.parametrize("sample", [shell_samples.shelf, shell_samples.cantilever_plate])
+def test_loads_and_supports_move_onto_the_network(sample):
+    problem = sample(resolution=0.25)
+    network = grid_cell_network(problem)
+    np.testing.assert_allclose(network_loads(problem, network).sum(axis=0), problem.free_loads.sum(axis=0), atol=1e-9)
+    np.testing.assert_array_equal(network_supports(problem, network), problem.supports)
+
+
+def test_raising_the_thickness_bound_turns_a_bending_plate_into_ribs():
+    """Fig. 3.20: with a low h_max the shelf fills its cells (a thicker plate); a high one leaves narrow ribs."""
+    base = shell_samples.shelf(resolution=0.25)
+    fills, volumes = [], []
+    for largest in (1.0, 2.0, 4.0, 8.0):
+        design = _design(dataclasses.replace(base, max_thickness=largest))
+        assert design.overloaded == 0
+        loaded = design.stress_ratio.max(axis=1) > 0.5
+        fills.append(_fill(design)[loaded].mean())
+        volumes.append(design.volume)
+    assert np.all(np.diff(fills) < 0) and fills[0] > 0.2 and fills[-1] < 0.02
+    assert np.all(np.diff(volumes) < 0)
+
+
+def test_raising_the_minimum_thickness_makes_tall_beams_in_tension():
+    """Fig. 3.21: an in-plane cantilever fills its cells thinly; a minimum thickness makes narrow, tall beams."""
+    base = dataclasses.replace(shell_samples.cantilever_plate(resolution=0.25, in_plane=True, load=200.0),
+                               shell_thickness=0.1)
+    fills = []
+    for smallest in (0.0, 1.0, 3.0):
+        design = _design(dataclasses.replace(base, min_thickness=smallest))
+        loaded = design.stress_ratio.max(axis=1) > 0.5
+        fills.append(_fill(design)[loaded].mean())
+        assert design.thickness[loaded].min() >= smallest - 1e-12
+    assert np.all(np.diff(fills) < 0) and fills[0] > 0.9 and fills[-1] < 0.3
+
+
+def test_zero_loads_give_an_empty_reinforcement():
+    shelf = shell_samples.shelf(resolution=0.25)
+    problem = dataclasses.replace(shelf, loads=np.zeros_like(shelf.vertices))
+    design = _design(problem)
+    assert design.volume == 0 and not np.any(design.width) and design.max_stress_ratio == 0
+
+
+def test_supports_on_one_line_are_an_error_that_says_so():
+    problem = shell_samples.shelf(resolution=0.25)
+    one_end = np.flatnonzero(problem.vertices[:, 0] < 1e-9)
+    with pytest.raises(ValueError, match="supports"):
+        _design(dataclasses.replace(problem, supports=one_end))
+
+
+def test_a_thickness_bound_too_low_for_the_load_is_reported():
+    design = _design(dataclasses.replace(shell_samples.shelf(resolution=0.25), max_thickness=0.3))
+    assert design.overloaded > 0 and design.max_stress_ratio > 1
+    full = _fill(design)[np.any(design.stress_ratio > 1 + 1e-6, axis=1)]
+    assert np.all(full > 1 - 1e-6)  # only cells already full at the largest thickness stay over
+
+
+def test_settings_are_checked():
+    for bad in (dict(iterations=0), dict(step=0.0), dict(step=1.5), dict(min_width=0.5)):
+        with pytest.raises(ValueError):
+            CellSettings(**bad)

@@ -1,0 +1,136 @@
+"""Tests of the rib-reinforcement problem and its samples (thesis 003 §3.4.1, Table 3.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from kernel import shell_samples
+from kernel.shell_problem import (
+    Material,
+    ShellProblem,
+    area_load,
+    boundary_loop_vertices,
+    boundary_loops,
+    gravity_load,
+    point_load,
+    vertices_near_plane,
+)
+from kernel.shell_samples import cylinder, grid_plate, spherical_cap
+
+SAMPLES = {
+    "shelf": shell_samples.shelf,
+    "cantilever": shell_samples.cantilever_plate,
+    "bowl": shell_samples.bowl,
+    "pipe": shell_samples.pipe,
+}
+
+
+@pytest.mark.parametrize("name", SAMPLES)
+def test_samples_are_valid_oriented_shells(name):
+    problem = SAMPLES[name](resolution=0.25)
+    mesh = trimesh.Trimesh(problem.vertices, problem.faces, process=False)
+    assert mesh.is_winding_consistent
+    assert mesh.area_faces.min() > 0
+    assert len(problem.supports) >= 3
+    assert np.linalg.norm(problem.loads.sum(axis=0)) > 0 or name == "pipe"
+
+
+def test_sample_sizes_follow_table_3_1():
+    """Diagonals (mm) and triangle counts at resolution 1 near the thesis's (shelf 88.54 / 2,400, bowl 117.77 /
+    4,779, pipe 159.48 / 10,409)."""
+    for sample, diagonal, triangles in ((shell_samples.shelf, 88.54, 2400), (shell_samples.bowl, 117.77, 4779),
+                                        (shell_samples.pipe, 159.48, 10409)):
+        problem = sample()
+        extent = np.linalg.norm(np.ptp(problem.vertices, axis=0))
+        assert extent == pytest.approx(diagonal, rel=0.05)
+        assert len(problem.faces) == pytest.approx(triangles, rel=0.05)
+
+
+def test_generated_surfaces_have_their_closed_form_areas():
+    plate = trimesh.Trimesh(*grid_plate(80, 38, 8, 5), process=False)
+    assert plate.area == pytest.approx(80 * 38)
+    assert np.allclose(plate.face_normals, [0, 0, 1])
+    cap = trimesh.Trimesh(*spherical_cap(40.0, 90.0, 20), process=False)
+    assert cap.area == pytest.approx(2 * np.pi * 40 ** 2, rel=2e-3)
+    assert len(cap.faces) == 6 * 20 ** 2
+    assert cap.euler_number == 1
+    tube = trimesh.Trimesh(*cylinder(22.0, 145.0, 64, 10), process=False)
+    assert tube.area == pytest.approx(2 * np.pi * 22 * 145, rel=2e-3)
+    assert tube.euler_number == 0
+    centred = tube.triangles_center - np.array([0, 0, 1]) * tube.triangles_center[:, 2:3]
+    assert np.all(np.sum(tube.face_normals * centred, axis=1) > 0)  # normals point out
+
+
+def test_load_helpers_keep_their_totals():
+    vertices, faces = grid_plate(80, 38, 8, 5)
+    uniform = area_load(vertices, faces, 0.01, (0, 0, -1))
+    np.testing.assert_allclose(uniform.sum(axis=0), [0, 0, -0.01 * 80 * 38])
+    weight = gravity_load(vertices, faces, density=1240.0, thickness=2.0)
+    assert weight.sum(axis=0)[2] == pytest.approx(-1240 * 1e-9 * 2.0 * 80 * 38 * 9.80665)
+    pressure = area_load(*cylinder(22.0, 145.0, 64, 10), 0.05)
+    assert np.abs(pressure.sum(axis=0)).max() < 1e-9  # a closed ring of pressure has no resultant
+    single = point_load(vertices, (80, 19, 0), (0, -5, 0))
+    assert np.count_nonzero(np.any(single, axis=1)) == 1
+    assert single.sum(axis=0)[1] == -5
+
+
+def test_support_selectors():
+    vertices, faces = grid_plate(80, 38, 8, 5)
+    assert len(boundary_loops(faces)) == 1
+    assert len(boundary_loop_vertices(vertices, faces)) == 2 * (8 + 5)
+    end = vertices_near_plane(vertices, (0, 0, 0), (1, 0, 0), 1e-6)
+    assert np.allclose(vertices[end, 0], 0) and len(end) == 6
+    tube_vertices, tube_faces = cylinder(22.0, 145.0, 16, 4)
+    bottom = boundary_loop_vertices(tube_vertices, tube_faces, near=(0, 0, -5))
+    assert np.allclose(tube_vertices[bottom, 2], 0) and len(bottom) == 16
+    sphere = trimesh.creation.icosphere(2)
+    with pytest.raises(ValueError, match="closed"):
+        boundary_loop_vertices(sphere.vertices, sphere.faces)
+    with pytest.raises(ValueError, match="nearest"):
+        vertices_near_plane(vertices, (0, 0, 5), (0, 0, 1), 1e-3)
+
+
+def _problem(**changes):
+    vertices, faces = grid_plate(80, 38, 8, 5)
+    fields = dict(vertices=vertices, faces=faces, shell_thickness=0.5, max_thickness=4.0,
+                  supports=np.flatnonzero(vertices[:, 0] == 0), loads=np.zeros_like(vertices), cell_size=8.0)
+    fields.update(changes)
+    return ShellProblem(**fields)
+
+
+@pytest.mark.parametrize("changes, message", [
+    (dict(supports=np.array([], dtype=int)), "supports are missing"),
+    (dict(cell_size=100.0), "cell_size"),
+    (dict(cell_size=-1.0), "cell_size"),
+    (dict(max_thickness=0.0), "max_thickness"),
+    (dict(min_thickness=5.0), "min_thickness"),
+    (dict(shell_thickness=-1.0), "shell_thickness"),
+    (dict(loads=np.zeros((3, 3))), "loads"),
+    (dict(faces=np.array([[0, 1, 99]])), "faces"),
+])
+def test_bad_problems_are_refused(changes, message):
+    with pytest.raises(ValueError, match=message):
+        _problem(**changes)
+
+
+def test_non_manifold_shells_are_refused():
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1.0]])
+    faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    with pytest.raises(ValueError, match="non-manifold"):
+        ShellProblem(vertices, faces, 0.5, 4.0, np.array([0, 1, 2]), np.zeros((5, 3)), 0.5)
+
+
+def test_material_checks_and_strain_bound():
+    assert Material(2000.0, 40.0).strain_bound == pytest.approx(0.02)
+    with pytest.raises(ValueError, match="allowed_stress"):
+        Material(2000.0, 0.0)
+
+
+def test_loads_on_supports_are_carried_by_them():
+    vertices, _ = grid_plate(80, 38, 8, 5)
+    loads = np.ones_like(vertices)
+    problem = _problem(loads=loads)
+    assert np.all(problem.free_loads[problem.supports] == 0)
+    assert np.all(problem.free_loads[np.setdiff1d(np.arange(len(vertices)), problem.supports)] == 1)
