@@ -205,7 +205,8 @@ def solve_displacements(stiffness: sparse.spmatrix, forces: np.ndarray, fixed: n
         return displacements.reshape(count, 3)
     system = sparse.csc_matrix(stiffness)[free][:, free]
     try:
-        displacements[free] = splu(system).solve(np.asarray(forces, dtype=float).ravel()[free])
+        factor = splu(system, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+        displacements[free] = factor.solve(np.asarray(forces, dtype=float).ravel()[free])
     except RuntimeError as error:
         raise ValueError("the stiffness matrix is singular: part of the shell is a mechanism under these supports; "
                          "add supports or a shell thickness") from error

@@ -50,10 +50,13 @@ from kernel.shell_problem import ShellProblem
 Progress = Callable[[int, int, str], None]
 STRESS_SLACK = 1e-6
 """The final design's block stresses are at most ``sigma_0 (1 + STRESS_SLACK)`` (the issue's bound)."""
-REPAIR_OVERSHOOT = 1e-3
-"""Stress repair widens an overstressed block by its stress ratio times 1 + this, so it lands below the bound."""
+REPAIR_OVERSHOOT = 1e-2
+"""Stress repair widens an overstressed block by its stress ratio times 1 + this, so it lands below the bound
+(1e-3 took twice the global solves on the shelf for 0.35 % less volume)."""
 NEAREST_CANDIDATES = 16
 """Triangles, by centroid distance, among which a load finds its nearest network triangle."""
+SUPPORT_WEIGHT = 1e-6
+"""A network triangle's corner holds a support point when its barycentric weight there exceeds this."""
 ON_EDGE = 1e-9
 """A network vertex whose barycentric weight for an input vertex is at most this does not touch that vertex."""
 
@@ -139,19 +142,27 @@ class CellDesign:
 
 
 def network_supports(problem: ShellProblem, network) -> np.ndarray:
-    """(s,) int: network vertices that touch only supported input vertices.
+    """(s,) int: the network vertices held by the problem's supports.
 
-    A network vertex lies on an input face; it is fixed when every input
-    vertex with a non-zero barycentric weight is supported: inside a
-    supported patch, on an edge between two supported vertices (a supported
-    boundary line), or on a supported vertex.
+    A network vertex lies on an input face. It is held when every input
+    vertex with a non-zero barycentric weight is supported (inside a
+    supported patch, on an edge between two supported vertices, or on a
+    supported vertex), and it is held when it is the network vertex nearest
+    to a supported input vertex: a support smaller than a cell (a bowl's
+    foot) snaps to the network vertices around it, at most about one cell
+    size ``H`` away.
     """
     weights = _barycentric(problem, network.vertices, network.source_face)
     supported = np.zeros(len(problem.vertices), dtype=bool)
     supported[problem.supports] = True
     touches = weights > ON_EDGE
     corner_supported = supported[problem.faces[network.source_face]]
-    return np.flatnonzero(np.all(corner_supported | ~touches, axis=1))
+    inside = np.flatnonzero(np.all(corner_supported | ~touches, axis=1))
+    points = problem.vertices[problem.supports]
+    corners = network.triangles[_nearest_triangles(network.vertices, network.triangles, points)]
+    triangles = network.vertices[corners]
+    around = trimesh.triangles.points_to_barycentric(triangles, _closest_points(triangles, points))
+    return np.union1d(inside, corners[around > SUPPORT_WEIGHT])
 
 
 def _barycentric(problem: ShellProblem, points: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -26,6 +26,8 @@ RAMP = np.array([(0.23, 0.30, 0.75), (0.0, 0.70, 0.85), (0.45, 0.80, 0.30), (0.9
 """Colours from the thinnest to the thickest block."""
 VISIBLE_WIDTH = 1.01
 """Blocks wider than this many times the minimum width are drawn."""
+MIN_DRAWN_PIXELS = 1.5
+"""Blocks narrower than this many pixels are drawn this wide (up to a third of their triangle), so every rib shows."""
 LIFT = 1e-3
 """Blocks are lifted off the shell by this share of their thickness, so the thickest shows where strips overlap."""
 
@@ -77,7 +79,9 @@ def design_picture(design, size: int = 700, view_direction=None) -> np.ndarray:
     normals = np.cross(beams.vertices[beams.triangles[:, 1]] - beams.vertices[beams.triangles[:, 0]],
                        beams.vertices[beams.triangles[:, 2]] - beams.vertices[beams.triangles[:, 0]])
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    strips = block_strips(beams.vertices, beams.triangles, design.width / beams.side_height)
+    pixel = float(np.ptp(beams.vertices, axis=0).max()) / size
+    drawn_width = np.minimum(np.maximum(design.width, MIN_DRAWN_PIXELS * pixel), beams.side_height / 3)
+    strips = block_strips(beams.vertices, beams.triangles, np.where(shown, drawn_width, design.width) / beams.side_height)
     strips += (LIFT * design.thickness)[:, :, None, None] * normals[:, None, None, :]
     picked = np.argwhere(shown)
     quads = strips[picked[:, 0], picked[:, 1]]
@@ -121,7 +125,7 @@ def _legend(height: int, low: float, high: float, width: int = 150) -> np.ndarra
 
 
 def field_picture(vertices: np.ndarray, faces: np.ndarray, directions: np.ndarray, salient: np.ndarray,
-                  size: int = 700, crosses: int = 1500, view_direction=None) -> np.ndarray:
+                  size: int = 700, crosses: int = 600, view_direction=None) -> np.ndarray:
     """The surface with the cross-field as crosses on up to ``crosses`` faces, salient faces purple.
 
     Parameters
@@ -139,7 +143,8 @@ def field_picture(vertices: np.ndarray, faces: np.ndarray, directions: np.ndarra
     step = max(1, int(np.ceil(len(faces) / crosses)))
     chosen = np.arange(0, len(faces), step)
     arm = 0.45 * np.sqrt(areas.mean() * step)
-    bar = 0.06 * arm
+    pixel = float(np.ptp(vertices, axis=0).max()) / size
+    bar = max(0.06 * arm, 0.8 * pixel)  # at least 1.6 pixels across, or the rasterizer drops the arms
     centres = corners[chosen].mean(axis=1) + 1e-3 * arm * normals[chosen]
     glyphs = []
     for along in (directions[chosen], np.cross(normals[chosen], directions[chosen])):

@@ -58,15 +58,17 @@ def shelf(resolution: float = 1.0, total_load: float = 20.0, cell_size: float = 
                         loads=loads, cell_size=cell_size, material=material)
 
 
-def cantilever_plate(resolution: float = 1.0, in_plane: bool = True, load: float = 50.0, cell_size: float = 10.0,
-                     material: Material = PLA) -> ShellProblem:
+def cantilever_plate(resolution: float = 1.0, in_plane: bool = True, load: float | None = None,
+                     cell_size: float = 10.0, material: Material = PLA) -> ShellProblem:
     """A 100 x 50 mm plate clamped on x <= 12 mm with ``load`` N at the middle of x = 100.
 
     The supports fix positions only, so the clamp is a band (a single line of
     fixed vertices would leave the plate free to turn about it). In its plane
     the load points along -y (the classic cantilever, Fig. 3.3a, tension and
-    compression); across it, along -z (bending).
+    compression); across it, along -z (bending). The default ``load`` (N), 200
+    in the plane and 10 across, is more than the 0.5 mm shell holds alone.
     """
+    load = (200.0 if in_plane else 10.0) if load is None else load
     length, width = 100.0, 50.0
     columns, rows = _grid_counts(40, 20, resolution)
     vertices, faces = grid_plate(length, width, columns, rows)
