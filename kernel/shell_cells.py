@@ -11,7 +11,9 @@ thickness that minimize the total cell volume (3.1) under the stress bound
   blocks of least volume (3.16), by the enumeration of Proposition 1
   (:func:`kernel.cell_local_step.solve_local_step`);
 - the widths and thicknesses move a ``step`` of the way to the local optimum
-  (Table 3.1's step size ``s``), and the two steps repeat.
+  (Table 3.1's step size ``s``), and the two steps repeat. With
+  ``stream_coherence`` > 0 each cell may take instead one of its stored
+  candidates, slightly heavier, whose widths match its streams better.
 
 Post-processing, which never removes material: the blocks on the two sides of
 a diagonal take the larger thickness; then every block whose stress exceeds
@@ -80,19 +82,29 @@ class CellSettings:
         load path (the thesis keeps "a minimal width/thickness beam").
     repair_rounds : int
         Largest number of global solves in the stress repair.
+    stream_coherence : float
+        A cell may take a stored candidate up to this share heavier than its
+        best, to match the widths along its streams (0 keeps the best). Off
+        by default: at 0.05 the cantilever's design came out 2.3 times
+        heavier after the stress repair (249 against 110 mm^3) while the
+        width jumps along its streams grew; the bowl's got 17 % lighter. The
+        solids interpolate widths along each stream anyway (§3.7 Inflation).
     """
 
     iterations: int = 20
     step: float = 0.5
-    tolerance: float = 1e-4
+    tolerance: float = 1e-3
     min_width: float = 1e-3
     repair_rounds: int = 100
+    stream_coherence: float = 0.0
 
     def __post_init__(self):
         if self.iterations < 1:
             raise ValueError(f"iterations must be >= 1, got {self.iterations!r}")
         if not 0 < self.step <= 1:
             raise ValueError(f"step must be in (0, 1], got {self.step!r}")
+        if not self.stream_coherence >= 0:
+            raise ValueError(f"stream_coherence must be >= 0, got {self.stream_coherence!r}")
         if not 0 <= self.min_width < 1.0 / 3.0:
             raise ValueError(f"min_width must be in [0, 1/3), got {self.min_width!r}")
 
@@ -236,14 +248,16 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
                           supports, forces, 0)
     smallest = settings.min_width * beams.side_height
     width, thickness = beams.side_height / 3.0, np.full(beams.block_edge.shape, problem.max_thickness)
+    targets = _stream_targets(beams, network)
     history = []
     for iteration in range(settings.iterations):
         displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
         tension, bending = block_forces(beams, displacements, width, thickness, material.youngs_modulus)
         local = solve_local_step(tension, bending, beams.side_height, beams.area, problem.max_thickness,
                                  problem.min_thickness, material.allowed_stress)
-        width = width + settings.step * (_with_floor(local.width, smallest, beams.side_height) - width)
-        thickness = thickness + settings.step * (local.thickness - thickness)
+        local_width, local_thickness = _coherent_candidates(local, targets(width), settings.stream_coherence)
+        width = width + settings.step * (_with_floor(local_width, smallest, beams.side_height) - width)
+        thickness = thickness + settings.step * (local_thickness - thickness)
         history.append(_volume(beams, width, thickness))
         if progress is not None:
             progress(iteration + 1, settings.iterations, f"volume {history[-1]:.6g} mm^3")
@@ -275,6 +289,56 @@ def _global_step(beams: BeamNetwork, shell: sparse.csr_matrix, width: np.ndarray
 def _volume(beams: BeamNetwork, width: np.ndarray, thickness: np.ndarray) -> float:
     """The reinforcement volume (3.1) summed over the cells, mm^3."""
     return float(cell_volume(width / beams.side_height, thickness, beams.area).sum())
+
+
+def beam_edge_index(beams: BeamNetwork, edges: np.ndarray) -> np.ndarray:
+    """(k,) int: the index in ``beams.edges`` of each of ``edges`` (k, 2) (either vertex order)."""
+    keys = beams.edges[:, 0] * len(beams.vertices) + beams.edges[:, 1]
+    ordered = np.sort(np.asarray(edges, dtype=np.int64), axis=1)
+    wanted = ordered[:, 0] * len(beams.vertices) + ordered[:, 1]
+    found = np.searchsorted(keys, wanted)
+    if np.any(found >= len(keys)) or np.any(keys[np.minimum(found, len(keys) - 1)] != wanted):
+        raise ValueError("an edge is not an edge of the beam network")
+    return found
+
+
+def _stream_targets(beams: BeamNetwork, network) -> Callable[[np.ndarray], np.ndarray]:
+    """A function of the block widths (t, 3) giving each block's target width along its stream (t, 3), NaN where
+    there is none: the mean over the previous and next edges of the stream of their mean block width.
+
+    Networks without streams (a plain grid) give no targets.
+    """
+    streams = list(getattr(network, "streams", []))
+    closed = list(getattr(network, "stream_closed", [False] * len(streams)))
+    runs = [(beam_edge_index(beams, network.edges[np.asarray(stream)]), bool(loop)) for stream, loop in zip(streams, closed)]
+    blocks_per_edge = np.maximum(np.bincount(beams.block_edge.ravel(), minlength=len(beams.edges)), 1)
+
+    def targets(width: np.ndarray) -> np.ndarray:
+        edge_width = np.bincount(beams.block_edge.ravel(), width.ravel(), len(beams.edges)) / blocks_per_edge
+        target = np.full(len(beams.edges), np.nan)
+        for along, loop in runs:
+            widths = edge_width[along]
+            before = np.roll(widths, 1) if loop else np.r_[np.nan, widths[:-1]]
+            after = np.roll(widths, -1) if loop else np.r_[widths[1:], np.nan]
+            neighbours = np.stack([before, after])
+            counted = np.sum(~np.isnan(neighbours), axis=0)
+            target[along] = np.where(counted > 0, np.nansum(neighbours, axis=0) / np.maximum(counted, 1), np.nan)
+        return target[beams.block_edge]
+
+    return targets
+
+
+def _coherent_candidates(local, target: np.ndarray, slack: float) -> tuple[np.ndarray, np.ndarray]:
+    """Widths and thicknesses (t, 3) of each cell's stored candidate, within ``slack`` of its least volume,
+    whose widths are closest to the stream targets (t, 3) (§3.7, post-processing (2), made part of each local
+    step so the global step re-balances the forces); the best candidate when ``slack`` is 0."""
+    if slack == 0:
+        return local.width, local.thickness
+    mismatch = np.nansum(np.abs(local.candidate_width - target[:, None, :]), axis=2)
+    eligible = local.candidate_volume <= (1 + slack) * local.candidate_volume[:, :1]
+    choice = np.argmin(np.where(eligible, mismatch, np.inf), axis=1)
+    cells = np.arange(len(choice))
+    return local.candidate_width[cells, choice], local.candidate_thickness[cells, choice]
 
 
 def _diagonals_matched(beams: BeamNetwork, network, thickness: np.ndarray) -> np.ndarray:

@@ -120,3 +120,37 @@ def test_settings_are_checked():
     for bad in (dict(iterations=0), dict(step=0.0), dict(step=1.5), dict(min_width=0.5)):
         with pytest.raises(ValueError):
             CellSettings(**bad)
+
+
+def test_coherent_candidates_stay_within_the_slack_and_match_the_targets():
+    from kernel.cell_local_step import solve_local_step
+    from kernel.shell_cells import _coherent_candidates
+
+    rng = np.random.default_rng(5)
+    cells = 200
+    heights = rng.uniform(2.0, 6.0, (cells, 3))
+    local = solve_local_step(rng.uniform(0, 5, (cells, 3)), rng.uniform(0, 5, (cells, 3)), heights,
+                             heights[:, 0] * 4.0 / 2, 4.0)
+    target = rng.uniform(0, 1.0, (cells, 3))
+    width, thickness = _coherent_candidates(local, target, 0.1)
+    best_width, _ = _coherent_candidates(local, target, 0.0)
+    np.testing.assert_array_equal(best_width, local.width)
+    chosen = np.array([[np.allclose(width[c], local.candidate_width[c, k]) and
+                        np.allclose(thickness[c], local.candidate_thickness[c, k]) for k in range(local.candidate_width.shape[1])]
+                       for c in range(cells)])
+    assert np.all(chosen.any(axis=1))
+    picked = np.argmax(chosen, axis=1)
+    assert np.all(local.candidate_volume[np.arange(cells), picked] <= 1.1 * local.candidate_volume[:, 0] + 1e-12)
+    assert np.all(np.abs(width - target).sum(axis=1) <= np.abs(local.width - target).sum(axis=1) + 1e-12)
+
+
+def test_a_design_with_stream_coherence_holds_the_bound():
+    from kernel.shell_field import stress_cross_field
+    from kernel.shell_network import build_cell_network
+
+    problem = shell_samples.bowl(resolution=0.3)
+    field = stress_cross_field(problem.vertices, problem.faces, problem.supports, problem.free_loads,
+                               problem.max_thickness / 2, problem.material.strain_bound)
+    network = build_cell_network(problem.vertices, problem.faces, field.directions, problem.cell_size)
+    design = optimize_cells(problem, network, CellSettings(stream_coherence=0.05))
+    assert design.overloaded == 0 and design.max_stress_ratio <= 1 + 1e-6
