@@ -15,10 +15,10 @@ thickness that minimize the total cell volume (3.1) under the stress bound
   ``stream_coherence`` > 0 each cell may take instead one of its stored
   candidates, slightly heavier, whose widths match its streams better.
 
-Post-processing, which never removes material: the blocks on the two sides of
-a diagonal take the larger thickness; then every block whose stress exceeds
-``sigma_0`` is widened (or, in a full cell, thickened) until the final global
-step satisfies the bound.
+Post-processing: the blocks on the two sides of a diagonal take the larger
+thickness (and the narrower critical width that goes with it); then every
+block whose stress exceeds ``sigma_0`` is widened (or, in a full cell,
+thickened) until the final global step satisfies the bound.
 
 The shell problem lives on its own mesh; :func:`network_supports` and
 :func:`network_loads` move the supports and loads onto the network.
@@ -36,7 +36,7 @@ import scipy.sparse as sparse
 import trimesh
 from scipy.spatial import cKDTree
 
-from kernel.cell_local_step import cell_volume, solve_local_step
+from kernel.cell_local_step import cell_volume, critical_widths, solve_local_step
 from kernel.shell_beams import (
     BeamNetwork,
     beam_network,
@@ -48,6 +48,7 @@ from kernel.shell_beams import (
     solve_displacements,
 )
 from kernel.shell_problem import ShellProblem
+from kernel.tolerances import TOLERANCES
 
 Progress = Callable[[int, int, str], None]
 STRESS_SLACK = 1e-6
@@ -263,7 +264,7 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
             progress(iteration + 1, settings.iterations, f"volume {history[-1]:.6g} mm^3")
         if len(history) > 1 and abs(history[-2] - history[-1]) <= settings.tolerance * history[-2]:
             break
-    thickness = _diagonals_matched(beams, network, thickness)
+    width, thickness = _diagonals_matched(beams, network, shell, width, thickness, forces, supports, problem)
     width, thickness, displacements, ratio = _stress_repaired(beams, shell, width, thickness, forces, supports,
                                                               problem, settings)
     history.append(_volume(beams, width, thickness))
@@ -341,13 +342,29 @@ def _coherent_candidates(local, target: np.ndarray, slack: float) -> tuple[np.nd
     return local.candidate_width[cells, choice], local.candidate_thickness[cells, choice]
 
 
-def _diagonals_matched(beams: BeamNetwork, network, thickness: np.ndarray) -> np.ndarray:
-    """(t, 3): the two blocks along each diagonal raised to the larger of their thicknesses."""
-    diagonal_pairs = {tuple(pair) for pair in np.sort(network.edges[network.is_diagonal], axis=1).tolist()}
-    on_diagonal = np.array([tuple(edge) in diagonal_pairs for edge in beams.edges.tolist()], dtype=bool)
+def _diagonals_matched(beams: BeamNetwork, network, shell, width: np.ndarray, thickness: np.ndarray,
+                       forces: np.ndarray, supports: np.ndarray, problem: ShellProblem) -> tuple[np.ndarray, np.ndarray]:
+    """Widths and thicknesses (t, 3) with the two blocks along each diagonal at the larger of their thicknesses.
+
+    A block raised to a thicker section carries its block forces (3.15) with
+    a narrower critical width (3.17): it takes that width, but never more
+    than it had. Raising the thickness alone multiplied the volume of thin,
+    wide blocks (in-plane cantilever: 496 to 698 mm^3); the stress repair
+    that follows restores the bound wherever the forces then move.
+    """
+    on_diagonal = np.zeros(len(beams.edges), dtype=bool)
+    on_diagonal[beam_edge_index(beams, network.edges[np.asarray(network.is_diagonal, dtype=bool)])] = True
     largest = np.zeros(len(beams.edges))
     np.maximum.at(largest, beams.block_edge.ravel(), thickness.ravel())
-    return np.where(on_diagonal[beams.block_edge], largest[beams.block_edge], thickness)
+    raised = on_diagonal[beams.block_edge] & (largest[beams.block_edge] > thickness)
+    if not np.any(raised):
+        return width, thickness
+    material = problem.material
+    displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
+    tension, bending = block_forces(beams, displacements, width, thickness, material.youngs_modulus)
+    matched = np.where(raised, largest[beams.block_edge], thickness)
+    narrower = critical_widths(tension, bending, np.maximum(matched, TOLERANCES.distance), material.allowed_stress)
+    return np.where(raised, np.minimum(width, narrower), width), matched
 
 
 def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np.ndarray, forces: np.ndarray,

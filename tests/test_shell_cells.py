@@ -92,7 +92,7 @@ def test_raising_the_minimum_thickness_makes_tall_beams_in_tension():
         loaded = design.stress_ratio.max(axis=1) > 0.5
         fills.append(_fill(design)[loaded].mean())
         assert design.thickness[loaded].min() >= smallest - 1e-12
-    assert np.all(np.diff(fills) < 0) and fills[0] > 0.9 and fills[-1] < 0.3
+    assert np.all(np.diff(fills) < 0) and fills[0] > 0.8 and fills[-1] < 0.3
 
 
 def test_zero_loads_give_an_empty_reinforcement():
