@@ -126,6 +126,24 @@ def repaired(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return fixed
 
 
+def read_surface(path: str | Path) -> trimesh.Trimesh:
+    """Read a shell surface from ``path`` (OBJ, STL, PLY, OFF or 3MF, mm): merged by position, open or closed.
+
+    Unlike :func:`read_mesh` it does not ask for a closed solid; the shell's
+    own checks (edge-manifold, positive areas) are
+    :class:`kernel.shell_problem.ShellProblem`'s.
+
+    Raises MeshError for a missing, empty, unreadable or unknown file or non-finite coordinates.
+    """
+    path = Path(path)
+    loaded = _load(path)
+    vertices = np.asarray(loaded.vertices, dtype=np.float64)
+    if not np.isfinite(vertices).all():
+        bad = int(np.count_nonzero(~np.isfinite(vertices).all(axis=1)))
+        raise MeshError(f"{path.name}: {bad} vertices have NaN or infinite coordinates")
+    return merged(vertices, np.asarray(loaded.faces, dtype=np.int64))
+
+
 def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
     """Read a cast from ``path``: merged by position, validated (repaired if asked).
 
@@ -149,12 +167,7 @@ def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
         or a defect, named and counted (e.g. "not closed: 12 boundary edges").
     """
     path = Path(path)
-    loaded = _load(path)
-    vertices = np.asarray(loaded.vertices, dtype=np.float64)
-    if not np.isfinite(vertices).all():
-        bad = int(np.count_nonzero(~np.isfinite(vertices).all(axis=1)))
-        raise MeshError(f"{path.name}: {bad} vertices have NaN or infinite coordinates")
-    mesh = merged(vertices, np.asarray(loaded.faces, dtype=np.int64))
+    mesh = read_surface(path)
     if repair:
         mesh = repaired(mesh)
     problems = check_mesh(mesh.vertices, mesh.faces).problems()
