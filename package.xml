@@ -21,6 +21,8 @@
   <depend type="python">numba</depend>
   <depend type="python">pytetwild</depend>
   <depend type="python">pyvista</depend>
+  <depend type="python">clarabel</depend>
+  <depend type="python">adobe-lagrange</depend>
   <content>
     <workbench>
       <classname>FabKernelWorkbench</classname>
