@@ -6,6 +6,8 @@
     fabkernel mold part.obj -o part_mold --wall 8 --keys 4 --cavities 2x2
     fabkernel castable part.obj -o part_castable.obj --pin 0,0,10
     fabkernel mold part.obj --deform -o part_mold
+    fabkernel ribs shelf.stl --support plane:0,0,0,1,0,0,0.01 --support plane:80,0,0,1,0,0,0.01 \\
+        --load area:0.0066,0,0,-1 --max-thickness 4 --cell-size 8 -o shelf_ribs.step -o shelf_ribs.stl
     fabkernel demo -o demo_out
 
 Bad parameters print the rule they break and exit with status 2 before
@@ -29,6 +31,7 @@ from kernel.booleans import GeometryError
 from kernel.cast_analysis import analyze, write_pictures
 from kernel.castability_search import best_state
 from kernel.castable_job import deform_to_castable, write_displacement_picture
+from kernel.cli_ribs import add_ribs_parser
 from kernel.deform import DeformSettings
 from kernel.demo import format_mold, format_table, run_demo, run_mold_demo
 from kernel.demolding import mold_demolding
@@ -226,6 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_analyze_parser(commands)
     _add_mold_parser(commands)
     _add_castable_parser(commands)
+    add_ribs_parser(commands, _number, _report_progress)
     demo = commands.add_parser("demo", help="write every joint in every format and the sample figurine's mold, and print their figures")
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)

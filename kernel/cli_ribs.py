@@ -1,0 +1,218 @@
+"""The ``fabkernel ribs`` command: a shell reinforced by optimized ribs (thesis 003 ch. 3), to STEP, STL and 3MF.
+
+    fabkernel ribs shelf.stl --support plane:0,0,0,1,0,0,0.01 --support plane:80,0,0,1,0,0,0.01 \\
+        --load area:0.0066,0,0,-1 --shell-thickness 0.5 --max-thickness 4 --cell-size 8 \\
+        -o shelf_ribs.step -o shelf_ribs.stl
+
+Supports (``--support``, repeat to add):
+  ``boundary``                      every boundary vertex
+  ``loop:x,y,z``                    the boundary loop nearest to the point
+  ``plane:px,py,pz,nx,ny,nz,tol``   vertices within tol mm of the plane
+  ``file:PATH``                     vertex indices, whitespace-separated
+
+Loads (``--load``, repeat to add):
+  ``area:p,dx,dy,dz``               p N/mm^2 over the surface along (dx, dy, dz)
+  ``pressure:p``                    p N/mm^2 along the vertex normals
+  ``gravity:density,thickness``     the weight of a layer (kg/m^3, mm)
+  ``point:x,y,z,fx,fy,fz``          a force (N) at the vertex nearest to the point
+  ``file:PATH``                     one "fx fy fz" line (N) per vertex
+
+It writes the solids by suffix, the field, design and volume pictures and a
+JSON report next to the first output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from kernel.export import atomic_write
+from kernel.mesh_io import MESH_SUFFIXES, read_surface
+from kernel.rib_brep import rib_solid_brep, write_step
+from kernel.rib_mesh import rib_solid_mesh
+from kernel.shell_cells import CellSettings
+from kernel.shell_plots import write_design_plots
+from kernel.shell_problem import (
+    Material,
+    ShellProblem,
+    area_load,
+    boundary_loop_vertices,
+    gravity_load,
+    point_load,
+    vertices_near_plane,
+)
+from kernel.shell_reinforce import reinforce
+
+SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
+
+
+def add_ribs_parser(commands, number, report_progress) -> None:
+    """Add ``ribs`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float."""
+    ribs = commands.add_parser("ribs", help="reinforce a shell with stress-optimized ribs (STEP, STL, 3MF, pictures)",
+                               description="Reinforce a shell with stress-optimized ribs (thesis 003 ch. 3): the solid "
+                               "as STEP, STL or 3MF, the field, design and volume pictures and a JSON report.",
+                               epilog=_selector_help(),
+                               formatter_class=argparse.RawDescriptionHelpFormatter)
+    ribs.add_argument("mesh", type=Path, help="shell surface, open or closed: .obj .stl .ply .off .3mf (mm)")
+    ribs.add_argument("-o", "--output", type=Path, action="append",
+                      help="solid to write, by suffix: .step .stl .3mf; repeat (default: <mesh stem>_ribs.step)")
+    ribs.add_argument("--support", action="append", required=True, metavar="SELECTOR", help="supported vertices; repeat")
+    ribs.add_argument("--load", action="append", metavar="SPEC", help="loads; repeat (none: an empty reinforcement)")
+    ribs.add_argument("--shell-thickness", type=number("shell_thickness"), default=1.0, help="h_s, the kept shell [mm] (default: 1)")
+    ribs.add_argument("--max-thickness", type=number("max_thickness"), required=True, help="h_max, the tallest rib [mm]")
+    ribs.add_argument("--min-thickness", type=number("min_thickness"), default=0.0, help="the lowest rib [mm] (default: 0)")
+    ribs.add_argument("--cell-size", type=number("cell_size"), required=True, help="H, the rib spacing [mm]")
+    ribs.add_argument("--youngs-modulus", type=number("youngs_modulus"), default=Material().youngs_modulus,
+                      help=f"E [MPa] (default: {Material().youngs_modulus:g}, PLA)")
+    ribs.add_argument("--allowed-stress", type=number("allowed_stress"), default=Material().allowed_stress,
+                      help=f"sigma_0 [MPa] (default: {Material().allowed_stress:g})")
+    ribs.add_argument("--min-feature", type=number("min_feature"), default=0.0,
+                      help="nothing thinner than this in the solid [mm] (default: 0)")
+    ribs.add_argument("--iterations", type=int, default=CellSettings().iterations,
+                      help=f"local-global iterations at most (default: {CellSettings().iterations})")
+    ribs.set_defaults(handler=lambda arguments: run_ribs(arguments, report_progress))
+
+
+def _selector_help() -> str:
+    """The selector and load forms of the module docstring."""
+    return "\n\n".join(__doc__.split("\n\n")[2:4])
+
+
+def _floats(text: str, count: int | None, what: str) -> np.ndarray:
+    """The comma-separated numbers of ``text``; ValueError naming ``what`` unless there are ``count``."""
+    try:
+        values = np.array([float(item) for item in text.split(",")])
+    except ValueError as err:
+        raise ValueError(f"{what} {text!r}: expected comma-separated numbers") from err
+    if count is not None and len(values) != count or not np.all(np.isfinite(values)):
+        raise ValueError(f"{what} {text!r}: expected {count} finite numbers")
+    return values
+
+
+def parse_support(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(k,) int: the vertices a ``--support`` selector names."""
+    kind, _, rest = text.partition(":")
+    if kind == "boundary" and not rest:
+        return boundary_loop_vertices(vertices, faces)
+    if kind == "loop":
+        return boundary_loop_vertices(vertices, faces, near=_floats(rest, 3, "support loop"))
+    if kind == "plane":
+        values = _floats(rest, 7, "support plane")
+        return vertices_near_plane(vertices, values[:3], values[3:6], values[6])
+    if kind == "file":
+        indices = np.loadtxt(rest, dtype=np.int64, ndmin=1)
+        if indices.size and (indices.min() < 0 or indices.max() >= len(vertices)):
+            raise ValueError(f"support file {rest}: indices must be in 0..{len(vertices) - 1}")
+        return indices
+    raise ValueError(f"support {text!r}: use boundary, loop:x,y,z, plane:px,py,pz,nx,ny,nz,tol or file:PATH")
+
+
+def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(n, 3) float, N: the per-vertex forces a ``--load`` spec names."""
+    kind, _, rest = text.partition(":")
+    if kind == "area":
+        values = _floats(rest, 4, "load area")
+        return area_load(vertices, faces, values[0], values[1:])
+    if kind == "pressure":
+        return area_load(vertices, faces, _floats(rest, 1, "load pressure")[0])
+    if kind == "gravity":
+        density, thickness = _floats(rest, 2, "load gravity")
+        return gravity_load(vertices, faces, density, thickness)
+    if kind == "point":
+        values = _floats(rest, 6, "load point")
+        return point_load(vertices, values[:3], values[3:])
+    if kind == "file":
+        forces = np.loadtxt(rest, dtype=float, ndmin=2)
+        if forces.shape != vertices.shape:
+            raise ValueError(f"load file {rest}: needs one 'fx fy fz' line per vertex ({len(vertices)}), got {forces.shape}")
+        return forces
+    raise ValueError(f"load {text!r}: use area:p,dx,dy,dz, pressure:p, gravity:density,thickness, point:x,y,z,fx,fy,fz or file:PATH")
+
+
+def problem_from_arguments(arguments: argparse.Namespace) -> ShellProblem:
+    """The :class:`ShellProblem` the command line describes."""
+    surface = read_surface(arguments.mesh)
+    vertices, faces = np.asarray(surface.vertices), np.asarray(surface.faces)
+    supports = np.unique(np.concatenate([parse_support(text, vertices, faces) for text in arguments.support]))
+    loads = sum((parse_load(text, vertices, faces) for text in arguments.load or []), np.zeros_like(vertices))
+    material = Material(arguments.youngs_modulus, arguments.allowed_stress)
+    return ShellProblem(vertices, faces, arguments.shell_thickness, arguments.max_thickness, supports, loads,
+                        arguments.cell_size, material, arguments.min_thickness)
+
+
+def _outputs(arguments: argparse.Namespace) -> list[Path]:
+    """The solids to write, checked before any work."""
+    outputs = arguments.output or [Path(f"{arguments.mesh.stem}_ribs.step")]
+    for path in outputs:
+        if path.suffix.lower() not in SOLID_SUFFIXES:
+            raise ValueError(f"output {path}: unknown format {path.suffix!r}; use one of {', '.join(SOLID_SUFFIXES)}")
+        if not path.parent.is_dir():
+            raise ValueError(f"output {path}: folder {path.parent} does not exist")
+    if arguments.mesh.suffix.lower() not in MESH_SUFFIXES:
+        raise ValueError(f"{arguments.mesh}: unknown format; use one of {', '.join(MESH_SUFFIXES)}")
+    return outputs
+
+
+def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
+    """Run ``fabkernel ribs``; the exit status."""
+    outputs = _outputs(arguments)
+    problem = problem_from_arguments(arguments)
+    result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=report_progress)
+    design = result.design
+    written = [path for path in _write_solids(result, outputs, arguments.min_feature)]
+    stem = outputs[0].with_suffix("")
+    written += write_design_plots(stem.parent, stem.name, design, result.cross_field, (problem.vertices, problem.faces))
+    report = ribs_report(result)
+    report_path = stem.parent / f"{stem.name}_report.json"
+    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
+    print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell; largest stress "
+          f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
+    if design.overloaded:
+        print(f"warning: {design.overloaded} blocks stay over the allowed stress: their cells are full at the "
+              "largest thickness; raise --max-thickness or lower the load")
+    for path in written:
+        print(path)
+    return 0
+
+
+def _write_solids(result, outputs: list[Path], min_feature: float) -> list[Path]:
+    """Write the B-rep (STEP) and mesh (STL, 3MF) solids the outputs ask for; the paths written."""
+    written, mesh, brep = [], None, None
+    for path in outputs:
+        if path.suffix.lower() in (".step", ".stp"):
+            brep = brep or rib_solid_brep(result.problem, result.network, result.design, min_feature=min_feature)
+            written.append(write_step(brep, path))
+        else:
+            mesh = mesh or rib_solid_mesh(result.problem, result.network, result.design, min_feature=min_feature)
+            written.append(_write_mesh(mesh, path))
+    return written
+
+
+def _write_mesh(mesh, path: Path) -> Path:
+    """Write a :class:`kernel.rib_mesh.RibMesh` as STL or 3MF, atomically."""
+    solid = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    return atomic_write(path, lambda temporary: solid.export(temporary, file_type=path.suffix.lower()[1:]))
+
+
+def ribs_report(result) -> dict:
+    """The JSON report of a :class:`kernel.shell_reinforce.Reinforcement`."""
+    design, network, problem = result.design, result.network, result.problem
+    return {
+        "triangles": len(problem.faces),
+        "shell_thickness_mm": problem.shell_thickness,
+        "max_thickness_mm": problem.max_thickness,
+        "cell_size_mm": problem.cell_size,
+        "rib_volume_mm3": design.volume,
+        "shell_volume_mm3": problem.shell_thickness * float(design.beams.area.sum()),
+        "largest_stress_over_allowed": design.max_stress_ratio,
+        "overloaded_blocks": design.overloaded,
+        "volume_per_iteration_mm3": design.volume_history.tolist(),
+        "network": {"cells": len(network.cell_sizes), "triangles": len(network.triangles),
+                    "streams": len(network.streams)},
+        "salient_faces": int(result.cross_field.salient.sum()),
+        "seconds": result.seconds,
+    }
