@@ -7,13 +7,13 @@ import FreeCADGui
 
 
 class FabKernelWorkbench(FreeCADGui.Workbench):
-    """FabKernel: print-in-place joints and their attachment to parts; castability, making shapes castable, two-piece molds."""
+    """FabKernel: print-in-place joints and their attachment to parts; castability, making shapes castable, two-piece molds; rib reinforcement of shells."""
 
     MenuText = "FabKernel"
     ToolTip = (
         "Print-in-place joints (hinge, ball and socket, slider) as parametric features, "
         "joined to your parts with the printer's clearance (mm); castability analysis of meshes "
-        "and solids for two-piece molds, their deformation until they are castable, and the two-piece mold boxes themselves"
+        "and solids for two-piece molds, their deformation until they are castable, and the two-piece mold boxes themselves; shells reinforced with stress-optimal ribs"
     )
 
     def __init__(self):
@@ -29,13 +29,14 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
         from fabkernel_freecad import environment
 
         environment.check_kernel()  # before the Gui modules, which import the kernel: says how to install it
-        from fabkernel_freecad import castability_gui, castable_gui, commands_gui, joint_gui, mold_box_gui
+        from fabkernel_freecad import castability_gui, castable_gui, commands_gui, joint_gui, mold_box_gui, shell_ribs_gui
 
         joint_gui.register_commands()
         commands_gui.register_commands()
         castability_gui.register_commands()
         mold_box_gui.register_commands()
         castable_gui.register_commands()
+        shell_ribs_gui.register_commands()
         commands = [
             "FabKernel_Hinge",
             "FabKernel_BallSocket",
@@ -51,6 +52,8 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
             "FabKernel_AnalyzeCastability",
             "FabKernel_TwoPieceMold",
             "FabKernel_MakeCastable",
+            "Separator",
+            "FabKernel_ReinforceShell",
         ]
         self.appendToolbar("FabKernel", commands)
         self.appendMenu("FabKernel", commands)

@@ -33,7 +33,7 @@ from kernel.castability_search import best_state
 from kernel.castable_job import deform_to_castable, write_displacement_picture
 from kernel.cli_ribs import add_ribs_parser
 from kernel.deform import DeformSettings
-from kernel.demo import format_mold, format_table, run_demo, run_mold_demo
+from kernel.demo import format_mold, format_ribs, format_table, run_demo, run_mold_demo, run_ribs_demo
 from kernel.demolding import mold_demolding
 from kernel.export import atomic_write
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
@@ -230,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mold_parser(commands)
     _add_castable_parser(commands)
     add_ribs_parser(commands, _number, _report_progress)
-    demo = commands.add_parser("demo", help="write every joint in every format and the sample figurine's mold, and print their figures")
+    demo = commands.add_parser("demo", help="write every joint in every format, the sample figurine's mold and the optimized shelf, and print their figures")
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)
     return parser
@@ -348,11 +348,14 @@ def _report_progress(done: int, total: int, message: str) -> None:
 def _run_demo(arguments: argparse.Namespace) -> int:
     rows = run_demo(arguments.output, progress=_report_progress)
     mold = run_mold_demo(arguments.output, progress=_report_progress)
-    print(f"wrote {sum(len(row.files) for row in rows) + len(mold.files)} files to {arguments.output}")
+    ribs = run_ribs_demo(arguments.output, progress=_report_progress)
+    print(f"wrote {sum(len(row.files) for row in rows) + len(mold.files) + len(ribs.files)} files to {arguments.output}")
     print(format_table(rows))
     print()
     print(format_mold(mold))
-    return 0 if mold.demolding_clear else EXIT_FAILURE
+    print()
+    print(format_ribs(ribs))
+    return 0 if mold.demolding_clear and ribs.largest_stress_ratio <= 1 + 1e-6 else EXIT_FAILURE
 
 
 def main(argv: Sequence[str] | None = None) -> int:

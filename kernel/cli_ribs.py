@@ -18,24 +18,19 @@ Loads (``--load``, repeat to add):
   ``file:PATH``                     one "fx fy fz" line (N) per vertex
 
 It writes the solids by suffix, the field, design and volume pictures and a
-JSON report next to the first output.
+JSON report next to the first output (:mod:`kernel.rib_output`).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
-from kernel.export import atomic_write
 from kernel.mesh_io import MESH_SUFFIXES, read_surface
-from kernel.rib_brep import rib_solid_brep, write_step
-from kernel.rib_mesh import rib_solid_mesh
+from kernel.rib_output import SOLID_SUFFIXES, write_reinforcement
 from kernel.shell_cells import CellSettings
-from kernel.shell_plots import write_design_plots
 from kernel.shell_problem import (
     Material,
     ShellProblem,
@@ -46,9 +41,6 @@ from kernel.shell_problem import (
     vertices_near_plane,
 )
 from kernel.shell_reinforce import reinforce
-
-SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
-
 
 def add_ribs_parser(commands, number, report_progress) -> None:
     """Add ``ribs`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float."""
@@ -163,12 +155,7 @@ def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
     problem = problem_from_arguments(arguments)
     result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=report_progress)
     design = result.design
-    written = [path for path in _write_solids(result, outputs, arguments.min_feature)]
-    stem = outputs[0].with_suffix("")
-    written += write_design_plots(stem.parent, stem.name, design, result.cross_field, (problem.vertices, problem.faces))
-    report = ribs_report(result)
-    report_path = stem.parent / f"{stem.name}_report.json"
-    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
+    written, report = write_reinforcement(result, outputs, arguments.min_feature)
     print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell; largest stress "
           f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
     if design.overloaded:
@@ -177,42 +164,3 @@ def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
     for path in written:
         print(path)
     return 0
-
-
-def _write_solids(result, outputs: list[Path], min_feature: float) -> list[Path]:
-    """Write the B-rep (STEP) and mesh (STL, 3MF) solids the outputs ask for; the paths written."""
-    written, mesh, brep = [], None, None
-    for path in outputs:
-        if path.suffix.lower() in (".step", ".stp"):
-            brep = brep or rib_solid_brep(result.problem, result.network, result.design, min_feature=min_feature)
-            written.append(write_step(brep, path))
-        else:
-            mesh = mesh or rib_solid_mesh(result.problem, result.network, result.design, min_feature=min_feature)
-            written.append(_write_mesh(mesh, path))
-    return written
-
-
-def _write_mesh(mesh, path: Path) -> Path:
-    """Write a :class:`kernel.rib_mesh.RibMesh` as STL or 3MF, atomically."""
-    solid = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-    return atomic_write(path, lambda temporary: solid.export(temporary, file_type=path.suffix.lower()[1:]))
-
-
-def ribs_report(result) -> dict:
-    """The JSON report of a :class:`kernel.shell_reinforce.Reinforcement`."""
-    design, network, problem = result.design, result.network, result.problem
-    return {
-        "triangles": len(problem.faces),
-        "shell_thickness_mm": problem.shell_thickness,
-        "max_thickness_mm": problem.max_thickness,
-        "cell_size_mm": problem.cell_size,
-        "rib_volume_mm3": design.volume,
-        "shell_volume_mm3": problem.shell_thickness * float(design.beams.area.sum()),
-        "largest_stress_over_allowed": design.max_stress_ratio,
-        "overloaded_blocks": design.overloaded,
-        "volume_per_iteration_mm3": design.volume_history.tolist(),
-        "network": {"cells": len(network.cell_sizes), "triangles": len(network.triangles),
-                    "streams": len(network.streams)},
-        "salient_faces": int(result.cross_field.salient.sum()),
-        "seconds": result.seconds,
-    }

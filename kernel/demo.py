@@ -9,6 +9,9 @@ Then it makes the two-piece mold of the built-in sample figurine
 (:mod:`kernel.figurine`): the optimal cut plane from the castability
 analysis, the mold box with spout, vents, slits and keys, the demolding
 proof, and the halves as STL and 3MF with the JSON report and a picture.
+
+Last, the optimized shelf of thesis ch. 3 (:func:`kernel.shell_samples.shelf`):
+its stress-optimal ribs as STEP, STL and 3MF with the pictures and report.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ from kernel.joint_output import write_joint
 from kernel.joints import BallSocket, Hinge, Motion, Slider
 from kernel.mold_box import MoldBox, build_mold
 from kernel.mold_output import mold_report, write_mold
+from kernel.rib_output import write_reinforcement
+from kernel.shell_reinforce import reinforce
+from kernel.shell_samples import shelf
 
 Progress = Callable[[int, int, str], None]
 """``progress(done, total, message)``: called before each step of a long job."""
@@ -133,4 +139,38 @@ def format_mold(demo: MoldDemo) -> str:
     return (f"figurine mold: energy {demo.energy:.3g}, block {size} mm, halves {demo.volume_half_1:.0f} + {demo.volume_half_2:.0f} mm3, "
             f"cavity {demo.cavity_volume:.0f} mm3, minimum wall {demo.minimum_wall:.2f} mm, "
             f"demolding proof {'clear' if demo.demolding_clear else 'FAILED'}\n"
+            f"files: {' '.join(path.name for path in demo.files)}")
+
+
+@dataclass(frozen=True)
+class RibsDemo:
+    """Figures of the demonstrated shelf reinforcement (mm^3, seconds) and its files."""
+
+    rib_volume: float
+    shell_volume: float
+    brep_volume: float
+    mesh_volume: float
+    largest_stress_ratio: float
+    cells: int
+    seconds: float
+    files: tuple[Path, ...]
+
+
+def run_ribs_demo(out_dir: Path, progress: Progress | None = None) -> RibsDemo:
+    """Reinforce the sample shelf and write its solids, pictures and report into ``out_dir`` (created if missing)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = reinforce(shelf(), progress=progress)
+    outputs = [out_dir / f"shelf_ribs{suffix}" for suffix in (".step", ".stl", ".3mf")]
+    files, report = write_reinforcement(result, outputs)
+    return RibsDemo(report["rib_volume_mm3"], report["shell_volume_mm3"], report["brep_volume_mm3"],
+                    report["mesh_volume_mm3"], report["largest_stress_over_allowed"], report["network"]["cells"],
+                    result.total_seconds, tuple(files))
+
+
+def format_ribs(demo: RibsDemo) -> str:
+    """Two plain-text lines about the demonstrated shelf."""
+    return (f"shelf ribs: {demo.rib_volume:.0f} mm3 of ribs on a {demo.shell_volume:.0f} mm3 shell, {demo.cells} cells, "
+            f"largest stress {demo.largest_stress_ratio:.4f} of the allowed; solids {demo.brep_volume:.0f} mm3 (STEP), "
+            f"{demo.mesh_volume:.0f} mm3 (mesh); optimized in {demo.seconds:.1f} s\n"
             f"files: {' '.join(path.name for path in demo.files)}")

@@ -104,7 +104,7 @@ def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, 
         for suffix in (".step", ".brep", ".stl", "_A.stl", "_B.stl", ".scad"):
             assert f"{joint}{suffix}" in names
     output = capsys.readouterr().out
-    table, mold = output.split("\n\n")
+    table, mold, ribs = output.split("\n\n")
     table = table.splitlines()
     assert table[1].split()[:2] == ["joint", "volume"]
     rows = {line.split()[0]: line.split() for line in table[2:]}
@@ -114,6 +114,10 @@ def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, 
         assert float(row[3]) >= 0.3 - 1e-6  # measured clearance of the demo joints, c = 0.3
     assert "figurine mold: energy 0," in mold and "demolding proof clear" in mold
     for name in ("figurine.stl", "figurine_half_1.stl", "figurine_half_2.3mf", "figurine_mold.json", "figurine_mold.png"):
+        assert name in names
+    assert ribs.startswith("shelf ribs: ")
+    assert float(ribs.split("largest stress ")[1].split()[0]) <= 1 + 1e-6
+    for name in ("shelf_ribs.step", "shelf_ribs.stl", "shelf_ribs.3mf", "shelf_ribs_design.png", "shelf_ribs_report.json"):
         assert name in names
 
 

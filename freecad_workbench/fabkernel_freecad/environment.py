@@ -16,6 +16,7 @@ dependencies the Addon Manager installs), only the checkout is added.
 
 from __future__ import annotations
 
+import ctypes
 import os
 import site
 import sys
@@ -54,6 +55,7 @@ def activate() -> Path | None:
     found = next((folder for folder in map(site_packages, _candidate_environments()) if folder), None)
     before = list(sys.path)
     if found is not None:
+        preload_bundled_tbb(found)
         site.addsitedir(str(found))
     if (CHECKOUT_DIR / "kernel" / "__init__.py").is_file() and str(CHECKOUT_DIR) not in sys.path:
         sys.path.append(str(CHECKOUT_DIR))
@@ -64,6 +66,19 @@ def activate() -> Path | None:
         sys.path.remove(entry)
     sys.path[0:0] = added
     return found
+
+
+def preload_bundled_tbb(found: Path) -> None:
+    """Load adobe-lagrange's own TBB before FreeCAD's OCCT loads Debian's older one.
+
+    Once Debian's libtbb12 is in the process (``import Part`` loads it),
+    lagrange, which the rib cross-field needs, can't be imported: it needs
+    newer TBB symbols. TBB keeps its old symbols, so OCCT runs on the newer
+    library. Init.py calls :func:`activate` before anything imports Part.
+    """
+    bundled = found / "lagrange" / "libtbb.so.12"
+    if bundled.is_file():
+        ctypes.CDLL(str(bundled), mode=ctypes.RTLD_GLOBAL)
 
 
 def check_kernel() -> None:

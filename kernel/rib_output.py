@@ -1,0 +1,86 @@
+"""Writing a rib reinforcement: its solids (STEP, STL, 3MF), pictures and JSON report.
+
+Shared by ``fabkernel ribs`` and ``fabkernel demo``: the B-rep solid
+(:mod:`kernel.rib_brep`) goes to STEP, the mesh solid (:mod:`kernel.rib_mesh`)
+to STL and 3MF, each built once however many files ask for it; the pictures
+of :mod:`kernel.shell_plots` and the report go next to the first file.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import trimesh
+
+from kernel.export import atomic_write
+from kernel.rib_brep import rib_solid_brep, write_step
+from kernel.rib_mesh import rib_solid_mesh
+from kernel.shell_plots import write_design_plots
+
+SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
+
+
+def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0) -> tuple[list[Path], dict]:
+    """Write the solids ``outputs`` name (by suffix), the pictures and ``<first stem>_report.json``.
+
+    Parameters
+    ----------
+    result : kernel.shell_reinforce.Reinforcement
+    outputs : list of Path
+        ``.step``/``.stp``, ``.stl`` or ``.3mf`` files; their folders must exist.
+    min_feature : float, mm
+        Smallest wall of the solids (:func:`kernel.rib_streams.rib_streams`).
+
+    Returns
+    -------
+    The paths written, and the report (also written).
+    """
+    problem = result.problem
+    written, solids = [], {}
+    for path in outputs:
+        if path.suffix.lower() in (".step", ".stp"):
+            solids.setdefault("brep", rib_solid_brep(problem, result.network, result.design, min_feature=min_feature))
+            written.append(write_step(solids["brep"], path))
+        else:
+            solids.setdefault("mesh", rib_solid_mesh(problem, result.network, result.design, min_feature=min_feature))
+            written.append(_write_mesh(solids["mesh"], path))
+    stem = outputs[0].with_suffix("")
+    written += write_design_plots(stem.parent, stem.name, result.design, result.cross_field,
+                                  (problem.vertices, problem.faces))
+    report = ribs_report(result, solids)
+    report_path = stem.parent / f"{stem.name}_report.json"
+    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
+    return written, report
+
+
+def _write_mesh(mesh, path: Path) -> Path:
+    """Write a :class:`kernel.rib_mesh.RibMesh` as STL or 3MF, atomically."""
+    solid = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    return atomic_write(path, lambda temporary: solid.export(temporary, file_type=path.suffix.lower()[1:]))
+
+
+def ribs_report(result, solids: dict | None = None) -> dict:
+    """The JSON report of a :class:`kernel.shell_reinforce.Reinforcement` and the solids built from it."""
+    design, network, problem = result.design, result.network, result.problem
+    report = {
+        "triangles": len(problem.faces),
+        "shell_thickness_mm": problem.shell_thickness,
+        "max_thickness_mm": problem.max_thickness,
+        "min_thickness_mm": problem.min_thickness,
+        "cell_size_mm": problem.cell_size,
+        "youngs_modulus_mpa": problem.material.youngs_modulus,
+        "allowed_stress_mpa": problem.material.allowed_stress,
+        "rib_volume_mm3": design.volume,
+        "shell_volume_mm3": problem.shell_thickness * float(design.beams.area.sum()),
+        "largest_stress_over_allowed": design.max_stress_ratio,
+        "overloaded_blocks": design.overloaded,
+        "volume_per_iteration_mm3": design.volume_history.tolist(),
+        "network": {"cells": len(network.cell_sizes), "triangles": len(network.triangles),
+                    "streams": len(network.streams)},
+        "salient_faces": int(result.cross_field.salient.sum()),
+        "seconds": result.seconds,
+    }
+    for kind, solid in (solids or {}).items():
+        report[f"{kind}_volume_mm3"] = float(solid.volume)
+    return report
