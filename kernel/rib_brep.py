@@ -28,14 +28,22 @@ Pieces
   chords, so that the two solids are the same; the rib starts ``overlap``
   below the shell's top so that the fuse joins it, and that part adds no volume.
 
-All pieces are fused by **one** batched boolean (``BRepAlgoAPI_Fuse`` with the
-slab or first rib as argument and every other piece as a tool, run in
-parallel), not a loop of pairwise fuses: a loop re-intersects the growing
-result with each new piece, a known OCCT slowdown (CadQuery issues #183,
-#374; :func:`fuse_one_by_one` is that loop, kept as the reference the tests
-and the benchmark compare with; on the shelf it takes 3 times as long). The
+The ribs are fused by **one** batched boolean (``BRepAlgoAPI_Fuse`` with the
+first rib as argument and every other rib as a tool, run in parallel), not
+a loop of pairwise fuses: a loop re-intersects the growing result with each
+new piece, a known OCCT slowdown (CadQuery issues #183, #374;
+:func:`fuse_one_by_one` is that loop, kept as the reference the tests and
+the benchmark compare with; on the shelf it takes 3 times as long). The
 pieces overlap (ribs cross at vertices and sink into the slab), so BOPAlgo's
 glue option, which assumes pieces that only touch, does not apply. The
+ribs' union is then fused with the slab by a second boolean. Measured on
+the full shelf (67 ribs): one batched fuse of the slab with all the ribs
+gives a valid single solid of 437 mm^3 where slab and ribs make 1,953 mm^3
+(OCCT drops the slab without an error), while ribs first, then the slab,
+gives the right solid in about the same time. Since OCCT can fail silently,
+the result is checked against inclusion-exclusion,
+``V = V_slab + V_ribs - V(slab common ribs)`` (:func:`fuse_with_slab`), and
+when that fails the pieces are fused one by one and checked again. The
 result's same-domain faces are unified and it is checked: valid
 (``BRepCheck_Analyzer``) and one solid.
 
@@ -82,7 +90,7 @@ from pathlib import Path
 import build123d as bd
 import numpy as np
 import trimesh
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import (
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakePolygon,
@@ -133,17 +141,23 @@ class RibBrepTolerances:
         Relative agreement required between the volume of a STEP file read
         back and the solid's (STEP carries 15 significant digits; the re-read
         volume agrees to about 1e-12).
+    fuse_volume : float
+        Relative agreement required between the fused solid's volume and
+        ``V_slab + V_ribs - V(slab common ribs)`` (:func:`fuse_with_slab`); the
+        planar solids' volumes are exact to rounding, and a lost piece is
+        many per cent.
     """
 
     sections: RibMeshTolerances = RIB_MESH_TOLERANCES
     planarity: float = 1e-7
     sewing: float = TOLERANCES.distance
     volume: float = 1e-6
+    fuse_volume: float = 1e-6
 
     def __post_init__(self):
         if not isinstance(self.sections, RibMeshTolerances):
             raise TypeError(f"sections: {self.sections!r}, must be a RibMeshTolerances")
-        for name in ("planarity", "sewing", "volume"):
+        for name in ("planarity", "sewing", "volume", "fuse_volume"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name}: {value!r}, must be positive")
@@ -199,7 +213,8 @@ class RibBrep:
         ``volume - shell_volume``: the material the ribs add.
     seconds : dict[str, float]
         Wall time of "pieces" (building and sewing the slab and the ribs),
-        "fuse" (the one batched boolean) and "finish" (unifying faces, the
+        "fuse" (the batched fuse of the ribs, then the slab, and the volume
+        check of :func:`fuse_with_slab`) and "finish" (unifying faces, the
         checks).
     streams : list of RibStream
         The ribs that were built.
@@ -577,6 +592,62 @@ def fuse_one_by_one(solids: list[bd.Solid], what: str = "rib solid") -> TopoDS_S
     return result
 
 
+def _volume(shape: TopoDS_Shape) -> float:
+    """mm^3 of an OCCT shape (0 for an empty one)."""
+    return float(bd.Shape.cast(shape).volume) if not shape.IsNull() else 0.0
+
+
+def _pairwise(first: TopoDS_Shape, second: TopoDS_Shape, operation, what: str) -> TopoDS_Shape:
+    """``operation(first, second)`` (a BRepAlgoAPI boolean class), its failures as GeometryError."""
+    try:
+        boolean = operation(first, second)
+    except Exception as err:  # OCP raises Standard_Failure subclasses
+        raise GeometryError(f"{what}: a boolean failed ({err})") from err
+    if not boolean.IsDone():
+        raise GeometryError(f"{what}: OCCT could not complete a boolean")
+    return boolean.Shape()
+
+
+def fuse_with_slab(shell: bd.Solid | None, ribs: list[bd.Solid], tolerance: float,
+                   what: str = "rib solid") -> TopoDS_Shape:
+    """The ribs fused by :func:`fuse_batched`, then with the slab; checked by inclusion-exclusion.
+
+    The result's volume must equal ``V_slab + V_ribs - V(slab common ribs)``
+    within ``tolerance`` (relative), else every piece is fused one by one
+    (:func:`fuse_one_by_one`) and checked the same way: OCCT's fuse can
+    return a valid solid that lost a piece (see the module notes).
+
+    Parameters
+    ----------
+    shell : build123d.Solid or None
+        The slab; None fuses the ribs only (no check is possible then beyond
+        :func:`finish`'s).
+    ribs : list of build123d.Solid
+    tolerance : float
+        Relative volume agreement required.
+
+    Raises
+    ------
+    GeometryError
+        When there is nothing to fuse, OCCT fails, or neither way passes the check.
+    """
+    if shell is None:
+        return fuse_batched(ribs, what)
+    if not ribs:
+        return shell.wrapped
+    rib_union = fuse_batched(ribs, what)
+    expected = float(shell.volume) + _volume(rib_union) - _volume(
+        _pairwise(shell.wrapped, rib_union, BRepAlgoAPI_Common, what))
+    fused = _pairwise(shell.wrapped, rib_union, BRepAlgoAPI_Fuse, what)
+    if abs(_volume(fused) - expected) <= tolerance * expected:
+        return fused
+    fused = fuse_one_by_one([shell, *ribs], what)
+    if abs(_volume(fused) - expected) <= tolerance * expected:
+        return fused
+    raise GeometryError(f"{what}: OCCT's fuse gives {_volume(fused):.6g} mm^3 where slab and ribs make "
+                        f"{expected:.6g} mm^3; try another cell size or min_feature")
+
+
 def finish(fused: TopoDS_Shape, what: str = "rib solid") -> bd.Solid:
     """The fused pieces with their same-domain faces unified, checked: one valid solid.
 
@@ -684,7 +755,7 @@ def rib_solid_brep_from_streams(network, shell_thickness: float, ribs: list[RibS
     start = time.perf_counter()
     pieces = rib_brep_pieces(network, shell_thickness, ribs, tolerances=tolerances)
     built = time.perf_counter()
-    fused = fuse_batched(pieces.solids)
+    fused = fuse_with_slab(pieces.shell, pieces.ribs, tolerances.fuse_volume)
     joined = time.perf_counter()
     solid = finish(fused)
     done = time.perf_counter()

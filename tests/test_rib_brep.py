@@ -23,6 +23,7 @@ from kernel.rib_brep import (
     finish,
     fuse_batched,
     fuse_one_by_one,
+    fuse_with_slab,
     rib_brep_pieces,
     rib_solid_brep,
     rib_solid_brep_from_streams,
@@ -172,11 +173,28 @@ def test_batched_fuse_equals_a_loop_of_fuses(shelf):
     streams = rib_streams(network, design)
     chosen = [rib for rib in streams if not rib.diagonal][:6] + [rib for rib in streams if rib.diagonal][:6]
     pieces = rib_brep_pieces(network, problem.shell_thickness, chosen)
-    batched = finish(fuse_batched(pieces.solids))
+    batched = finish(fuse_with_slab(pieces.shell, pieces.ribs, 1e-6))
     looped = finish(fuse_one_by_one(pieces.solids))
-    assert is_valid(batched) and is_valid(looped)
+    ribs_only = finish(fuse_batched(pieces.ribs[:6]))
+    assert is_valid(batched) and is_valid(looped) and is_valid(ribs_only)
     assert batched.volume == pytest.approx(looped.volume, rel=1e-9)
     assert pieces.shell_volume < batched.volume < sum(solid.volume for solid in pieces.solids)
+
+
+def test_full_shelf_keeps_its_slab_and_matches_the_mesh():
+    """The thesis-size shelf (67 ribs), where one fuse of the slab with all the ribs at once lost the slab.
+
+    The B-rep must hold the slab and the ribs (inclusion-exclusion of the
+    pieces) and agree with the manifold3d union of the same sections to 1 %.
+    """
+    problem = shell_samples.shelf()
+    result = reinforce(problem)
+    brep = rib_solid_brep(problem, result.network, result.design)
+    mesh = rib_solid_mesh(problem, result.network, result.design)
+    assert is_valid(brep.solid) and len(brep.solid.solids()) == 1
+    assert brep.shell_volume == pytest.approx(SHELF_LENGTH * SHELF_WIDTH * 0.5, rel=1e-9)
+    assert brep.volume > brep.shell_volume + 0.9 * result.design.volume
+    assert brep.volume == pytest.approx(mesh.volume, rel=1e-2)
 
 
 # ---------------------------------------------------------------------------
