@@ -111,7 +111,14 @@ from kernel.booleans import GeometryError
 from kernel.export import ExportError, read_step_bodies
 from kernel.export import write_step as write_step_bodies
 # The mesh's own section code, so that the B-rep and the mesh are the same solid (see the module notes).
-from kernel.rib_mesh import RIB_MESH_TOLERANCES, RibMeshTolerances, _corners, _sections, _split_counts, _unflipped
+from kernel.rib_mesh import (
+    RIB_MESH_TOLERANCES,
+    RibMeshTolerances,
+    rib_sections,
+    section_corners,
+    split_counts,
+    unflipped_scale,
+)
 from kernel.rib_streams import RibStream, rib_streams
 from kernel.shell_problem import ShellProblem
 from kernel.tolerances import TOLERANCES
@@ -492,12 +499,12 @@ def rib_stream_breps(ribs: list[RibStream], shell_thickness: float, *, network=N
     sections_tolerances = tolerances.sections
     bottom = shell_thickness - min(sections_tolerances.shell_overlap, shell_thickness / 2)
     solids, clamped = [], 0
-    for index, (rib, counts) in enumerate(zip(ribs, _split_counts(ribs, None, sections_tolerances))):
+    for index, (rib, counts) in enumerate(zip(ribs, split_counts(ribs, None, sections_tolerances))):
         what = f"rib {index} ({'diagonal' if rib.diagonal else 'stream'} of {rib.segment_count} edges)"
-        sections = _sections(rib, counts, None, (bottom, shell_thickness), sections_tolerances)
-        scale = _unflipped(sections, bottom, sections_tolerances, what)
+        sections = rib_sections(rib, counts, None, (bottom, shell_thickness), sections_tolerances)
+        scale = unflipped_scale(sections, bottom, sections_tolerances, what)
         clamped += int(np.sum(scale < 1))
-        corners = _corners(sections, bottom, scale)
+        corners = section_corners(sections, bottom, scale)
         if not rib.closed:
             for end, inner, vertex in ((0, 1, rib.points[0]), (len(corners) - 1, len(corners) - 2, rib.points[-1])):
                 wall = walls.get(tuple(np.asarray(vertex, dtype=float).tolist()))

@@ -375,7 +375,7 @@ def _boundary_edges(faces: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class _Sections:
+class RibSections:
     """A rib's sections after splitting its edges (internal); arrays of K sections.
 
     A corner of section k is ``centers[k] + scale * lateral[k] + height * vertical[k]``.
@@ -391,7 +391,7 @@ class _Sections:
     closed: bool
 
 
-def _split_counts(ribs: list[RibStream], surface: _Surface | None, tolerances: RibMeshTolerances) -> list[np.ndarray]:
+def split_counts(ribs: list[RibStream], surface: _Surface | None, tolerances: RibMeshTolerances) -> list[np.ndarray]:
     """Parts per edge of each rib, from how far its chord's midpoint stands off the surface."""
     if not ribs:
         return []
@@ -422,8 +422,8 @@ def _thickness_ratio(rib: RibStream, tolerances: RibMeshTolerances) -> np.ndarra
     return np.maximum(first, last) / np.minimum(first, last)
 
 
-def _sections(rib: RibStream, counts: np.ndarray, surface: _Surface | None, heights: tuple[float, float],
-              tolerances: RibMeshTolerances) -> _Sections:
+def rib_sections(rib: RibStream, counts: np.ndarray, surface: _Surface | None, heights: tuple[float, float],
+                 tolerances: RibMeshTolerances) -> RibSections:
     """The rib's sections at its vertices and at its edges' split points (moved onto the surface).
 
     Each section lies in the plane that bisects the centre line's turn there
@@ -485,7 +485,7 @@ def _sections(rib: RibStream, counts: np.ndarray, surface: _Surface | None, heig
     left = np.where(total > 0, left * widen, tolerances.smallest_section / 2)
     right = np.where(total > 0, right * widen, tolerances.smallest_section / 2)
     top = np.maximum(shell_top + thickness, bottom + tolerances.smallest_section)
-    return _Sections(centers, tangents, up, mitered(left[:, None] * across), mitered(-right[:, None] * across),
+    return RibSections(centers, tangents, up, mitered(left[:, None] * across), mitered(-right[:, None] * across),
                      mitered(up), top, rib.closed)
 
 
@@ -495,7 +495,7 @@ _RIGHT, _LEFT = 0, 1
 _CORNER_SIDE = np.array([_RIGHT, _LEFT, _LEFT, _RIGHT])
 
 
-def _corners(sections: _Sections, bottom: float, scale: np.ndarray) -> np.ndarray:
+def section_corners(sections: RibSections, bottom: float, scale: np.ndarray) -> np.ndarray:
     """(K, 4, 3) corners of the sections, each side's lateral extent scaled by ``scale`` (K, 2)."""
     right = sections.lateral_right * scale[:, _RIGHT, None]
     left = sections.lateral_left * scale[:, _LEFT, None]
@@ -504,7 +504,7 @@ def _corners(sections: _Sections, bottom: float, scale: np.ndarray) -> np.ndarra
     return np.stack([low + right, low + left, high + left, high + right], axis=1)
 
 
-def _unflipped(sections: _Sections, bottom: float, tolerances: RibMeshTolerances, what: str) -> np.ndarray:
+def unflipped_scale(sections: RibSections, bottom: float, tolerances: RibMeshTolerances, what: str) -> np.ndarray:
     """(K, 2) lateral scales that keep every part between its two section planes (see "Sharp turns").
 
     Part k joins sections k and k + 1. Its far section's corners must lie
@@ -518,7 +518,7 @@ def _unflipped(sections: _Sections, bottom: float, tolerances: RibMeshTolerances
     end = (start + 1) % count
     lengths = np.linalg.norm(sections.centers[end] - sections.centers[start], axis=1)
     needed = tolerances.rail_share * lengths
-    fixed = _corners(sections, bottom, np.zeros((count, 2)))
+    fixed = section_corners(sections, bottom, np.zeros((count, 2)))
     lateral = np.stack([sections.lateral_right, sections.lateral_left], axis=1)[:, _CORNER_SIDE]  # (K, 4, 3)
     scale = np.ones((count, 2))
     for section, plane, sign in ((end, start, 1.0), (start, end, -1.0)):
@@ -536,7 +536,7 @@ def _unflipped(sections: _Sections, bottom: float, tolerances: RibMeshTolerances
     return scale
 
 
-def sweep_mesh(sections: _Sections, bottom: float, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sweep_mesh(sections: RibSections, bottom: float, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(V, F)`` of a rib's sweep: (4K, 3) corners and outward triangles (quads, caps when open).
 
     Where the normals twist about an edge its quads are not planar. Opposite
@@ -547,7 +547,7 @@ def sweep_mesh(sections: _Sections, bottom: float, scale: np.ndarray) -> tuple[n
     0.3 rad folds through itself.
     """
     count = len(sections.centers)
-    vertices = _corners(sections, bottom, scale).reshape(-1, 3)
+    vertices = section_corners(sections, bottom, scale).reshape(-1, 3)
     start = np.arange(count if sections.closed else count - 1)
     end = (start + 1) % count
     faces = []
@@ -565,7 +565,7 @@ def sweep_mesh(sections: _Sections, bottom: float, scale: np.ndarray) -> tuple[n
     return vertices, np.vstack(faces).astype(np.int64)
 
 
-def _base_gap(surface: _Surface | None, sections: _Sections, corners: np.ndarray, shell_thickness: float) -> float:
+def _base_gap(surface: _Surface | None, sections: RibSections, corners: np.ndarray, shell_thickness: float) -> float:
     """Largest height of the sweep's bottom corners above the shell's top (see :class:`RibPieces`)."""
     if surface is None:
         return -math.inf
@@ -615,10 +615,10 @@ def rib_pieces(shell_vertices: np.ndarray, shell_faces: np.ndarray, shell_thickn
         outline = to_manifold(*shell_slab(shell_vertices, shell_faces, shell_thickness + 3 * margin, start=-margin),
                               "shell outline")
     solids, clamped, gap = [], 0, -math.inf
-    for index, (rib, counts) in enumerate(zip(ribs, _split_counts(ribs, surface, tolerances))):
+    for index, (rib, counts) in enumerate(zip(ribs, split_counts(ribs, surface, tolerances))):
         what = f"rib {index} ({'diagonal' if rib.diagonal else 'stream'} of {rib.segment_count} edges)"
-        sections = _sections(rib, counts, surface, (bottom, shell_thickness), tolerances)
-        scale = _unflipped(sections, bottom, tolerances, what)
+        sections = rib_sections(rib, counts, surface, (bottom, shell_thickness), tolerances)
+        scale = unflipped_scale(sections, bottom, tolerances, what)
         clamped += int(np.sum(scale < 1))
         vertices, faces = sweep_mesh(sections, bottom, scale)
         gap = max(gap, _base_gap(surface, sections, vertices.reshape(-1, 4, 3), shell_thickness))
