@@ -16,20 +16,18 @@ after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
   operation until something asks for the result);
 - B-rep over mesh, and the two volumes' agreement (target 1 %).
 
-Part 2, ``c_eq / c``. The reinforced solid (the mesh form, with the
-printer's ``--min-feature``) and a constant-thickness shell of the same
-volume on the same surface (:func:`kernel.solid_fea.equal_volume_slab`, on
-the ribs' side) are tet-meshed by fTetWild and solved by scikit-fem with
-quadratic tetrahedra (:func:`kernel.solid_fea.linear_elastic_compliance`),
-under the same supports (the solid's nodes within ``radius`` of the
-problem's supported vertices) and the same loads (the problem's vertex
-forces, spread over equal patches). Printed: both compliances ``c = f.u``,
-``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon 18.6, bowl 4.44, leaf 1.11,
-vase 1.95), the DOF counts and times. Targets: at least 3 for the shelf, at
-least 1 for every sample. Without ``--fea`` only the shelf is solved.
+Part 2, ``c_eq / c`` (:func:`kernel.rib_fea.compliance_comparison`): the
+reinforced solid (the mesh form, its ribs raised to the printer's
+``--min-feature``) and a constant-thickness shell of the same volume on the
+same surface, tet-meshed by fTetWild and solved by scikit-fem with
+quadratic tetrahedra under the same supports and loads. Printed: both
+compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
+18.6, bowl 4.44, leaf 1.11, vase 1.95), the DOF counts and times. Targets:
+at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
+only the shelf is solved.
 
     .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever] [--edge MM] [--min-feature MM]
-    .venv/bin/python benchmarks/shell_ribs.py --no-fea
+    .venv/bin/python benchmarks/shell_ribs.py --no-fea | --fea-only
 """
 
 from __future__ import annotations
@@ -37,22 +35,18 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
 from kernel import shell_samples
 from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_one_by_one, fuse_with_slab, rib_brep_pieces
-from kernel.rib_mesh import fuse, rib_pieces, rib_solid_mesh
+from kernel.rib_fea import compliance_comparison
+from kernel.rib_mesh import fuse, rib_pieces
 from kernel.rib_streams import rib_streams
 from kernel.shell_reinforce import reinforce
-from kernel.solid_fea import equal_volume_slab, linear_elastic_compliance
 
 SAMPLES = {"shelf": shell_samples.shelf, "cantilever": shell_samples.cantilever_plate,
            "bowl": shell_samples.bowl, "pipe": shell_samples.pipe}
 CONSTRUCTION_SAMPLES = ("shelf", "bowl")
 TABLE_3_2 = {"shelf": 7.252, "bowl": 4.437}
 """Thesis Table 3.2's c_eq / c for the models we have samples of."""
-POISSON_RATIO = 0.35
-"""PLA's, about."""
 MIN_FEATURE = 0.8
 """mm: the default smallest wall for the FEA: two 0.4 mm nozzle lines, and thick enough for fTetWild at edge 1 mm."""
 
@@ -101,31 +95,19 @@ def construction(name: str) -> None:
           f"(target 1 %: {'met' if agreement <= 0.01 else 'NOT met'})")
 
 
-def compliance_ratio(problem, result, edge_length: float, min_feature: float):
-    """(c_eq / c, the reinforced solid's FeaResult, the plain shell's FeaResult)."""
-    solid = rib_solid_mesh(problem, result.network, result.design, min_feature=min_feature)
-    slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
-    supported = problem.vertices[problem.supports]
-    radius = 0.5 * edge_length + problem.shell_thickness
-    loaded = np.flatnonzero(np.any(problem.free_loads != 0, axis=1))
-    loads = (problem.vertices[loaded], problem.free_loads[loaded])
-    common = dict(fixed=(supported, radius), loads=loads, youngs_modulus=problem.material.youngs_modulus,
-                  poisson_ratio=POISSON_RATIO, edge_length=edge_length, load_radius=edge_length)
-    ours = linear_elastic_compliance(solid.vertices, solid.faces, **common)
-    plain = linear_elastic_compliance(slab_vertices, slab_faces, **common)
-    return plain.compliance / ours.compliance, ours, plain
-
-
 def fea(name: str, edge_length: float, min_feature: float) -> None:
     """Solve one sample and its equal-volume plain shell; print c_eq / c beside Table 3.2."""
     problem = SAMPLES[name]()
     start = time.perf_counter()
     result = reinforce(problem)
-    ratio, ours, plain = compliance_ratio(problem, result, edge_length, min_feature)
+    comparison = compliance_comparison(problem, result.network, result.design, edge_length=edge_length,
+                                       min_feature=min_feature)
+    ours, plain, ratio = comparison.ribs, comparison.plain, comparison.ratio
     target = 3.0 if name == "shelf" else 1.0
     paper = f"Table 3.2: {TABLE_3_2[name]:.2f}" if name in TABLE_3_2 else "not in Table 3.2"
     print(f"  {name}: ribs {result.design.volume:.0f} mm^3 on a {problem.shell_thickness:g} mm shell, min feature "
-          f"{min_feature:g} mm; solid {ours.volume:.0f} mm^3, plain shell {plain.volume:.0f} mm^3 (tet volumes)")
+          f"{min_feature:g} mm; solid {comparison.solid_volume:.0f} mm^3 (tet meshes: ours {ours.volume:.0f}, "
+          f"plain {plain.volume:.0f} mm^3)")
     print(f"    compliance ours {ours.compliance:.4g} N mm ({ours.dof_count} DOF), plain {plain.compliance:.4g} N mm "
           f"({plain.dof_count} DOF); c_eq / c = {ratio:.2f} ({paper}; target >= {target:g}: "
           f"{'met' if ratio >= target else 'NOT met'}); {time.perf_counter() - start:.0f} s")
@@ -136,13 +118,15 @@ def main() -> None:
     parser.add_argument("--fea", nargs="+", default=["shelf"], choices=sorted(SAMPLES),
                         help="samples for the FEA comparison (default: the shelf)")
     parser.add_argument("--no-fea", action="store_true", help="only time the construction")
+    parser.add_argument("--fea-only", action="store_true", help="only the FEA comparison")
     parser.add_argument("--edge", type=float, default=1.0, help="tet edge length, mm (default 1)")
     parser.add_argument("--min-feature", type=float, default=MIN_FEATURE,
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
     arguments = parser.parse_args()
-    print("construction (the same pieces fused batched and one by one):")
-    for name in CONSTRUCTION_SAMPLES:
-        construction(name)
+    if not arguments.fea_only:
+        print("construction (the same pieces fused batched and one by one):")
+        for name in CONSTRUCTION_SAMPLES:
+            construction(name)
     if arguments.no_fea:
         return
     print(f"c_eq / c by fTetWild + scikit-fem P2 tetrahedra, edge {arguments.edge:g} mm:")

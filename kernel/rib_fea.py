@@ -1,0 +1,98 @@
+"""Thesis 003 Table 3.2's measure of a rib reinforcement: ``c_eq / c`` by an independent FEA.
+
+``c`` is the compliance ``f . u`` of the reinforced solid (the mesh form of
+:func:`kernel.rib_mesh.rib_solid_mesh`) and ``c_eq`` that of a plain shell of
+the same volume on the same surface (:func:`kernel.solid_fea.equal_volume_slab`,
+thickened on the ribs' side), both tet-meshed by fTetWild and solved by
+scikit-fem (:func:`kernel.solid_fea.linear_elastic_compliance`) under the
+same supports and loads: every finite-element node within ``radius`` of a
+supported vertex of the problem is held (``radius`` = half the edge length
+plus ``h_s``, so that the slab's and the ribs' nodes on a supported edge are
+both caught), and each vertex force of the problem is spread over an equal
+patch of radius ``edge_length``. A ratio above 1 means the ribs are stiffer
+than the same material spread evenly.
+
+The optimizer's thinnest ribs can be a tenth of a millimetre wide; fTetWild
+then pinches where ribs cross (a non-manifold tet mesh after 20 minutes on
+the shelf). ``min_feature`` (mm) raises every rib to a printable wall first,
+as a printed part would be (:func:`kernel.rib_streams.rib_streams`); the
+plain shell gets the raised volume too.
+
+Units: mm, N, MPa; compliance in N mm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kernel.rib_mesh import rib_solid_mesh
+from kernel.shell_problem import ShellProblem
+from kernel.solid_fea import FeaResult, equal_volume_slab, linear_elastic_compliance
+
+POISSON_RATIO = 0.35
+"""PLA's, about (the thesis gives none)."""
+
+
+@dataclass(frozen=True)
+class ComplianceComparison:
+    """The reinforced solid against the plain shell of equal volume.
+
+    Attributes
+    ----------
+    ribs : FeaResult
+        The reinforced solid's solve.
+    plain : FeaResult
+        The equal-volume plain shell's solve.
+    solid_volume : float, mm^3
+        The reinforced solid's volume (the mesh's; the plain shell's is the same).
+    """
+
+    ribs: FeaResult
+    plain: FeaResult
+    solid_volume: float
+
+    @property
+    def ratio(self) -> float:
+        """``c_eq / c``: the plain shell's compliance over the reinforced one's."""
+        return self.plain.compliance / self.ribs.compliance
+
+
+def compliance_comparison(problem: ShellProblem, network, design, *, edge_length: float,
+                          min_feature: float = 0.0, poisson_ratio: float = POISSON_RATIO) -> ComplianceComparison:
+    """Solve the reinforced shell and its equal-volume plain shell under the problem's supports and loads.
+
+    Parameters
+    ----------
+    problem : ShellProblem
+    network, design
+        From :func:`kernel.shell_reinforce.reinforce` on ``problem``.
+    edge_length : float, mm
+        fTetWild's target edge length for both solids; also the load patches' radius.
+    min_feature : float, mm, default 0
+        Smallest rib wall (see the module notes).
+    poisson_ratio : float
+
+    Returns
+    -------
+    ComplianceComparison
+
+    Raises
+    ------
+    ValueError
+        On a bad argument, or supports that hold no node of a solid.
+    GeometryError
+        When a solid can't be built, meshed or solved.
+    """
+    solid = rib_solid_mesh(problem, network, design, min_feature=min_feature)
+    slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
+    supported = problem.vertices[problem.supports]
+    loaded = np.flatnonzero(np.any(problem.free_loads != 0, axis=1))
+    common = dict(fixed=(supported, 0.5 * edge_length + problem.shell_thickness),
+                  loads=(problem.vertices[loaded], problem.free_loads[loaded]),
+                  youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
+                  edge_length=edge_length, load_radius=edge_length)
+    ribs = linear_elastic_compliance(solid.vertices, solid.faces, **common)
+    plain = linear_elastic_compliance(slab_vertices, slab_faces, **common)
+    return ComplianceComparison(ribs, plain, solid.volume)

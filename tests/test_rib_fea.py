@@ -1,0 +1,55 @@
+"""Issue 8's coarse FEA check: the optimized shelf is stiffer than a plain shell of the same weight.
+
+The full comparison (edge 1 mm, the thesis-size shelf, beside Table 3.2's
+7.25) is ``benchmarks/shell_ribs.py``; this is the same solve at half the
+triangle count and twice the tet edge (about 60k DOF).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skfem", reason="the finite-element check needs scikit-fem (pip install 'scikit-fem>=12')")
+
+from kernel import shell_samples  # noqa: E402
+from kernel.rib_fea import compliance_comparison  # noqa: E402
+from kernel.shell_reinforce import reinforce  # noqa: E402
+
+EDGE = 2.0
+"""mm: tet edge length (quadratic tetrahedra need no two layers through a wall; see kernel.solid_fea)."""
+MIN_FEATURE = 1.0
+"""mm: ribs raised to a printable wall, so fTetWild meshes them cleanly at this edge."""
+TET_VOLUME_SHARE = 0.03
+"""fTetWild's envelope is 1/50 of the edge: each tet mesh holds its solid's volume to a few per cent."""
+
+
+@pytest.fixture(scope="module")
+def shelf_comparison():
+    problem = shell_samples.shelf(resolution=0.5)
+    result = reinforce(problem)
+    return problem, compliance_comparison(problem, result.network, result.design, edge_length=EDGE,
+                                          min_feature=MIN_FEATURE)
+
+
+def test_shelf_ribs_are_stiffer_than_the_plain_shell_of_equal_weight(shelf_comparison):
+    _, comparison = shelf_comparison
+    assert comparison.ratio > 1.0
+    assert comparison.ribs.compliance > 0 and comparison.plain.compliance > 0
+
+
+def test_both_solids_are_meshed_at_the_same_volume(shelf_comparison):
+    _, comparison = shelf_comparison
+    assert comparison.ribs.volume == pytest.approx(comparison.solid_volume, rel=TET_VOLUME_SHARE)
+    assert comparison.plain.volume == pytest.approx(comparison.solid_volume, rel=TET_VOLUME_SHARE)
+
+
+def test_compliance_is_the_work_of_the_problems_loads(shelf_comparison):
+    """c = f . u over the shelf's own vertex loads, both solids held at their ends and sagging under them."""
+    problem, comparison = shelf_comparison
+    forces = problem.free_loads[np.any(problem.free_loads != 0, axis=1)]
+    for solve in (comparison.ribs, comparison.plain):
+        assert solve.fixed_node_count > 0
+        assert len(solve.load_displacements) == len(forces)
+        assert solve.compliance == pytest.approx(float(np.sum(forces * solve.load_displacements)), rel=1e-9)
+        assert np.all(solve.load_displacements[:, 2] < 0)
