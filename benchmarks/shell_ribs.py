@@ -6,7 +6,7 @@ after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
 
 - the B-rep: the pieces (one sewn solid per rib and the slab), then the
   batched ``BRepAlgoAPI_Fuse`` of the ribs, the fuse with the slab and the
-  volume check (:func:`kernel.rib_brep.fuse_with_slab`), against its peer,
+  volume check (:func:`kernel.rib_brep.fuse_checked`), against its peer,
   the same pieces fused one after another (:func:`kernel.rib_brep.fuse_one_by_one`,
   the loop CadQuery #183 warns about); both are finished and checked, and
   must give the same volume;
@@ -36,7 +36,7 @@ import argparse
 import time
 
 from kernel import shell_samples
-from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_one_by_one, fuse_with_slab, rib_brep_pieces
+from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_checked, fuse_one_by_one, rib_brep_pieces
 from kernel.rib_fea import compliance_comparison
 from kernel.rib_mesh import fuse, rib_pieces
 from kernel.rib_streams import rib_streams
@@ -73,7 +73,7 @@ def construction(name: str) -> None:
     result = reinforce(problem)
     ribs = rib_streams(result.network, result.design, drop_traces=problem.shell_thickness > 0)
     brep_pieces, brep_pieces_seconds = timed(rib_brep_pieces, result.network, problem.shell_thickness, ribs)
-    batched, batched_seconds = timed(lambda: finish(fuse_with_slab(brep_pieces.shell, brep_pieces.ribs,
+    batched, batched_seconds = timed(lambda: finish(fuse_checked(brep_pieces.shell, brep_pieces.ribs,
                                                                     RIB_BREP_TOLERANCES.fuse_volume)))
     sequential, sequential_seconds = timed(lambda: finish(fuse_one_by_one(brep_pieces.solids)))
     mesh_pieces, mesh_pieces_seconds = timed(rib_pieces, problem.vertices, problem.faces, problem.shell_thickness, ribs)

@@ -41,9 +41,9 @@ the full shelf (67 ribs): one batched fuse of the slab with all the ribs
 gives a valid single solid of 437 mm^3 where slab and ribs make 1,953 mm^3
 (OCCT drops the slab without an error), while ribs first, then the slab,
 gives the right solid in about the same time. Since OCCT can fail silently,
-the result is checked against inclusion-exclusion,
-``V = V_slab + V_ribs - V(slab common ribs)`` (:func:`fuse_with_slab`), and
-when that fails the pieces are fused one by one and checked again. The
+the result's volume is checked against manifold3d's union of the pieces'
+(exact, planar) tessellations (:func:`fuse_checked`), and when that fails
+the pieces are fused one by one and checked again. The
 result's same-domain faces are unified and it is checked: valid
 (``BRepCheck_Analyzer``) and one solid.
 
@@ -90,7 +90,7 @@ from pathlib import Path
 import build123d as bd
 import numpy as np
 import trimesh
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Fuse
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import (
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakePolygon,
@@ -110,6 +110,7 @@ from scipy.spatial import cKDTree
 from kernel.booleans import GeometryError
 from kernel.export import ExportError, read_step_bodies
 from kernel.export import write_step as write_step_bodies
+from kernel.manifold_mesh import to_manifold, union
 # The mesh's own section code, so that the B-rep and the mesh are the same solid (see the module notes).
 from kernel.rib_mesh import (
     RIB_MESH_TOLERANCES,
@@ -121,6 +122,7 @@ from kernel.rib_mesh import (
 )
 from kernel.rib_streams import RibStream, rib_streams
 from kernel.shell_problem import ShellProblem
+from kernel.tessellate import solid_to_mesh
 from kernel.tolerances import TOLERANCES
 
 
@@ -150,16 +152,15 @@ class RibBrepTolerances:
         volume agrees to about 1e-12).
     fuse_volume : float
         Relative agreement required between the fused solid's volume and
-        ``V_slab + V_ribs - V(slab common ribs)`` (:func:`fuse_with_slab`); the
-        planar solids' volumes are exact to rounding, and a lost piece is
-        many per cent.
+        the mesh union of its pieces (:func:`mesh_union_volume`: 3e-15 on the
+        shelf, 7e-6 on the bowl); one lost rib of the shelf's 67 is 3e-3.
     """
 
     sections: RibMeshTolerances = RIB_MESH_TOLERANCES
     planarity: float = 1e-7
     sewing: float = TOLERANCES.distance
     volume: float = 1e-6
-    fuse_volume: float = 1e-6
+    fuse_volume: float = 1e-4
 
     def __post_init__(self):
         if not isinstance(self.sections, RibMeshTolerances):
@@ -221,7 +222,7 @@ class RibBrep:
     seconds : dict[str, float]
         Wall time of "pieces" (building and sewing the slab and the ribs),
         "fuse" (the batched fuse of the ribs, then the slab, and the volume
-        check of :func:`fuse_with_slab`) and "finish" (unifying faces, the
+        check of :func:`fuse_checked`) and "finish" (unifying faces, the
         checks).
     streams : list of RibStream
         The ribs that were built.
@@ -600,35 +601,49 @@ def fuse_one_by_one(solids: list[bd.Solid], what: str = "rib solid") -> TopoDS_S
 
 
 def _volume(shape: TopoDS_Shape) -> float:
-    """mm^3 of an OCCT shape (0 for an empty one)."""
-    return float(bd.Shape.cast(shape).volume) if not shape.IsNull() else 0.0
+    """mm^3 of an OCCT shape."""
+    return float(bd.Shape.cast(shape).volume)
 
 
-def _pairwise(first: TopoDS_Shape, second: TopoDS_Shape, operation, what: str) -> TopoDS_Shape:
-    """``operation(first, second)`` (a BRepAlgoAPI boolean class), its failures as GeometryError."""
+def mesh_union_volume(solids: list[bd.Solid]) -> float:
+    """mm^3: manifold3d's batched union of the solids' tessellations, an independent volume of their fuse.
+
+    The pieces are bounded by planar polygons, so their tessellations are
+    exact and the union's volume is the fuse's to rounding (measured: 3e-15
+    relative on the full shelf, 7e-6 on the bowl, where manifold3d merges
+    near-coincident rib corners).
+    """
+    meshes = [solid_to_mesh(solid) for solid in solids]
+    return float(union([to_manifold(mesh.vertices, mesh.faces, "rib piece") for mesh in meshes]).volume())
+
+
+def _fused_with_slab(shell: bd.Solid | None, ribs: list[bd.Solid], what: str) -> TopoDS_Shape:
+    """The ribs fused by :func:`fuse_batched`, then with the slab by one more fuse."""
+    rib_union = fuse_batched(ribs, what) if ribs else None
+    if shell is None or rib_union is None:
+        return rib_union if shell is None else shell.wrapped
     try:
-        boolean = operation(first, second)
+        fuse = BRepAlgoAPI_Fuse(shell.wrapped, rib_union)
     except Exception as err:  # OCP raises Standard_Failure subclasses
-        raise GeometryError(f"{what}: a boolean failed ({err})") from err
-    if not boolean.IsDone():
-        raise GeometryError(f"{what}: OCCT could not complete a boolean")
-    return boolean.Shape()
+        raise GeometryError(f"{what}: fusing the ribs with the slab failed ({err})") from err
+    if not fuse.IsDone():
+        raise GeometryError(f"{what}: OCCT could not fuse the ribs with the slab")
+    return fuse.Shape()
 
 
-def fuse_with_slab(shell: bd.Solid | None, ribs: list[bd.Solid], tolerance: float,
-                   what: str = "rib solid") -> TopoDS_Shape:
-    """The ribs fused by :func:`fuse_batched`, then with the slab; checked by inclusion-exclusion.
+def fuse_checked(shell: bd.Solid | None, ribs: list[bd.Solid], tolerance: float,
+                 what: str = "rib solid") -> TopoDS_Shape:
+    """The ribs fused batched, then with the slab; its volume checked against :func:`mesh_union_volume`.
 
-    The result's volume must equal ``V_slab + V_ribs - V(slab common ribs)``
-    within ``tolerance`` (relative), else every piece is fused one by one
-    (:func:`fuse_one_by_one`) and checked the same way: OCCT's fuse can
-    return a valid solid that lost a piece (see the module notes).
+    When the volumes differ by more than ``tolerance`` (relative), every
+    piece is fused one by one (:func:`fuse_one_by_one`) and checked the same
+    way: OCCT's fuse can return a valid solid that lost a piece (see the
+    module notes).
 
     Parameters
     ----------
     shell : build123d.Solid or None
-        The slab; None fuses the ribs only (no check is possible then beyond
-        :func:`finish`'s).
+        The slab, or None for ribs alone.
     ribs : list of build123d.Solid
     tolerance : float
         Relative volume agreement required.
@@ -638,20 +653,17 @@ def fuse_with_slab(shell: bd.Solid | None, ribs: list[bd.Solid], tolerance: floa
     GeometryError
         When there is nothing to fuse, OCCT fails, or neither way passes the check.
     """
-    if shell is None:
-        return fuse_batched(ribs, what)
-    if not ribs:
-        return shell.wrapped
-    rib_union = fuse_batched(ribs, what)
-    expected = float(shell.volume) + _volume(rib_union) - _volume(
-        _pairwise(shell.wrapped, rib_union, BRepAlgoAPI_Common, what))
-    fused = _pairwise(shell.wrapped, rib_union, BRepAlgoAPI_Fuse, what)
+    pieces = ([shell] if shell is not None else []) + list(ribs)
+    if not pieces:
+        raise GeometryError(f"{what}: nothing to fuse (no shell and no ribs)")
+    expected = mesh_union_volume(pieces)
+    fused = _fused_with_slab(shell, ribs, what)
     if abs(_volume(fused) - expected) <= tolerance * expected:
         return fused
-    fused = fuse_one_by_one([shell, *ribs], what)
+    fused = fuse_one_by_one(pieces, what)
     if abs(_volume(fused) - expected) <= tolerance * expected:
         return fused
-    raise GeometryError(f"{what}: OCCT's fuse gives {_volume(fused):.6g} mm^3 where slab and ribs make "
+    raise GeometryError(f"{what}: OCCT's fuse gives {_volume(fused):.6g} mm^3 where the union of its pieces is "
                         f"{expected:.6g} mm^3; try another cell size or min_feature")
 
 
@@ -762,7 +774,7 @@ def rib_solid_brep_from_streams(network, shell_thickness: float, ribs: list[RibS
     start = time.perf_counter()
     pieces = rib_brep_pieces(network, shell_thickness, ribs, tolerances=tolerances)
     built = time.perf_counter()
-    fused = fuse_with_slab(pieces.shell, pieces.ribs, tolerances.fuse_volume)
+    fused = fuse_checked(pieces.shell, pieces.ribs, tolerances.fuse_volume)
     joined = time.perf_counter()
     solid = finish(fused)
     done = time.perf_counter()

@@ -22,8 +22,9 @@ from kernel.rib_brep import (
     RibBrepTolerances,
     finish,
     fuse_batched,
+    fuse_checked,
     fuse_one_by_one,
-    fuse_with_slab,
+    mesh_union_volume,
     rib_brep_pieces,
     rib_solid_brep,
     rib_solid_brep_from_streams,
@@ -122,10 +123,12 @@ def test_crossing_ribs_count_their_crossing_once():
                        across=np.tile([-1.0, 0.0, 0.0], (2, 1)), thickness=np.full(2, 2.0),
                        width_left=np.full(2, 0.5), width_right=np.full(2, 0.5), edges=np.array([0]))
     solids, _ = rib_stream_breps([along, across], 0.0)
-    solid = finish(fuse_batched(solids))
     long_box = (40.0 + 2 * END_OVERLAP) * 0.5 * 2.0
     cross_box = (20.0 + 2 * END_OVERLAP) * 1.0 * 2.0
-    assert solid.volume == pytest.approx(long_box + cross_box - 0.5 * 1.0 * 2.0, rel=1e-9)
+    expected = long_box + cross_box - 0.5 * 1.0 * 2.0
+    assert finish(fuse_batched(solids)).volume == pytest.approx(expected, rel=1e-9)
+    assert finish(fuse_checked(None, solids, 1e-9)).volume == pytest.approx(expected, rel=1e-9)
+    assert mesh_union_volume(solids) == pytest.approx(expected, rel=1e-9)
 
 
 # ---------------------------------------------------------------------------
@@ -173,7 +176,7 @@ def test_batched_fuse_equals_a_loop_of_fuses(shelf):
     streams = rib_streams(network, design)
     chosen = [rib for rib in streams if not rib.diagonal][:6] + [rib for rib in streams if rib.diagonal][:6]
     pieces = rib_brep_pieces(network, problem.shell_thickness, chosen)
-    batched = finish(fuse_with_slab(pieces.shell, pieces.ribs, 1e-6))
+    batched = finish(fuse_checked(pieces.shell, pieces.ribs, 1e-6))
     looped = finish(fuse_one_by_one(pieces.solids))
     ribs_only = finish(fuse_batched(pieces.ribs[:6]))
     assert is_valid(batched) and is_valid(looped) and is_valid(ribs_only)
