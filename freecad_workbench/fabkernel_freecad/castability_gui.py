@@ -26,8 +26,11 @@ from PySide import QtCore, QtGui
 
 from fabkernel_freecad import castability_analysis
 from fabkernel_freecad.commands_gui import report_error, wait_cursor
-from fabkernel_freecad.joint_gui import COMPACT_MARGIN, ERROR_STYLE, icon_path
-from fabkernel_freecad.editing_gui import EditableViewProvider, single_selection
+from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel, single_selection
+from fabkernel_freecad.panel_widgets_gui import (
+    AXES, OFFSET_RANGE, VECTOR_DECIMALS, compact_form, panel_form, push_button, quantity_box, results_box, vector_row,
+)
 from fabkernel_freecad.stateless import StatelessProxy
 
 COMMAND_NAME = "FabKernel_AnalyzeCastability"
@@ -38,33 +41,26 @@ PLANE_COLOUR = (0.75, 0.75, 0.8)
 PLANE_EDGE_COLOUR = (0.35, 0.35, 0.4)
 ARROW_LINE_WIDTH = 3.0
 """Line width (pixels) of the plane's outline and the direction arrows."""
-VECTOR_RANGE = 1.0e3
-"""Largest component a vector field accepts; vectors are used as unit vectors."""
-VECTOR_DECIMALS = 4
 TOLERANCE_RANGE = (0.0, 0.99)
 """tau in [0, 1): a cosine (the kernel refuses 1 and above)."""
 TOLERANCE_STEP = 0.01
-OFFSET_RANGE = 1.0e5
-"""Largest |offset| (mm) the offset field accepts."""
 CLASS_LEGEND = (
     (castability_analysis.REMOVABLE_1, "removable towards d1"),
     (castability_analysis.REMOVABLE_2, "removable towards d2"),
     (castability_analysis.CUT_BY_PLANE, "cut by the plane"),
     (castability_analysis.VIOLATING, "violating N.d >= tau"),
 )
-AXES = ("x", "y", "z")
+RESULT_ROWS = (
+    ("Energy", "Energy E:"),
+    ("ViolatingArea", "Violating area:"),
+    ("ViolatingFaces", "Violating triangles:"),
+    ("Castable", "Castable:"),
+)
+"""(label name, row text) of the panel's "Result" box, above the legend."""
 
 
 def _hex(colour) -> str:
     return QtGui.QColor.fromRgbF(*colour[:3]).name()
-
-
-def _form_layout(box: QtGui.QGroupBox) -> QtGui.QFormLayout:
-    """A form layout for ``box`` with the joint panels' small margins: the task view is narrow."""
-    form_layout = QtGui.QFormLayout(box)
-    form_layout.setContentsMargins(COMPACT_MARGIN, 2 * COMPACT_MARGIN, COMPACT_MARGIN, COMPACT_MARGIN)
-    form_layout.setHorizontalSpacing(COMPACT_MARGIN)
-    return form_layout
 
 
 def edge_colours(shape) -> list[tuple[float, float, float]] | None:
@@ -153,8 +149,17 @@ class ViewProviderCastabilityAnalysis(EditableViewProvider):
         return True
 
 
-class ViewProviderCastabilityColours(StatelessProxy):
-    """View provider proxy of FabCastabilityColours: FreeCAD's mesh view with per-face colouring."""
+class FaceColoursViewProvider(StatelessProxy):
+    """View provider proxy of a mesh drawn by FreeCAD's mesh view with per-face colouring
+    from its ``FaceColors``; a double click opens the task panel of the object it shows.
+
+    Subclasses set :attr:`owner_property` and :attr:`edit_owner` and implement ``getIcon``.
+    """
+
+    owner_property = None
+    """Name of the mesh's link property to the object a double click edits."""
+    edit_owner = None
+    """``edit_owner(obj)``: opens the task panel of that object (a staticmethod in subclasses)."""
 
     def __init__(self, view_object):
         view_object.Proxy = self
@@ -178,14 +183,21 @@ class ViewProviderCastabilityColours(StatelessProxy):
         if property_name in ("FaceColors", "Mesh"):
             apply_face_colours(obj.ViewObject)
 
+    def doubleClicked(self, view_object):
+        owner = getattr(view_object.Object, self.owner_property)
+        if owner is not None and owner.ViewObject is not None:
+            self.edit_owner(owner)
+        return True
+
+
+class ViewProviderCastabilityColours(FaceColoursViewProvider):
+    """View provider proxy of FabCastabilityColours: a double click edits its analysis."""
+
+    owner_property = "Analysis"
+    edit_owner = staticmethod(start_editing)
+
     def getIcon(self):
         return icon_path(COMMAND_NAME)
-
-    def doubleClicked(self, view_object):
-        analysis = view_object.Object.Analysis
-        if analysis is not None and analysis.ViewObject is not None:
-            start_editing(analysis)
-        return True
 
 
 def apply_face_colours(view_object) -> None:
@@ -219,29 +231,6 @@ def attach_colours_view_provider(view_object) -> ViewProviderCastabilityColours:
     return ViewProviderCastabilityColours(view_object)
 
 
-def _vector_widget(obj, property_name: str, on_changed) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
-    """Three spin boxes (x, y, z) in a row for a vector property."""
-    row = QtGui.QWidget()
-    layout = QtGui.QHBoxLayout(row)
-    layout.setContentsMargins(0, 0, 0, 0)
-    layout.setSpacing(2)
-    boxes = []
-    value = getattr(obj, property_name)
-    for axis in AXES:
-        box = QtGui.QDoubleSpinBox()
-        box.setObjectName(f"{property_name}_{axis}")
-        box.setRange(-VECTOR_RANGE, VECTOR_RANGE)
-        box.setDecimals(VECTOR_DECIMALS)
-        box.setSingleStep(0.1)
-        box.setValue(getattr(value, axis))
-        box.setKeyboardTracking(False)
-        box.setToolTip(f"{axis} of {obj.getDocumentationOfProperty(property_name)}")
-        box.valueChanged.connect(lambda _, name=property_name: on_changed(name))
-        layout.addWidget(box)
-        boxes.append(box)
-    return row, boxes
-
-
 class ProgressBar:
     """A kernel ``progress(done, total, message)`` callback driving FreeCAD's status-bar progress."""
 
@@ -263,7 +252,7 @@ class ProgressBar:
             self.indicator = None
 
 
-class CastabilityTaskPanel:
+class CastabilityTaskPanel(TransactionTaskPanel):
     """Task panel of an analysis: plane, directions, tolerance, the searches and the results.
 
     Parameters
@@ -275,54 +264,49 @@ class CastabilityTaskPanel:
         Objects to show again on Cancel.
 
     The panel runs in the document's pending transaction (the command opens
-    "Analyze castability") and opens "Edit <label>" if there is none.
+    "Analyze castability") and opens "Edit <label>" if there is none; OK
+    commits it, Cancel aborts it
+    (:class:`~fabkernel_freecad.editing_gui.TransactionTaskPanel`).
     """
 
     def __init__(self, obj, is_new: bool, hidden_sources=()):
-        self.obj = obj
-        self.document = obj.Document
-        self.hidden_sources = list(hidden_sources)
-        if not self.document.HasPendingTransaction:
-            self.document.openTransaction(f"Edit {obj.Label}")
+        super().__init__(obj, hidden_sources)
         self.vector_boxes = {}
         self.result_labels = {}
-        self.form = QtGui.QWidget()
-        self.form.setObjectName(PANEL_NAME)
-        self.form.setWindowTitle(f"{'New' if is_new else 'Edit'} {obj.Label}")
-        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
-        layout = QtGui.QVBoxLayout(self.form)
-        layout.setContentsMargins(0, 0, 0, 0)
+        self.form, layout = panel_form(PANEL_NAME, f"{'New' if is_new else 'Edit'} {obj.Label}", icon_path(COMMAND_NAME))
         layout.addWidget(self._plane_box())
         layout.addWidget(self._directions_box())
         layout.addLayout(self._search_buttons())
         layout.addWidget(self._results_box())
-        self.error_label = QtGui.QLabel()
-        self.error_label.setObjectName("KernelError")
-        self.error_label.setWordWrap(True)
-        self.error_label.setStyleSheet(ERROR_STYLE)
         layout.addWidget(self.error_label)
         self._show_state()
 
     # --- widgets ---------------------------------------------------------------------
 
     def _add_vector(self, form_layout, label: str, property_name: str) -> None:
-        row, boxes = _vector_widget(self.obj, property_name, self._on_vector_changed)
+        value = getattr(self.obj, property_name)
+        row, boxes = vector_row(
+            property_name,
+            (value.x, value.y, value.z),
+            self.obj.getDocumentationOfProperty(property_name),
+            lambda: self._on_vector_changed(property_name),
+        )
         self.vector_boxes[property_name] = boxes
         form_layout.addRow(label, row)
 
     def _plane_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Cut plane n.x = o")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         self._add_vector(form_layout, "Normal n:", "PlaneNormal")
-        self.offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-        self.offset_box.setObjectName("PlaneOffset")
-        self.offset_box.setProperty("unit", "mm")
-        self.offset_box.setProperty("minimum", -OFFSET_RANGE)
-        self.offset_box.setProperty("maximum", OFFSET_RANGE)
-        self.offset_box.setProperty("singleStep", 1.0)
-        self.offset_box.setProperty("rawValue", self.obj.PlaneOffset.Value)
-        self.offset_box.setKeyboardTracking(False)
-        self.offset_box.setToolTip(self.obj.getDocumentationOfProperty("PlaneOffset"))
+        self.offset_box = quantity_box(
+            "PlaneOffset",
+            "mm",
+            -OFFSET_RANGE,
+            OFFSET_RANGE,
+            1.0,
+            self.obj.PlaneOffset.Value,
+            self.obj.getDocumentationOfProperty("PlaneOffset"),
+        )
         FreeCADGui.ExpressionBinding(self.offset_box).bind(self.obj, "PlaneOffset")
         self.offset_box.valueChanged.connect(lambda _: self._on_offset_changed())
         form_layout.addRow("Offset o:", self.offset_box)
@@ -330,7 +314,7 @@ class CastabilityTaskPanel:
 
     def _directions_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Removal directions")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         self._add_vector(form_layout, "d1 (n.x >= o):", "Direction1")
         self._add_vector(form_layout, "d2 (n.x < o):", "Direction2")
         self.tolerance_box = QtGui.QDoubleSpinBox()
@@ -347,35 +331,25 @@ class CastabilityTaskPanel:
 
     def _search_buttons(self) -> QtGui.QHBoxLayout:
         row = QtGui.QHBoxLayout()
-        self.plane_button = QtGui.QPushButton("Find optimal plane")
-        self.plane_button.setObjectName("FindOptimalPlane")
-        self.plane_button.setToolTip(
+        self.plane_button = push_button(
+            "FindOptimalPlane",
+            "Find optimal plane",
             "Search the cut plane and directions of least energy (seed 000 §6.3): sampled planes, "
-            "then local optimization. Seconds on a 20k-triangle mesh."
+            "then local optimization. Seconds on a 20k-triangle mesh.",
+            self.find_optimal_plane,
         )
-        self.plane_button.clicked.connect(self.find_optimal_plane)
-        self.directions_button = QtGui.QPushButton("Optimal directions")
-        self.directions_button.setObjectName("OptimalDirections")
-        self.directions_button.setToolTip("d1 and d2 of least energy for the current plane (seed 000 §5.1)")
-        self.directions_button.clicked.connect(self.find_optimal_directions)
+        self.directions_button = push_button(
+            "OptimalDirections",
+            "Optimal directions",
+            "d1 and d2 of least energy for the current plane (seed 000 §5.1)",
+            self.find_optimal_directions,
+        )
         row.addWidget(self.plane_button)
         row.addWidget(self.directions_button)
         return row
 
     def _results_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Result")
-        form_layout = _form_layout(box)
-        for name, label in (
-            ("Energy", "Energy E:"),
-            ("ViolatingArea", "Violating area:"),
-            ("ViolatingFaces", "Violating triangles:"),
-            ("Castable", "Castable:"),
-        ):
-            value_label = QtGui.QLabel()
-            value_label.setObjectName(name)
-            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
-            self.result_labels[name] = value_label
-            form_layout.addRow(label, value_label)
+        box = results_box(RESULT_ROWS, self.result_labels, word_wrap=False)
         colours = castability_analysis.class_colours()
         legend = " ".join(
             f'<span style="color:{_hex(colours[value])}">&#9632;</span>&nbsp;{text}' for value, text in CLASS_LEGEND
@@ -383,7 +357,7 @@ class CastabilityTaskPanel:
         legend_label = QtGui.QLabel(legend)
         legend_label.setObjectName("Legend")
         legend_label.setWordWrap(True)
-        form_layout.addRow(legend_label)
+        box.layout().addRow(legend_label)
         return box
 
     # --- edits -------------------------------------------------------------------------
@@ -456,46 +430,14 @@ class CastabilityTaskPanel:
         self.tolerance_box.setValue(self.obj.Tolerance)
         self.tolerance_box.blockSignals(False)
 
-    def failed(self) -> bool:
-        """True while the analysis's last recompute failed (it keeps its last results)."""
-        return "Invalid" in self.obj.State
-
     def _show_state(self) -> None:
-        self.error_label.setText(self.obj.getStatusString() if self.failed() else "")
-        self.error_label.setVisible(self.failed())
+        self._show_error()
         obj = self.obj
         triangles = len(obj.FaceClasses)
         self.result_labels["Energy"].setText(f"{obj.Energy:.6g} mm\u00b2")
         self.result_labels["ViolatingArea"].setText(f"{100.0 * obj.ViolatingAreaFraction:.4g} %")
         self.result_labels["ViolatingFaces"].setText(f"{obj.ViolatingFaces} of {triangles}")
         self.result_labels["Castable"].setText("yes" if obj.Castable else "no")
-
-    # --- OK / Cancel ---------------------------------------------------------------------
-
-    def accept(self):
-        """Commit the transaction and close; refused (the panel stays) while the analysis is in error."""
-        self.document.recompute()
-        if self.failed():
-            self._show_state()
-            return False
-        self.document.commitTransaction()
-        FreeCADGui.getDocument(self.document.Name).resetEdit()
-        return True
-
-    def reject(self):
-        """Abort the transaction (a new analysis disappears, an edited one gets its old values),
-        show the hidden sources again and close."""
-        object_name = self.obj.Name
-        self.document.abortTransaction()
-        for source in self.hidden_sources:
-            if self.document.getObject(source.Name) is not None:
-                source.Visibility = True
-        restored = self.document.getObject(object_name)
-        if restored is not None and "Invalid" in restored.State:
-            restored.touch()
-        self.document.recompute()
-        FreeCADGui.getDocument(self.document.Name).resetEdit()
-        return True
 
 
 def selected_source():

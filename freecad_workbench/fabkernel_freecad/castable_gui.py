@@ -51,11 +51,16 @@ from kernel.booleans import GeometryError
 from kernel.deform import DeformSettings
 
 from fabkernel_freecad import castable_feature
-from fabkernel_freecad.castability_gui import OFFSET_RANGE, TOLERANCE_RANGE, _form_layout
+from fabkernel_freecad.castability_gui import TOLERANCE_RANGE
 from fabkernel_freecad.commands_gui import report_error
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
-from fabkernel_freecad.mold_box_gui import _vector_row, initial_plane
+from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.mold_box_gui import initial_plane
+from fabkernel_freecad.panel_widgets_gui import (
+    OFFSET_RANGE, LiveProgress, SceneNodes, chosen_plane, clear_results, compact_form, entry_list, mesh_node,
+    panel_form, plane_box, progress_bar, push_button, quantity_box, remove_selected, results_box, show_status,
+    status_label,
+)
 
 COMMAND_NAME = "FabKernel_MakeCastable"
 PANEL_NAME = "MakeCastableTaskPanel"
@@ -86,8 +91,15 @@ SUGGESTION_RANGE = (1, 50)
 SUGGESTION_DEFAULT = 3
 COORDINATE_DECIMALS = 2
 STALE_TEXT = "Press Run to deform the shape until it is castable (Stop ends the loop after the current run)."
-RUNNING_CURSOR = QtCore.Qt.BusyCursor
-"""Arrow with an hourglass: busy, but Stop can still be clicked."""
+RESULT_ROWS = (
+    ("Energy", "Energy E:"),
+    ("Runs", "Runs:"),
+    ("Castable", "Castable:"),
+    ("Distance", "Hausdorff / diagonal:"),
+    ("VolumeChange", "Volume change:"),
+    ("Limitations", "Limitations:"),
+)
+"""(label name, row text) of the panel's "Result" box."""
 
 
 def _format_point(point) -> str:
@@ -106,35 +118,6 @@ def view_direction(view, point) -> np.ndarray | None:
             return direction
     direction = view.getViewDirection()
     return np.array([direction.x, direction.y, direction.z], dtype=np.float64)
-
-
-class SceneNodes:
-    """Coin nodes of the panel in a document's active 3D view, removed together."""
-
-    def __init__(self, document):
-        self.document = document
-        self.nodes = []
-        self.scene_graph = None
-
-    def _graph(self):
-        if self.scene_graph is None:
-            view = FreeCADGui.getDocument(self.document.Name).ActiveView
-            if view is not None and hasattr(view, "getSceneGraph"):
-                self.scene_graph = view.getSceneGraph()
-        return self.scene_graph
-
-    def add(self, node) -> None:
-        graph = self._graph()
-        if graph is not None:
-            graph.addChild(node)
-            self.nodes.append(node)
-
-    def remove(self) -> None:
-        if self.scene_graph is not None:
-            for node in self.nodes:
-                self.scene_graph.removeChild(node)
-        self.nodes = []
-        self.scene_graph = None
 
 
 def pin_node(pins, radius: float):
@@ -161,51 +144,20 @@ def pin_node(pins, radius: float):
     return annotation
 
 
-def mesh_node(vertices: np.ndarray, faces: np.ndarray, offset):
-    """A separator drawing the triangles ``(V, F)`` moved by ``offset`` (3,) mm in :data:`PREVIEW_COLOUR`."""
-    from pivy import coin
-
-    separator = coin.SoSeparator()
-    separator.setName(PREVIEW_NODE_NAME)
-    transform = coin.SoTransform()
-    transform.translation.setValue(*(float(value) for value in offset))
-    material = coin.SoMaterial()
-    material.diffuseColor.setValue(*PREVIEW_COLOUR)
-    material.transparency.setValue(PREVIEW_TRANSPARENCY)
-    hints = coin.SoShapeHints()
-    hints.vertexOrdering = coin.SoShapeHints.COUNTERCLOCKWISE
-    hints.shapeType = coin.SoShapeHints.SOLID
-    coordinates = coin.SoCoordinate3()
-    coordinates.point.setValues(0, len(vertices), vertices.tolist())
-    face_set = coin.SoIndexedFaceSet()
-    indices = [index for face in faces.tolist() for index in (*face, -1)]
-    face_set.coordIndex.setValues(0, len(indices), indices)
-    for node in (transform, material, hints, coordinates, face_set):
-        separator.addChild(node)
-    return separator
-
-
-class LiveProgress:
-    """The App side's ``progress(done, total, message)``: the panel's progress bar, its energy
-    label, the status bar; then Qt events are processed so the panel (Stop) stays live."""
+class EnergyProgress(LiveProgress):
+    """The App side's ``progress(done, total, message)`` as :class:`LiveProgress` shows it, but
+    the energy a run ends with goes to the panel's energy label, with the count of runs."""
 
     def __init__(self, panel: "MakeCastableTaskPanel"):
-        self.panel = panel
+        super().__init__(panel, TITLE)
         self.runs = 0
 
-    def __call__(self, done: int, total: int, message: str) -> None:
-        self.panel.progress_bar.setRange(0, total)
-        self.panel.progress_bar.setValue(done)
+    def show_stage(self, message: str) -> None:
         if message.startswith(castable_feature.ENERGY_PREFIX):
             self.runs += 1
             self.panel.show_energy(message[len(castable_feature.ENERGY_PREFIX):], self.runs)
         else:
-            self.panel.show_status(f"Running: {message}\u2026")
-        FreeCADGui.getMainWindow().statusBar().showMessage(f"{TITLE}: {message}")
-        QtGui.QApplication.processEvents()
-
-    def stop(self) -> None:
-        FreeCADGui.getMainWindow().statusBar().clearMessage()
+            super().show_stage(message)
 
 
 class MakeCastableTaskPanel:
@@ -227,22 +179,11 @@ class MakeCastableTaskPanel:
         self.preview = SceneNodes(self.document)
         self.setting_widgets = {}
         self.result_labels = {}
-        self.form = QtGui.QWidget()
-        self.form.setObjectName(PANEL_NAME)
-        self.form.setWindowTitle(f"Make {source.Label} castable")
-        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
-        layout = QtGui.QVBoxLayout(self.form)
-        layout.setContentsMargins(0, 0, 0, 0)
-        layout.addWidget(self._results_box())
-        self.status_label = QtGui.QLabel()
-        self.status_label.setObjectName("CastableStatus")
-        self.status_label.setWordWrap(True)
-        self.status_label.setTextInteractionFlags(self.status_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+        self.form, layout = panel_form(PANEL_NAME, f"Make {source.Label} castable", icon_path(COMMAND_NAME))
+        layout.addWidget(results_box(RESULT_ROWS, self.result_labels))
+        self.status_label = status_label("CastableStatus")
         layout.addWidget(self.status_label)
-        self.progress_bar = QtGui.QProgressBar()
-        self.progress_bar.setObjectName("Progress")
-        self.progress_bar.setRange(0, castable_feature.PROGRESS_TOTAL)
-        self.progress_bar.setValue(0)
+        self.progress_bar = progress_bar(castable_feature.PROGRESS_TOTAL)
         layout.addWidget(self.progress_bar)
         layout.addLayout(self._run_buttons())
         self.inputs = [self._plane_box(), self._settings_box(), self._pins_box(), self._weights_box()]
@@ -254,38 +195,12 @@ class MakeCastableTaskPanel:
 
     # --- widgets ---------------------------------------------------------------------
 
-    def _results_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Result")
-        form_layout = _form_layout(box)
-        for name, label in (
-            ("Energy", "Energy E:"),
-            ("Runs", "Runs:"),
-            ("Castable", "Castable:"),
-            ("Distance", "Hausdorff / diagonal:"),
-            ("VolumeChange", "Volume change:"),
-            ("Limitations", "Limitations:"),
-        ):
-            value_label = QtGui.QLabel()
-            value_label.setObjectName(name)
-            value_label.setWordWrap(True)
-            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
-            self.result_labels[name] = value_label
-            form_layout.addRow(label, value_label)
-        return box
-
-    def _button(self, name: str, text: str, tooltip: str, slot) -> QtGui.QPushButton:
-        button = QtGui.QPushButton(text)
-        button.setObjectName(name)
-        button.setToolTip(tooltip)
-        button.clicked.connect(slot)
-        return button
-
     def _run_buttons(self) -> QtGui.QHBoxLayout:
         row = QtGui.QHBoxLayout()
-        self.run_button = self._button(
+        self.run_button = push_button(
             "Run", "Run", "Deform the shape until it is castable (seed 000 Algorithm 1); the energy shows after each run", self.run
         )
-        self.stop_button = self._button(
+        self.stop_button = push_button(
             "Stop", "Stop", "End the loop after the current run; the post-processing still runs", self.request_stop
         )
         self.stop_button.setEnabled(False)
@@ -294,36 +209,15 @@ class MakeCastableTaskPanel:
         return row
 
     def _plane_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Cut plane n.x = o")
-        form_layout = _form_layout(box)
-        self.optimal_plane_box = QtGui.QCheckBox("Optimal plane (search)")
-        self.optimal_plane_box.setObjectName("OptimalPlane")
-        self.optimal_plane_box.setChecked(True)
-        self.optimal_plane_box.setToolTip(
-            "Search the cut plane and removal directions of least castability energy (seed 000 §6.3); "
-            "unticked: the plane below with its optimal directions (§5.1)"
-        )
-        self.optimal_plane_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
-        form_layout.addRow(self.optimal_plane_box)
         normal, offset = initial_plane(self.source)
-        row, self.normal_boxes = _vector_row("PlaneNormal", normal, "the plane normal n", self._inputs_changed)
-        form_layout.addRow("Normal n:", row)
-        offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-        offset_box.setObjectName("PlaneOffset")
-        offset_box.setProperty("unit", "mm")
-        offset_box.setProperty("minimum", -OFFSET_RANGE)
-        offset_box.setProperty("maximum", OFFSET_RANGE)
-        offset_box.setProperty("singleStep", 1.0)
-        offset_box.setProperty("rawValue", offset)
-        offset_box.setKeyboardTracking(False)
-        offset_box.setToolTip("Offset o of the plane n.x = o along the unit normal (mm)")
-        offset_box.valueChanged.connect(lambda _: self._inputs_changed())
-        form_layout.addRow("Offset o:", offset_box)
+        box, self.optimal_plane_box, self.normal_boxes = plane_box(
+            normal, offset, lambda: (self._enable_fields(), self._inputs_changed()), self._inputs_changed
+        )
         return box
 
     def _settings_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Deformation")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         defaults = DeformSettings()
         for name, (label, tooltip) in SETTING_LABELS.items():
             default = getattr(defaults, name)
@@ -349,11 +243,9 @@ class MakeCastableTaskPanel:
     def _pins_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Pins to the plane")
         layout = QtGui.QVBoxLayout(box)
-        self.pin_list = QtGui.QListWidget()
-        self.pin_list.setObjectName("Pins")
-        self.pin_list.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
-        self.pin_list.setMaximumHeight(110)
-        self.pin_list.setToolTip("Points held on the cut plane (seed 000 §6.1); each snaps to the nearest tetrahedral vertex")
+        self.pin_list = entry_list(
+            "Pins", 110, "Points held on the cut plane (seed 000 §6.1); each snaps to the nearest tetrahedral vertex"
+        )
         layout.addWidget(self.pin_list)
         picked_row = QtGui.QHBoxLayout()
         self.interior_box = QtGui.QCheckBox("Interior")
@@ -362,7 +254,7 @@ class MakeCastableTaskPanel:
             "Pin the point halfway along the view ray's chord through the solid (seed 000 §6.1) instead of the picked surface point"
         )
         picked_row.addWidget(
-            self._button(
+            push_button(
                 "AddPickedPin",
                 "Add picked point",
                 f"Add the points picked on {self.source.Label} in the 3D view (click it, Ctrl+click for more)",
@@ -373,7 +265,7 @@ class MakeCastableTaskPanel:
         layout.addLayout(picked_row)
         suggested_row = QtGui.QHBoxLayout()
         suggested_row.addWidget(
-            self._button(
+            push_button(
                 "AddSuggestedPins",
                 "Add suggested pins",
                 "Show and add the centres of the largest balls inside the shape (a medial-axis approximation)",
@@ -388,8 +280,8 @@ class MakeCastableTaskPanel:
         suggested_row.addWidget(self.suggestion_count)
         layout.addLayout(suggested_row)
         edit_row = QtGui.QHBoxLayout()
-        edit_row.addWidget(self._button("RemovePins", "Remove", "Remove the pins selected in the list", self.remove_pins))
-        edit_row.addWidget(self._button("ClearPins", "Clear", "Remove every pin", self.clear_pins))
+        edit_row.addWidget(push_button("RemovePins", "Remove", "Remove the pins selected in the list", self.remove_pins))
+        edit_row.addWidget(push_button("ClearPins", "Clear", "Remove every pin", self.clear_pins))
         layout.addLayout(edit_row)
         return box
 
@@ -402,22 +294,22 @@ class MakeCastableTaskPanel:
         layout.addWidget(self.marks_label)
         if self.source.isDerivedFrom("Mesh::Feature"):
             radius_row = QtGui.QHBoxLayout()
-            radius_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-            radius_box.setObjectName("BrushRadius")
-            radius_box.setProperty("unit", "mm")
-            radius_box.setProperty("minimum", 0.0)
-            radius_box.setProperty("maximum", OFFSET_RANGE)
-            radius_box.setProperty("singleStep", 1.0)
-            radius_box.setProperty("rawValue", 0.0)
-            radius_box.setToolTip(
-                "Around each point picked on the mesh, weight the triangles within this distance (0: the triangle under the point)"
+            radius_box = quantity_box(
+                "BrushRadius",
+                "mm",
+                0.0,
+                OFFSET_RANGE,
+                1.0,
+                0.0,
+                "Around each point picked on the mesh, weight the triangles within this distance (0: the triangle under the point)",
+                keyboard_tracking=True,
             )
             radius_row.addWidget(QtGui.QLabel("Brush radius:"))
             radius_row.addWidget(radius_box)
             layout.addLayout(radius_row)
         row = QtGui.QHBoxLayout()
         row.addWidget(
-            self._button(
+            push_button(
                 "WeightSelectedFaces",
                 "Weight selected faces",
                 "Mark the selected solid faces, or the mesh triangles under the points clicked on the mesh "
@@ -426,7 +318,7 @@ class MakeCastableTaskPanel:
                 self.weight_selected_faces,
             )
         )
-        row.addWidget(self._button("ClearWeights", "Clear", "Remove every mark", self.clear_weights))
+        row.addWidget(push_button("ClearWeights", "Clear", "Remove every mark", self.clear_weights))
         layout.addLayout(row)
         return box
 
@@ -442,9 +334,7 @@ class MakeCastableTaskPanel:
 
     def plane(self) -> tuple[float, float, float, float] | None:
         """``(nx, ny, nz, offset)`` of the plane fields, or None for the optimal plane."""
-        if self.optimal_plane_box.isChecked():
-            return None
-        return (*(box.value() for box in self.normal_boxes), float(self.field("PlaneOffset").property("rawValue")))
+        return chosen_plane(self.optimal_plane_box, self.normal_boxes, self.field("PlaneOffset"))
 
     def settings(self) -> DeformSettings:
         """The default settings with the panel's fields (raises ParameterError on a broken rule)."""
@@ -526,10 +416,7 @@ class MakeCastableTaskPanel:
         self._inputs_changed()
 
     def remove_pins(self) -> None:
-        rows = sorted((self.pin_list.row(item) for item in self.pin_list.selectedItems()), reverse=True)
-        for row in rows:
-            self.pin_list.takeItem(row)
-            del self.pins[row]
+        remove_selected(self.pin_list, self.pins)
         self._show_pins()
         self._inputs_changed()
 
@@ -596,7 +483,8 @@ class MakeCastableTaskPanel:
 
     # --- running -------------------------------------------------------------------------
 
-    def _set_running(self, running: bool) -> None:
+    def set_running(self, running: bool) -> None:
+        """Enable Stop while running, Run and the inputs while not."""
         self.running = running
         self.run_button.setEnabled(not running)
         self.stop_button.setEnabled(running)
@@ -617,11 +505,8 @@ class MakeCastableTaskPanel:
             return None
         self._inputs_changed()
         self.stop_requested = False
-        self._set_running(True)
-        progress = LiveProgress(self)
-        QtGui.QApplication.setOverrideCursor(RUNNING_CURSOR)
-        try:
-            result = castable_feature.castable_mesh(
+        result = EnergyProgress(self).run(
+            lambda progress: castable_feature.castable_mesh(
                 self.source,
                 plane=self.plane(),
                 pins=self.pin_points(),
@@ -629,15 +514,11 @@ class MakeCastableTaskPanel:
                 settings=self.settings(),
                 progress=progress,
                 stop=lambda: self.stop_requested,
-            )
-        except (ValueError, GeometryError) as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
-            self.show_status(str(error), error=True)
+            ),
+            (ValueError, GeometryError),
+        )
+        if result is None:
             return None
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
-            progress.stop()
-            self._set_running(False)
         self.result = result
         self._show_result(result)
         self._show_preview(result)
@@ -652,8 +533,7 @@ class MakeCastableTaskPanel:
     # --- display -----------------------------------------------------------------------
 
     def show_status(self, text: str, error: bool = False) -> None:
-        self.status_label.setText(text)
-        self.status_label.setStyleSheet(ERROR_STYLE if error else "")
+        show_status(self.status_label, text, error)
 
     def show_energy(self, energy_text: str, runs: int) -> None:
         """The live figures after a run: ``energy_text`` (mm^2) and the run count."""
@@ -665,12 +545,13 @@ class MakeCastableTaskPanel:
         """Draw the result beside the source (which stays pickable, for more pins)."""
         self.preview.remove()
         vertices, faces = result.arrays()
-        self.preview.add(mesh_node(vertices, faces, result.beside_offset()))
+        self.preview.add(
+            mesh_node(PREVIEW_NODE_NAME, vertices, faces, result.beside_offset(), PREVIEW_COLOUR, PREVIEW_TRANSPARENCY)
+        )
 
     def _show_result(self, result) -> None:
         if result is None:
-            for label in self.result_labels.values():
-                label.setText("\u2013")
+            clear_results(self.result_labels)
             self.progress_bar.setValue(0)
             return
         report = result.report

@@ -19,10 +19,11 @@ import re
 
 import FreeCAD
 import FreeCADGui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
 from fabkernel_freecad import joint_features
-from fabkernel_freecad.editing_gui import EditableViewProvider
+from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel
+from fabkernel_freecad.panel_widgets_gui import compact_form, panel_form, quantity_box, selectable
 
 RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Resources")
 JOINT_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
@@ -36,9 +37,6 @@ QUANTITY_RANGES = {"mm": (0.0, 1.0e5), "deg": (-360.0, 360.0)}
 """Widget range (minimum, maximum) per unit, mm or degrees; the kernel checks the rest."""
 SINGLE_STEPS = {"mm": 1.0, "deg": 5.0, "Clearance": 0.05}
 """Spin-box step per unit, and for the clearance (printers need 0.2-0.4 mm), mm or degrees."""
-ERROR_STYLE = "color: #c00000;"
-COMPACT_MARGIN = 4
-"""Margins and label-field spacing in the panel, pixels: the task view is narrow."""
 
 
 def resource_path(*parts: str) -> str:
@@ -125,20 +123,12 @@ def _quantity(obj, property_name: str) -> float:
     return float(getattr(value, "Value", value))
 
 
-def _compact_form(box: QtGui.QGroupBox) -> QtGui.QFormLayout:
-    """A form layout for ``box`` with small margins, so the fields get the width."""
-    form_layout = QtGui.QFormLayout(box)
-    form_layout.setContentsMargins(COMPACT_MARGIN, 2 * COMPACT_MARGIN, COMPACT_MARGIN, COMPACT_MARGIN)
-    form_layout.setHorizontalSpacing(COMPACT_MARGIN)
-    return form_layout
-
-
 def _display(value) -> str:
     """A property value as shown to the user: quantities with their unit."""
     return value.UserString if hasattr(value, "UserString") else str(value)
 
 
-class JointTaskPanel:
+class JointTaskPanel(TransactionTaskPanel):
     """Task panel of a joint: its inputs, a live preview, the derived values, the kernel's error.
 
     Parameters
@@ -149,30 +139,21 @@ class JointTaskPanel:
 
     The panel runs in the document's pending transaction (a create command
     opens "Create <joint>") and opens "Edit <label>" if there is none, as
-    when editing from the tree.
+    when editing from the tree; OK commits it, Cancel aborts it
+    (:class:`~fabkernel_freecad.editing_gui.TransactionTaskPanel`).
     """
 
     def __init__(self, obj, is_new: bool):
-        self.obj = obj
-        self.document = obj.Document
+        super().__init__(obj)
         self.spec = obj.Proxy.spec
-        if not self.document.HasPendingTransaction:
-            self.document.openTransaction(f"Edit {obj.Label}")
         self.input_widgets = {}
         self.switch_box = None
         self.derived_labels = {}
-        self.form = QtGui.QWidget()
-        self.form.setObjectName("JointTaskPanel")
-        self.form.setWindowTitle(f"{'New' if is_new else 'Edit'} {obj.Label}")
-        self.form.setWindowIcon(QtGui.QIcon(icon_path(JOINT_COMMANDS[self.spec.joint_name])))
-        layout = QtGui.QVBoxLayout(self.form)
-        layout.setContentsMargins(0, 0, 0, 0)
+        self.form, layout = panel_form(
+            "JointTaskPanel", f"{'New' if is_new else 'Edit'} {obj.Label}", icon_path(JOINT_COMMANDS[self.spec.joint_name])
+        )
         layout.addWidget(self._inputs_box())
         layout.addWidget(self._derived_box())
-        self.error_label = QtGui.QLabel()
-        self.error_label.setObjectName("KernelError")
-        self.error_label.setWordWrap(True)
-        self.error_label.setStyleSheet(ERROR_STYLE)
         layout.addWidget(self.error_label)
         self._enable_switched_inputs()
         self._show_state()
@@ -185,7 +166,7 @@ class JointTaskPanel:
 
     def _inputs_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox(f"{JOINT_NOUNS[self.spec.joint_name].capitalize()} parameters")
-        form_layout = _compact_form(box)
+        form_layout = compact_form(box)
         switched = self._switched_properties()
         for property_name, _ in self.spec.inputs:
             if switched and property_name == switched[0]:
@@ -206,27 +187,25 @@ class JointTaskPanel:
 
     def _quantity_widget(self, property_name: str):
         unit = QUANTITY_UNITS[self.obj.getTypeIdOfProperty(property_name)]
-        widget = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-        widget.setObjectName(property_name)
-        widget.setProperty("unit", unit)
-        widget.setProperty("minimum", QUANTITY_RANGES[unit][0])
-        widget.setProperty("maximum", QUANTITY_RANGES[unit][1])
-        widget.setProperty("singleStep", SINGLE_STEPS.get(property_name, SINGLE_STEPS[unit]))
-        widget.setProperty("rawValue", _quantity(self.obj, property_name))
-        widget.setKeyboardTracking(False)
-        widget.setToolTip(self.obj.getDocumentationOfProperty(property_name))
+        widget = quantity_box(
+            property_name,
+            unit,
+            *QUANTITY_RANGES[unit],
+            SINGLE_STEPS.get(property_name, SINGLE_STEPS[unit]),
+            _quantity(self.obj, property_name),
+            self.obj.getDocumentationOfProperty(property_name),
+        )
         FreeCADGui.ExpressionBinding(widget).bind(self.obj, property_name)
         widget.valueChanged.connect(lambda _, name=property_name: self._on_value_changed(name))
         return widget
 
     def _derived_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Derived (read-only)")
-        form_layout = _compact_form(box)
+        form_layout = compact_form(box)
         for property_name in [name for name, _, _ in self.spec.derived] + ["RangeStart", "RangeEnd"]:
-            label = QtGui.QLabel()
+            label = selectable(QtGui.QLabel())
             label.setObjectName(property_name)
             label.setToolTip(self.obj.getDocumentationOfProperty(property_name))
-            label.setTextInteractionFlags(label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
             self.derived_labels[property_name] = label
             form_layout.addRow(f"{words(property_name)}:", label)
         return box
@@ -251,36 +230,10 @@ class JointTaskPanel:
         self.obj.recompute()
         self._show_state()
 
-    def failed(self) -> bool:
-        """True while the joint's last recompute failed (its shape is the last good one)."""
-        return "Invalid" in self.obj.State
-
     def _show_state(self) -> None:
-        self.error_label.setText(self.obj.getStatusString() if self.failed() else "")
-        self.error_label.setVisible(self.failed())
+        self._show_error()
         for property_name, label in self.derived_labels.items():
             label.setText(_display(getattr(self.obj, property_name)))
-
-    def accept(self):
-        """Commit the transaction and close; refused (the panel stays) while a value is in error."""
-        self.document.recompute()
-        if self.failed():
-            self._show_state()
-            return False
-        self.document.commitTransaction()
-        FreeCADGui.getDocument(self.document.Name).resetEdit()
-        return True
-
-    def reject(self):
-        """Abort the transaction (a new joint disappears, an edited one gets its old values) and close."""
-        object_name = self.obj.Name
-        self.document.abortTransaction()
-        restored = self.document.getObject(object_name)
-        if restored is not None and "Invalid" in restored.State:
-            restored.touch()
-        self.document.recompute()
-        FreeCADGui.getDocument(self.document.Name).resetEdit()
-        return True
 
 
 class CreateJointCommand:

@@ -24,17 +24,21 @@ from __future__ import annotations
 
 import FreeCAD
 import FreeCADGui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
 from kernel.booleans import GeometryError
 from kernel.mold_box import MoldBox
 from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
 
 from fabkernel_freecad import castability_analysis, mold_box_feature
-from fabkernel_freecad.castability_gui import AXES, OFFSET_RANGE, VECTOR_DECIMALS, VECTOR_RANGE, ProgressBar, _form_layout
+from fabkernel_freecad.castability_gui import ProgressBar
 from fabkernel_freecad.commands_gui import report_error, wait_cursor
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
+from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.panel_widgets_gui import (
+    SceneNodes, chosen_plane, clear_results, compact_form, mesh_node, panel_form, plane_box, push_button,
+    quantity_box, results_box, show_status, status_label, vector_row,
+)
 
 COMMAND_NAME = "FabKernel_TwoPieceMold"
 PANEL_NAME = "TwoPieceMoldTaskPanel"
@@ -54,6 +58,16 @@ SINGLE_STEPS = {UNIT_LENGTH: 0.5, UNIT_ANGLE: 5.0, "%": 0.1}
 PREVIEW_TRANSPARENCY = 0.15
 HALF_LOOK_TRANSPARENCY = 0
 STALE_TEXT = "Press Preview to build the mold and prove that it opens (the optimal plane search takes seconds)."
+RESULT_ROWS = (
+    ("Energy", "Energy E:"),
+    ("Plane", "Plane:"),
+    ("BlockSize", "Block:"),
+    ("MinimumWall", "Minimum wall:"),
+    ("Volumes", "Volumes:"),
+    ("Features", "Features:"),
+    ("Demolding", "Demolding:"),
+)
+"""(label name, row text) of the panel's "Result" box."""
 
 
 def words(field_name: str) -> str:
@@ -89,53 +103,6 @@ def parameter_group(field_name: str) -> str:
     return PARAMETER_GROUPS[0][0]
 
 
-class MoldPreview:
-    """The halves of a mold result drawn opened apart, as Coin nodes in a 3D view's scene graph."""
-
-    def __init__(self):
-        self.nodes = []
-        self.scene_graph = None
-
-    def show(self, document, result: mold_box_feature.MoldResult) -> None:
-        """Draw both halves of ``result`` in the active view of ``document``, replacing a previous preview."""
-        from pivy import coin
-
-        self.remove()
-        view = FreeCADGui.getDocument(document.Name).ActiveView
-        if view is None or not hasattr(view, "getSceneGraph"):
-            return
-        self.scene_graph = view.getSceneGraph()
-        for half, offset in result.opening_offsets().items():
-            vertices, faces = result.half_arrays(half)
-            separator = coin.SoSeparator()
-            separator.setName(PREVIEW_NODE_NAME)
-            transform = coin.SoTransform()
-            transform.translation.setValue(*(float(value) for value in offset))
-            material = coin.SoMaterial()
-            material.diffuseColor.setValue(*half_colour(half))
-            material.transparency.setValue(PREVIEW_TRANSPARENCY)
-            hints = coin.SoShapeHints()
-            hints.vertexOrdering = coin.SoShapeHints.COUNTERCLOCKWISE
-            hints.shapeType = coin.SoShapeHints.SOLID
-            coordinates = coin.SoCoordinate3()
-            coordinates.point.setValues(0, len(vertices), vertices.tolist())
-            face_set = coin.SoIndexedFaceSet()
-            indices = [index for face in faces.tolist() for index in (*face, -1)]
-            face_set.coordIndex.setValues(0, len(indices), indices)
-            for node in (transform, material, hints, coordinates, face_set):
-                separator.addChild(node)
-            self.scene_graph.addChild(separator)
-            self.nodes.append(separator)
-
-    def remove(self) -> None:
-        """Take the preview out of the scene graph (nothing if there is none)."""
-        if self.scene_graph is not None:
-            for node in self.nodes:
-                self.scene_graph.removeChild(node)
-        self.nodes = []
-        self.scene_graph = None
-
-
 class StagedProgress:
     """The App side's ``progress(done, total, message)``: FreeCAD's progress bar, and the stage in the status bar."""
 
@@ -149,28 +116,6 @@ class StagedProgress:
     def stop(self) -> None:
         self.bar.stop()
         FreeCADGui.getMainWindow().statusBar().clearMessage()
-
-
-def _vector_row(name: str, value, tooltip: str, on_changed) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
-    """Three spin boxes (x, y, z) in a row, named ``<name>_x`` ..."""
-    row = QtGui.QWidget()
-    layout = QtGui.QHBoxLayout(row)
-    layout.setContentsMargins(0, 0, 0, 0)
-    layout.setSpacing(2)
-    boxes = []
-    for axis, component in zip(AXES, value):
-        box = QtGui.QDoubleSpinBox()
-        box.setObjectName(f"{name}_{axis}")
-        box.setRange(-VECTOR_RANGE, VECTOR_RANGE)
-        box.setDecimals(VECTOR_DECIMALS)
-        box.setSingleStep(0.1)
-        box.setValue(component)
-        box.setKeyboardTracking(False)
-        box.setToolTip(f"{axis} of {tooltip}")
-        box.valueChanged.connect(lambda _: on_changed())
-        layout.addWidget(box)
-        boxes.append(box)
-    return row, boxes
 
 
 def initial_plane(source) -> tuple[tuple[float, float, float], float]:
@@ -194,28 +139,20 @@ class TwoPieceMoldTaskPanel:
         self.source = source
         self.document = source.Document
         self.result = None
-        self.preview = MoldPreview()
+        self.preview = SceneNodes(self.document)
         self.parameter_names = []
         self.result_labels = {}
-        self.form = QtGui.QWidget()
-        self.form.setObjectName(PANEL_NAME)
-        self.form.setWindowTitle(f"Two-piece mold of {source.Label}")
-        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
-        layout = QtGui.QVBoxLayout(self.form)
-        layout.setContentsMargins(0, 0, 0, 0)
+        self.form, layout = panel_form(PANEL_NAME, f"Two-piece mold of {source.Label}", icon_path(COMMAND_NAME))
         # The result on top: the parameters make the panel taller than the task view.
-        layout.addWidget(self._results_box())
-        self.status_label = QtGui.QLabel()
-        self.status_label.setObjectName("MoldStatus")
-        self.status_label.setWordWrap(True)
-        self.status_label.setTextInteractionFlags(self.status_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+        layout.addWidget(results_box(RESULT_ROWS, self.result_labels))
+        self.status_label = status_label("MoldStatus")
         layout.addWidget(self.status_label)
-        self.preview_button = QtGui.QPushButton("Preview")
-        self.preview_button.setObjectName("Preview")
-        self.preview_button.setToolTip(
-            "Build the mold and its demolding proof, and show the two halves opened apart along their removal directions"
+        self.preview_button = push_button(
+            "Preview",
+            "Preview",
+            "Build the mold and its demolding proof, and show the two halves opened apart along their removal directions",
+            self.show_preview,
         )
-        self.preview_button.clicked.connect(self.show_preview)
         layout.addWidget(self.preview_button)
         layout.addWidget(self._plane_box())
         layout.addWidget(self._pour_box())
@@ -229,33 +166,30 @@ class TwoPieceMoldTaskPanel:
     def _parameter_widget(self, name: str, default, metadata: dict):
         unit, description = metadata["unit"], metadata["description"]
         low, high = FIELD_RANGES.get(unit, FIELD_RANGES[UNIT_LENGTH])
+        tooltip = f"{description} ({unit or 'count'}; default {default})"
         if unit in (UNIT_LENGTH, UNIT_ANGLE):
-            widget = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-            widget.setProperty("unit", unit)
-            widget.setProperty("minimum", low)
-            widget.setProperty("maximum", high)
-            widget.setProperty("singleStep", SINGLE_STEPS[unit])
-            widget.setProperty("rawValue", float(default))
-        elif unit == "":
-            widget = QtGui.QSpinBox()
-            widget.setRange(low, high)
-            widget.setValue(int(default))
+            widget = quantity_box(name, unit, low, high, SINGLE_STEPS[unit], float(default), tooltip)
         else:
-            widget = QtGui.QDoubleSpinBox()
-            widget.setRange(low, high)
-            widget.setDecimals(2)
-            widget.setSingleStep(SINGLE_STEPS.get(unit, 1.0))
-            widget.setSuffix(f" {unit}")
-            widget.setValue(float(default))
-        widget.setObjectName(name)
-        widget.setKeyboardTracking(False)
-        widget.setToolTip(f"{description} ({unit or 'count'}; default {default})")
+            if unit == "":
+                widget = QtGui.QSpinBox()
+                widget.setRange(low, high)
+                widget.setValue(int(default))
+            else:
+                widget = QtGui.QDoubleSpinBox()
+                widget.setRange(low, high)
+                widget.setDecimals(2)
+                widget.setSingleStep(SINGLE_STEPS.get(unit, 1.0))
+                widget.setSuffix(f" {unit}")
+                widget.setValue(float(default))
+            widget.setObjectName(name)
+            widget.setKeyboardTracking(False)
+            widget.setToolTip(tooltip)
         widget.valueChanged.connect(lambda _: self._inputs_changed())
         return widget
 
     def _parameter_boxes(self) -> list[QtGui.QGroupBox]:
         boxes = {title: QtGui.QGroupBox(title) for title, _ in PARAMETER_GROUPS}
-        layouts = {title: _form_layout(box) for title, box in boxes.items()}
+        layouts = {title: compact_form(box) for title, box in boxes.items()}
         for name, default, metadata in field_info(MoldBox):
             widget = self._parameter_widget(name, default, metadata)
             self.parameter_names.append(name)
@@ -263,66 +197,25 @@ class TwoPieceMoldTaskPanel:
         return [box for title, box in boxes.items() if layouts[title].rowCount()]
 
     def _plane_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Cut plane n.x = o")
-        form_layout = _form_layout(box)
-        self.optimal_plane_box = QtGui.QCheckBox("Optimal plane (search)")
-        self.optimal_plane_box.setObjectName("OptimalPlane")
-        self.optimal_plane_box.setChecked(True)
-        self.optimal_plane_box.setToolTip(
-            "Search the cut plane and removal directions of least castability energy (seed 000 §6.3); "
-            "unticked: the plane below with its optimal directions (§5.1)"
-        )
-        self.optimal_plane_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
-        form_layout.addRow(self.optimal_plane_box)
         normal, offset = initial_plane(self.source)
-        row, self.normal_boxes = _vector_row("PlaneNormal", normal, "the plane normal n", self._inputs_changed)
-        form_layout.addRow("Normal n:", row)
-        offset_box = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-        offset_box.setObjectName("PlaneOffset")
-        offset_box.setProperty("unit", UNIT_LENGTH)
-        offset_box.setProperty("minimum", -OFFSET_RANGE)
-        offset_box.setProperty("maximum", OFFSET_RANGE)
-        offset_box.setProperty("singleStep", 1.0)
-        offset_box.setProperty("rawValue", offset)
-        offset_box.setKeyboardTracking(False)
-        offset_box.setToolTip("Offset o of the plane n.x = o along the unit normal (mm)")
-        offset_box.valueChanged.connect(lambda _: self._inputs_changed())
-        form_layout.addRow("Offset o:", offset_box)
+        box, self.optimal_plane_box, self.normal_boxes = plane_box(
+            normal, offset, lambda: (self._enable_fields(), self._inputs_changed()), self._inputs_changed
+        )
         return box
 
     def _pour_box(self) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Pour direction")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         self.default_pour_box = QtGui.QCheckBox("Default (+z in the plane, or its longest axis)")
         self.default_pour_box.setObjectName("DefaultPour")
         self.default_pour_box.setChecked(True)
         self.default_pour_box.setToolTip("The world's +z projected on the plane, or the cast's longest axis in a horizontal plane")
         self.default_pour_box.toggled.connect(lambda _: (self._enable_fields(), self._inputs_changed()))
         form_layout.addRow(self.default_pour_box)
-        row, self.pour_boxes = _vector_row(
+        row, self.pour_boxes = vector_row(
             "PourDirection", (0.0, 0.0, 1.0), "the pour direction (projected on the plane)", self._inputs_changed
         )
         form_layout.addRow("Up:", row)
-        return box
-
-    def _results_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Result")
-        form_layout = _form_layout(box)
-        for name, label in (
-            ("Energy", "Energy E:"),
-            ("Plane", "Plane:"),
-            ("BlockSize", "Block:"),
-            ("MinimumWall", "Minimum wall:"),
-            ("Volumes", "Volumes:"),
-            ("Features", "Features:"),
-            ("Demolding", "Demolding:"),
-        ):
-            value_label = QtGui.QLabel()
-            value_label.setObjectName(name)
-            value_label.setWordWrap(True)
-            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
-            self.result_labels[name] = value_label
-            form_layout.addRow(label, value_label)
         return box
 
     # --- inputs ----------------------------------------------------------------------
@@ -352,9 +245,7 @@ class TwoPieceMoldTaskPanel:
 
     def plane(self) -> tuple[float, float, float, float] | None:
         """``(nx, ny, nz, offset)`` of the plane fields, or None for the optimal plane."""
-        if self.optimal_plane_box.isChecked():
-            return None
-        return (*(box.value() for box in self.normal_boxes), float(self.field("PlaneOffset").property("rawValue")))
+        return chosen_plane(self.optimal_plane_box, self.normal_boxes, self.field("PlaneOffset"))
 
     def pour_direction(self) -> tuple[float, float, float] | None:
         """The pour direction fields, or None for the default."""
@@ -400,20 +291,20 @@ class TwoPieceMoldTaskPanel:
         if result is None:
             return
         self.result = result
-        self.preview.show(self.document, result)
+        for half, offset in result.opening_offsets().items():
+            vertices, faces = result.half_arrays(half)
+            self.preview.add(mesh_node(PREVIEW_NODE_NAME, vertices, faces, offset, half_colour(half), PREVIEW_TRANSPARENCY))
         self._show_result(result)
         self._show_status("Preview: the halves opened apart along their removal directions. OK adds them, assembled.")
 
     # --- display -----------------------------------------------------------------------
 
     def _show_status(self, text: str, error: bool = False) -> None:
-        self.status_label.setText(text)
-        self.status_label.setStyleSheet(ERROR_STYLE if error else "")
+        show_status(self.status_label, text, error)
 
     def _show_result(self, result) -> None:
         if result is None:
-            for label in self.result_labels.values():
-                label.setText("\u2013")
+            clear_results(self.result_labels)
             return
         report = result.report
         volumes = report["volumes_mm3"]

@@ -43,17 +43,20 @@ from __future__ import annotations
 import FreeCAD
 import FreeCADGui
 import numpy as np
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
 from kernel.booleans import GeometryError
 
 from fabkernel_freecad import shell_ribs_feature
-from fabkernel_freecad.castability_gui import AXES, VECTOR_DECIMALS, VECTOR_RANGE, _form_layout, apply_face_colours, refresh_face_colours
+from fabkernel_freecad.castability_gui import FaceColoursViewProvider
 from fabkernel_freecad.commands_gui import report_error
 from fabkernel_freecad.editing_gui import EditableViewProvider, single_selection
-from fabkernel_freecad.joint_gui import ERROR_STYLE, icon_path
+from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.panel_widgets_gui import (
+    VECTOR_RANGE, LiveProgress, SceneNodes, clear_results, compact_form, entry_list, face_set, panel_form,
+    progress_bar, push_button, quantity_box, remove_selected, results_box, show_status, status_label, vector_row,
+)
 from fabkernel_freecad.shell_ribs_feature import LOAD_KINDS, ShellRibsInputs
-from fabkernel_freecad.stateless import StatelessProxy
 
 COMMAND_NAME = "FabKernel_ReinforceShell"
 PANEL_NAME = "ReinforceShellTaskPanel"
@@ -78,7 +81,14 @@ PRESSURE_FIELDS = (
 )
 """(name, field, label, maximum, decimals) of the MPa fields."""
 STALE_TEXT = "Pick supports and a load, then press Run (about 20 s for the 80 x 38 mm shelf, most of it for the B-rep solid)."
-RUNNING_CURSOR = QtCore.Qt.BusyCursor
+RESULT_ROWS = (
+    ("RibVolume", "Rib volume:"),
+    ("StressRatio", "Largest stress / \u03c3\u2080:"),
+    ("Cells", "Cells:"),
+    ("SolidVolume", "Solid:"),
+    ("Time", "Time:"),
+)
+"""(label name, row text) of the panel's "Result" box."""
 
 
 def _words(count: int, noun: str) -> str:
@@ -90,16 +100,7 @@ def _format_point(point) -> str:
 
 
 def _length_box(name: str, value: float, low: float, high: float, step: float, tooltip: str):
-    widget = FreeCADGui.UiLoader().createWidget("Gui::QuantitySpinBox")
-    widget.setObjectName(name)
-    widget.setProperty("unit", "mm")
-    widget.setProperty("minimum", low)
-    widget.setProperty("maximum", high)
-    widget.setProperty("singleStep", step)
-    widget.setProperty("rawValue", float(value))
-    widget.setKeyboardTracking(False)
-    widget.setToolTip(tooltip)
-    return widget
+    return quantity_box(name, "mm", low, high, step, float(value), tooltip)
 
 
 def _number_box(name: str, value: float, high: float, decimals: int, suffix: str, tooltip: str) -> QtGui.QDoubleSpinBox:
@@ -114,24 +115,9 @@ def _number_box(name: str, value: float, high: float, decimals: int, suffix: str
     return widget
 
 
-def _vector_row(name: str, value, tooltip: str) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
-    """Three spin boxes (x, y, z) in a row, named ``<name>_x`` ..."""
-    row = QtGui.QWidget()
-    layout = QtGui.QHBoxLayout(row)
-    layout.setContentsMargins(0, 0, 0, 0)
-    layout.setSpacing(2)
-    boxes = []
-    for axis, component in zip(AXES, value):
-        box = QtGui.QDoubleSpinBox()
-        box.setObjectName(f"{name}_{axis}")
-        box.setRange(-VECTOR_RANGE * 100, VECTOR_RANGE * 100)
-        box.setDecimals(VECTOR_DECIMALS)
-        box.setValue(float(component))
-        box.setKeyboardTracking(False)
-        box.setToolTip(f"{axis} of {tooltip}")
-        layout.addWidget(box)
-        boxes.append(box)
-    return row, boxes
+def _vector_row(name: str, value, tooltip: str, on_changed=None) -> tuple[QtGui.QWidget, list[QtGui.QDoubleSpinBox]]:
+    """:func:`~fabkernel_freecad.panel_widgets_gui.vector_row` of points and forces: wider range, unit steps."""
+    return vector_row(name, value, tooltip, on_changed, limit=VECTOR_RANGE * 100, step=1.0)
 
 
 # --- view providers ----------------------------------------------------------------------
@@ -174,38 +160,15 @@ class ViewProviderShellRibs(EditableViewProvider):
         return True
 
 
-class ViewProviderShellRibsNetwork(StatelessProxy):
-    """View provider proxy of FabShellRibsNetwork: FreeCAD's mesh view with per-face colouring."""
+class ViewProviderShellRibsNetwork(FaceColoursViewProvider):
+    """View provider proxy of FabShellRibsNetwork: FreeCAD's mesh view with per-face colouring;
+    a double click edits its reinforcement."""
 
-    def __init__(self, view_object):
-        view_object.Proxy = self
-        view_object.Coloring = True
-        view_object.Lighting = "Two side"
-
-    def attach(self, view_object):
-        self.Object = view_object.Object
-        # A reopened document restores Coloring before the mesh is drawn: apply the colours after.
-        obj = view_object.Object
-        QtCore.QTimer.singleShot(0, lambda: refresh_face_colours(obj.Document.Name, obj.Name))
-
-    def getDisplayModes(self, view_object):
-        return []  # the mesh view provider's own
-
-    def getDefaultDisplayMode(self):
-        return "Shaded"
-
-    def updateData(self, obj, property_name):
-        if property_name in ("FaceColors", "Mesh"):
-            apply_face_colours(obj.ViewObject)
+    owner_property = "Ribs"
+    edit_owner = staticmethod(start_editing)
 
     def getIcon(self):
         return icon_path(COMMAND_NAME)
-
-    def doubleClicked(self, view_object):
-        ribs = view_object.Object.Ribs
-        if ribs is not None and ribs.ViewObject is not None:
-            start_editing(ribs)
-        return True
 
 
 def attach_ribs_view_provider(view_object) -> ViewProviderShellRibs:
@@ -219,17 +182,6 @@ def attach_network_view_provider(view_object) -> ViewProviderShellRibsNetwork:
 
 
 # --- preview -----------------------------------------------------------------------------
-
-
-def _face_set(vertices: np.ndarray, faces: np.ndarray):
-    from pivy import coin
-
-    coordinates = coin.SoCoordinate3()
-    coordinates.point.setValues(0, len(vertices), vertices.tolist())
-    face_set = coin.SoIndexedFaceSet()
-    indices = [index for face in faces.tolist() for index in (*face, -1)]
-    face_set.coordIndex.setValues(0, len(indices), indices)
-    return coordinates, face_set
 
 
 def preview_node(result: shell_ribs_feature.ShellRibsResult):
@@ -248,7 +200,7 @@ def preview_node(result: shell_ribs_feature.ShellRibsResult):
     material.diffuseColor.setValues(0, len(colours), colours.tolist())
     binding = coin.SoMaterialBinding()
     binding.value = coin.SoMaterialBinding.PER_FACE
-    for node in (material, binding, *_face_set(vertices, faces)):
+    for node in (material, binding, *face_set(vertices, faces)):
         strips.addChild(node)
     root.addChild(strips)
     points, triangles = result.solid.shape.tessellate(PREVIEW_DEFLECTION)
@@ -262,52 +214,10 @@ def preview_node(result: shell_ribs_feature.ShellRibsResult):
         solid_material.diffuseColor.setValue(*SOLID_COLOUR)
         solid_material.transparency.setValue(PREVIEW_SOLID_TRANSPARENCY)
         solid_vertices = np.array([(point.x, point.y, point.z) for point in points], dtype=np.float64)
-        for node in (solid_material, *_face_set(solid_vertices, np.asarray(triangles, dtype=np.int64))):
+        for node in (solid_material, *face_set(solid_vertices, np.asarray(triangles, dtype=np.int64))):
             solid.addChild(node)
         root.addChild(solid)
     return root
-
-
-class Preview:
-    """The preview node in a document's active 3D view."""
-
-    def __init__(self, document):
-        self.document = document
-        self.node = None
-        self.scene_graph = None
-
-    def show(self, result) -> None:
-        self.remove()
-        view = FreeCADGui.getDocument(self.document.Name).ActiveView
-        if view is None or not hasattr(view, "getSceneGraph"):
-            return
-        self.scene_graph = view.getSceneGraph()
-        self.node = preview_node(result)
-        self.scene_graph.addChild(self.node)
-
-    def remove(self) -> None:
-        if self.scene_graph is not None and self.node is not None:
-            self.scene_graph.removeChild(self.node)
-        self.node = None
-        self.scene_graph = None
-
-
-class LiveProgress:
-    """The App side's ``progress(done, total, message)``: the panel's bar and stage label and the
-    status bar; then Qt events are processed so the panel repaints."""
-
-    def __init__(self, panel: "ReinforceShellTaskPanel"):
-        self.panel = panel
-
-    def __call__(self, done: int, total: int, message: str) -> None:
-        self.panel.progress_bar.setRange(0, total)
-        self.panel.progress_bar.setValue(done)
-        self.panel.show_status(f"Running: {message}\u2026")
-        FreeCADGui.getMainWindow().statusBar().showMessage(f"{TITLE}: {message}")
-        QtGui.QApplication.processEvents()
-
-    def stop(self) -> None:
-        FreeCADGui.getMainWindow().statusBar().clearMessage()
 
 
 # --- the task panel ----------------------------------------------------------------------
@@ -336,25 +246,19 @@ class ReinforceShellTaskPanel:
         self.load_faces: tuple[str, ...] = tuple(initial.load_faces)
         self.result = None
         self.running = False
-        self.preview = Preview(self.document)
+        self.preview = SceneNodes(self.document)
         self.result_labels = {}
-        self.form = QtGui.QWidget()
-        self.form.setObjectName(PANEL_NAME)
-        self.form.setWindowTitle(f"Edit {edited.Label}" if edited is not None else f"Reinforce {initial.source_label}")
-        self.form.setWindowIcon(QtGui.QIcon(icon_path(COMMAND_NAME)))
-        layout = QtGui.QVBoxLayout(self.form)
-        layout.setContentsMargins(0, 0, 0, 0)
-        layout.addWidget(self._results_box())
-        self.status_label = QtGui.QLabel()
-        self.status_label.setObjectName("ShellRibsStatus")
-        self.status_label.setWordWrap(True)
-        self.status_label.setTextInteractionFlags(self.status_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
+        self.form, layout = panel_form(
+            PANEL_NAME,
+            f"Edit {edited.Label}" if edited is not None else f"Reinforce {initial.source_label}",
+            icon_path(COMMAND_NAME),
+        )
+        layout.addWidget(results_box(RESULT_ROWS, self.result_labels))
+        self.status_label = status_label("ShellRibsStatus")
         layout.addWidget(self.status_label)
-        self.progress_bar = QtGui.QProgressBar()
-        self.progress_bar.setObjectName("Progress")
-        self.progress_bar.setRange(0, shell_ribs_feature.PROGRESS_TOTAL)
+        self.progress_bar = progress_bar(shell_ribs_feature.PROGRESS_TOTAL)
         layout.addWidget(self.progress_bar)
-        self.run_button = self._button("Run", "Run", "Run the field, the cell network, the cell optimization and the solid", self.run)
+        self.run_button = push_button("Run", "Run", "Run the field, the cell network, the cell optimization and the solid", self.run)
         layout.addWidget(self.run_button)
         self.inputs_boxes = [
             self._shell_box(initial),
@@ -371,37 +275,12 @@ class ReinforceShellTaskPanel:
 
     # --- widgets -------------------------------------------------------------------------
 
-    def _button(self, name: str, text: str, tooltip: str, slot) -> QtGui.QPushButton:
-        button = QtGui.QPushButton(text)
-        button.setObjectName(name)
-        button.setToolTip(tooltip)
-        button.clicked.connect(slot)
-        return button
-
     def _connect(self, widget) -> None:
         widget.valueChanged.connect(lambda *_: self._inputs_changed())
 
-    def _results_box(self) -> QtGui.QGroupBox:
-        box = QtGui.QGroupBox("Result")
-        form_layout = _form_layout(box)
-        for name, label in (
-            ("RibVolume", "Rib volume:"),
-            ("StressRatio", "Largest stress / \u03c3\u2080:"),
-            ("Cells", "Cells:"),
-            ("SolidVolume", "Solid:"),
-            ("Time", "Time:"),
-        ):
-            value_label = QtGui.QLabel()
-            value_label.setObjectName(name)
-            value_label.setWordWrap(True)
-            value_label.setTextInteractionFlags(value_label.textInteractionFlags() | QtCore.Qt.TextSelectableByMouse)
-            self.result_labels[name] = value_label
-            form_layout.addRow(label, value_label)
-        return box
-
     def _shell_box(self, initial: ShellRibsInputs) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Shell")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         faces = ", ".join(self.shell_faces) if self.shell_faces else ("its facets" if self.is_mesh else "all its faces")
         source_label = QtGui.QLabel(f"{initial.source_label}: {faces}")
         source_label.setObjectName("ShellSource")
@@ -417,19 +296,15 @@ class ReinforceShellTaskPanel:
     def _supports_box(self, initial: ShellRibsInputs) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Supports")
         layout = QtGui.QVBoxLayout(box)
-        self.support_list = QtGui.QListWidget()
-        self.support_list.setObjectName("Supports")
-        self.support_list.setSelectionMode(QtGui.QAbstractItemView.ExtendedSelection)
-        self.support_list.setMaximumHeight(90)
-        self.support_list.setToolTip("What fixes the shell: picked elements, boundary loops and planes")
+        self.support_list = entry_list("Supports", 90, "What fixes the shell: picked elements, boundary loops and planes")
         layout.addWidget(self.support_list)
         row = QtGui.QHBoxLayout()
-        row.addWidget(self._button(
+        row.addWidget(push_button(
             "AddSelectedSupports", "Add selected",
             "Fix the shell's vertices on the edges, faces or vertices selected in the 3D view (any Part object)",
             self.add_selected_supports,
         ))
-        row.addWidget(self._button(
+        row.addWidget(push_button(
             "AddLoopSupport", "Add loop at picked point",
             "Fix the boundary loop nearest to each point picked on the source (the selector for a mesh)",
             self.add_loop_supports,
@@ -446,21 +321,21 @@ class ReinforceShellTaskPanel:
         plane_layout.addRow("Plane tolerance:", tolerance)
         layout.addLayout(plane_layout)
         edit_row = QtGui.QHBoxLayout()
-        edit_row.addWidget(self._button("AddPlaneSupport", "Add plane", "Fix the vertices near the plane above", self.add_plane_support))
+        edit_row.addWidget(push_button("AddPlaneSupport", "Add plane", "Fix the vertices near the plane above", self.add_plane_support))
         self.boundary_box = QtGui.QCheckBox("Whole boundary")
         self.boundary_box.setObjectName("SupportBoundary")
         self.boundary_box.setChecked(bool(initial.support_boundary))
         self.boundary_box.setToolTip("Fix every boundary vertex of the shell")
         self.boundary_box.toggled.connect(lambda _: self._inputs_changed())
         edit_row.addWidget(self.boundary_box)
-        edit_row.addWidget(self._button("RemoveSupports", "Remove", "Remove the supports selected in the list", self.remove_supports))
-        edit_row.addWidget(self._button("ClearSupports", "Clear", "Remove every support", self.clear_supports))
+        edit_row.addWidget(push_button("RemoveSupports", "Remove", "Remove the supports selected in the list", self.remove_supports))
+        edit_row.addWidget(push_button("ClearSupports", "Clear", "Remove every support", self.clear_supports))
         layout.addLayout(edit_row)
         return box
 
     def _load_box(self, initial: ShellRibsInputs) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Load")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         self.load_kind = QtGui.QComboBox()
         self.load_kind.setObjectName("LoadKind")
         self.load_kind.addItems(list(LOAD_KINDS))
@@ -475,22 +350,20 @@ class ReinforceShellTaskPanel:
             self._connect(widget)
         form_layout.addRow("Total force:", total)
         form_layout.addRow("Force per area:", per_area)
-        row, self.direction_boxes = _vector_row("LoadDirection", initial.load_direction, "the load direction")
-        for widget in self.direction_boxes:
-            self._connect(widget)
+        row, self.direction_boxes = _vector_row("LoadDirection", initial.load_direction, "the load direction", self._inputs_changed)
         form_layout.addRow("Direction:", row)
         self.load_faces_label = QtGui.QLabel()
         self.load_faces_label.setObjectName("LoadFaces")
         self.load_faces_label.setWordWrap(True)
         form_layout.addRow("On:", self.load_faces_label)
         faces_row = QtGui.QHBoxLayout()
-        self.use_faces_button = self._button(
+        self.use_faces_button = push_button(
             "UseSelectedLoadFaces", "Use selected faces", "Load only the faces of the source selected in the 3D view",
             self.use_selected_load_faces,
         )
         self.use_faces_button.setEnabled(not self.is_mesh)
         faces_row.addWidget(self.use_faces_button)
-        faces_row.addWidget(self._button("WholeShellLoad", "Whole shell", "Load the whole shell", self.load_whole_shell))
+        faces_row.addWidget(push_button("WholeShellLoad", "Whole shell", "Load the whole shell", self.load_whole_shell))
         form_layout.addRow(faces_row)
         density = _number_box("GravityDensity", initial.gravity_density, 1.0e5, 1, "kg/m\u00b3",
                               "Density of a layer whose weight loads the shell (0: no weight)")
@@ -506,7 +379,7 @@ class ReinforceShellTaskPanel:
 
     def _material_box(self, initial: ShellRibsInputs) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Material")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         for name, field_name, label, high, decimals in PRESSURE_FIELDS:
             widget = _number_box(name, getattr(initial, field_name), high, decimals, "MPa", label.rstrip(":"))
             self._connect(widget)
@@ -515,7 +388,7 @@ class ReinforceShellTaskPanel:
 
     def _ribs_box(self, initial: ShellRibsInputs) -> QtGui.QGroupBox:
         box = QtGui.QGroupBox("Ribs")
-        form_layout = _form_layout(box)
+        form_layout = compact_form(box)
         tooltips = {name: tooltip for _, name, _, _, tooltip in shell_ribs_feature.PROPERTIES}
         for name, field_name, label, low, high, step in LENGTH_FIELDS:
             widget = _length_box(name, getattr(initial, field_name), low, high, step, tooltips[name])
@@ -647,10 +520,7 @@ class ReinforceShellTaskPanel:
         self._add_supports([("plane", tuple(box.value() for box in self.plane_point_boxes), normal)])
 
     def remove_supports(self) -> None:
-        rows = sorted((self.support_list.row(item) for item in self.support_list.selectedItems()), reverse=True)
-        for row in rows:
-            self.support_list.takeItem(row)
-            del self.supports[row]
+        remove_selected(self.support_list, self.supports)
         self._inputs_changed()
 
     def clear_supports(self) -> None:
@@ -683,7 +553,8 @@ class ReinforceShellTaskPanel:
 
     # --- running ------------------------------------------------------------------------------
 
-    def _set_running(self, running: bool) -> None:
+    def set_running(self, running: bool) -> None:
+        """Enable Run and the inputs while not running."""
         self.running = running
         self.run_button.setEnabled(not running)
         for box in self.inputs_boxes:
@@ -695,22 +566,15 @@ class ReinforceShellTaskPanel:
         if self.running:
             return None
         self._inputs_changed()
-        self._set_running(True)
-        progress = LiveProgress(self)
-        QtGui.QApplication.setOverrideCursor(RUNNING_CURSOR)
-        try:
-            result = shell_ribs_feature.reinforce_shell(self.inputs(), progress=progress)
-        except (ValueError, GeometryError, ImportError) as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
-            self.show_status(str(error), error=True)
+        result = LiveProgress(self, TITLE).run(
+            lambda progress: shell_ribs_feature.reinforce_shell(self.inputs(), progress=progress),
+            (ValueError, GeometryError, ImportError),
+        )
+        if result is None:
             return None
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
-            progress.stop()
-            self._set_running(False)
         self.result = result
         self._show_result(result)
-        self.preview.show(result)
+        self.preview.add(preview_node(result))
         design = result.design
         if design.overloaded:
             self.show_status(
@@ -724,13 +588,11 @@ class ReinforceShellTaskPanel:
     # --- display ------------------------------------------------------------------------------
 
     def show_status(self, text: str, error: bool = False) -> None:
-        self.status_label.setText(text)
-        self.status_label.setStyleSheet(ERROR_STYLE if error else "")
+        show_status(self.status_label, text, error)
 
     def _show_result(self, result) -> None:
         if result is None:
-            for label in self.result_labels.values():
-                label.setText("\u2013")
+            clear_results(self.result_labels)
             self.progress_bar.setValue(0)
             return
         figures = result.figures()
