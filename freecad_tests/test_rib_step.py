@@ -54,12 +54,15 @@ class RibStepRoundTripTest(FreshDocumentCase):
             self.assertGreater(ribs, 0)
             self.assert_one_valid_solid(Part.read(path), volume, f"min_feature {min_feature} mm")
 
-    def test_import_insert_adds_one_part_feature_holding_that_solid(self):
+    def test_import_insert_adds_that_one_solid_to_the_document(self):
+        """Whatever the user's import mode (a Part container or a plain feature), the file adds one solid."""
         for min_feature, (path, volume, _) in self.files.items():
             before = {obj.Name for obj in self.doc.Objects}
             Import.insert(path, self.doc.Name)
             self.doc.recompute()
-            added = [obj for obj in self.doc.Objects if obj.Name not in before and hasattr(obj, "Shape")
-                     and obj.Shape.Solids]
-            self.assertEqual(len(added), 1, f"min_feature {min_feature} mm: {[obj.Name for obj in added]}")
-            self.assert_one_valid_solid(added[0].Shape, volume, f"min_feature {min_feature} mm")
+            added = [obj for obj in self.doc.Objects if obj.Name not in before]
+            top = [obj for obj in added if not any(parent in added for parent in obj.InList)]
+            shape = Part.makeCompound([Part.getShape(obj) for obj in top])
+            what = f"min_feature {min_feature} mm: {[(obj.Name, obj.TypeId) for obj in added]}"
+            self.assertTrue(all(obj.isValid() for obj in added), what)
+            self.assert_one_valid_solid(shape, volume, what)

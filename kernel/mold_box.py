@@ -192,7 +192,8 @@ class Mold:
     def casting(self) -> manifold3d.Manifold:
         """What sets in the mold: cavities and channels, inside the block."""
         void = union([*self.cavities, *self.channel_solids]) ^ self.block
-        return manifold3d.Manifold.compose(solid_pieces(checked(void, "casting"), TOLERANCES.interference_volume))
+        # The pieces are disjoint, so their union is their composition (manifold3d 4 has no compose).
+        return union(solid_pieces(checked(void, "casting"), TOLERANCES.interference_volume))
 
 
 def check_castable(state: CastState) -> None:
