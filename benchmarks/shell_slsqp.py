@@ -8,7 +8,10 @@ it measures in one run:
   - **ours**: :func:`kernel.shell_cells.optimize_cells` (the local-global
     iteration of §3.7.1 and its post-processing), its final volume (3.1)
     and wall time (after one warm-up call, so numba's compilation of the
-    local step is not counted);
+    local step is not counted); it runs from two starts and keeps the
+    better design, one of them its own plastic design, a kernel-side
+    version of the LP below priced in a second solve by the slope of (3.1)
+    (``CellSettings.plastic_start``);
   - **the convex simplified-volume solution** (the start of the general
     solvers in §3.8): a linear program solved by HiGHS, below;
   - **SLSQP** (:func:`scipy.optimize.minimize`) on problem (3.7) with the

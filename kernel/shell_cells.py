@@ -15,10 +15,33 @@ thickness that minimize the total cell volume (3.1) under the stress bound
   ``stream_coherence`` > 0 each cell may take instead one of its stored
   candidates, slightly heavier, whose widths match its streams better.
 
+Starts (the thesis asks only for "sufficiently high values"). The
+iteration runs twice and keeps the lighter design that holds: from the
+*uniform* start, every block a third of its cell height at ``h_max``, and
+from the *plastic* design: block forces in equilibrium with the loads and
+critical widths at ``h_max`` of least volume, a linear program (HiGHS),
+whose widths are priced first by the beams' own volume ``h_max l w``, then
+by the slope of (3.1), ``h_max l (1 - S)`` in a cell of fill ``S`` (at one
+thickness a cell's volume is ``A h (2 S - S^2)``: width is cheaper where a
+cell is fuller). From the uniform start the iteration settles on a fully
+stressed design that spreads the load over many paths (the bending
+cantilever of ``benchmarks/shell_slsqp.py``: 46 % of the blocks carry
+material, none of its cells full); the plastic design gathers it into few,
+wide ones (4 %, one block filling each cell along the middle), where (3.1)
+counts the overlaps once. The plastic program ignores compatibility and the
+kept shell, so its elastic stresses break the bound, and the local step,
+holding block forces, would widen the blocks at the width floor that the
+paths bend with them until the load spread out again. A block at the width
+floor carries no load by design: its stress ``E (|eps^t| + h |eps^b|)``
+(3.6) is set by its neighbours' displacements, so an overstressed one keeps
+the floor and is thinned to the thickness at which that stress is
+``sigma_0`` instead, in the iteration and in the stress repair.
+
 Post-processing: the blocks on the two sides of a diagonal take the larger
 thickness (and the narrower critical width that goes with it); then every
 block whose stress exceeds ``sigma_0`` is widened (or, in a full cell,
-thickened) until the final global step satisfies the bound.
+thickened; or, at the width floor, thinned as above) until the final global
+step satisfies the bound.
 
 The shell problem lives on its own mesh; :func:`network_supports` and
 :func:`network_loads` move the supports and loads onto the network.
@@ -34,6 +57,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sparse
 import trimesh
+from scipy.optimize import linprog
 from scipy.spatial import cKDTree
 
 from kernel.cell_local_step import cell_volume, critical_widths, solve_local_step
@@ -42,6 +66,7 @@ from kernel.shell_beams import (
     beam_network,
     beam_stiffness,
     block_forces,
+    block_strains,
     block_stress,
     check_supports,
     shell_stiffness,
@@ -62,6 +87,12 @@ SUPPORT_WEIGHT = 1e-6
 """A network triangle's corner holds a support point when its barycentric weight there exceeds this."""
 ON_EDGE = 1e-9
 """A network vertex whose barycentric weight for an input vertex is at most this does not touch that vertex."""
+AT_FLOOR = 1e-9
+"""A block is at the width floor when its width is at most the floor times 1 + this (the plastic start puts its
+unused blocks on the floor exactly, and the relaxation keeps them there)."""
+FULL_CELL_COST = 1e-3
+"""The plastic start's second program prices a block's width at least this share of ``h_max l``, so width in a
+full cell (slope 0 of (3.1)) is not free."""
 
 
 @dataclass(frozen=True)
@@ -90,6 +121,22 @@ class CellSettings:
         heavier after the stress repair (249 against 110 mm^3) while the
         width jumps along its streams grew; the bowl's got 17 % lighter. The
         solids interpolate widths along each stream anyway (§3.7 Inflation).
+    plastic_start : bool
+        Run the iteration from the plastic design as well as from the
+        uniform start, and keep the better design (module docstring); the
+        uniform start alone when off or when the plastic program has no
+        solution (the cells cannot hold the critical widths at ``h_max``).
+        Final volumes, uniform start alone -> both (all holding the bound,
+        largest stress ratio >= 0.9988): the 396-block cantilever of
+        ``benchmarks/shell_slsqp.py`` across its plane 1909.9 -> 1235.0
+        mm^3 (SLSQP 1154.6), in its plane 508.4 -> 501.8 (SLSQP 490); the
+        shelf through :func:`kernel.shell_reinforce.reinforce` (100 cells)
+        429.1 -> 417.5; the pipe at resolution 0.3 1377.0 -> 1259.1; the
+        bowl at 0.3 keeps 121.4 (from the plastic design 158.1: its shell
+        carries the load as a membrane, which the program ignores). The
+        cost is the second run and the two programs: the cantilever 0.26 ->
+        1.3 s, the shelf's 1152-cell grid 1.4 -> 7.8 s (the programs 2.3 s
+        each).
     """
 
     iterations: int = 20
@@ -98,6 +145,7 @@ class CellSettings:
     min_width: float = 1e-3
     repair_rounds: int = 100
     stream_coherence: float = 0.0
+    plastic_start: bool = True
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -135,6 +183,10 @@ class CellDesign:
     overloaded : int
         Blocks the repair could not bring under the bound (their cells are
         full at the largest thickness): 0 for a design that holds.
+    start : str
+        The start of the iteration this design came from: ``"plastic"``
+        (the plastic design) or ``"uniform"`` (every block a third of its
+        cell height at ``h_max``).
     """
 
     beams: BeamNetwork
@@ -147,6 +199,7 @@ class CellDesign:
     supports: np.ndarray
     forces: np.ndarray
     overloaded: int
+    start: str
 
     @property
     def max_stress_ratio(self) -> float:
@@ -234,6 +287,13 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
         ``progress(done, total, message)`` after each iteration, the message
         holding the volume.
 
+    The iteration and its post-processing run from two starts: the plastic
+    design (``settings.plastic_start``, module docstring) and the uniform
+    one; the design with the fewest overloaded blocks, then the least volume,
+    is returned (``CellDesign.start`` names its start). ``progress`` hears
+    both runs, their messages prefixed with the start's name, ``done``
+    counting on over the two (``total`` is twice ``settings.iterations``).
+
     Raises ValueError when the supports leave the network a mechanism.
     """
     settings = settings or CellSettings()
@@ -246,9 +306,35 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
     if not np.any(forces):
         empty = np.zeros(beams.block_edge.shape)
         return CellDesign(beams, empty, empty.copy(), 0.0, np.zeros(1), np.zeros_like(beams.vertices), empty.copy(),
-                          supports, forces, 0)
+                          supports, forces, 0, "uniform")
+    starts = {"uniform": (beams.side_height / 3.0, np.full(beams.block_edge.shape, problem.max_thickness))}
+    plastic = (_plastic_start(beams, forces, supports, problem, settings.min_width * beams.side_height)
+               if settings.plastic_start else None)
+    if plastic is not None:
+        starts = {"plastic": plastic, **starts}
+    total = len(starts) * settings.iterations
+    designs = [_descent(problem, network, beams, shell, forces, supports, settings,
+                        _reporter(progress, index * settings.iterations, total, name), name, *start)
+               for index, (name, start) in enumerate(starts.items())]
+    return min(designs, key=lambda design: (design.overloaded, design.volume))
+
+
+def _reporter(progress: Progress | None, offset: int, total: int, start: str) -> Progress | None:
+    """``progress`` for one run of the iteration: its iterations counted from ``offset`` of ``total``, its
+    messages prefixed with the name of its ``start``."""
+    if progress is None:
+        return None
+    return lambda done, _, message: progress(offset + done, total, f"{start} start: {message}")
+
+
+def _descent(problem: ShellProblem, network, beams: BeamNetwork, shell: sparse.csr_matrix, forces: np.ndarray,
+             supports: np.ndarray, settings: CellSettings, progress: Progress | None, start: str, width: np.ndarray,
+             thickness: np.ndarray) -> CellDesign:
+    """The local-global iteration from the widths and thicknesses (t, 3) mm named ``start``, then the
+    post-processing."""
+    material = problem.material
     smallest = settings.min_width * beams.side_height
-    width, thickness = beams.side_height / 3.0, np.full(beams.block_edge.shape, problem.max_thickness)
+    lowest = max(problem.min_thickness, settings.min_width * problem.max_thickness)
     targets = _stream_targets(beams, network)
     history = []
     for iteration in range(settings.iterations):
@@ -257,6 +343,9 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
         local = solve_local_step(tension, bending, beams.side_height, beams.area, problem.max_thickness,
                                  problem.min_thickness, material.allowed_stress)
         local_width, local_thickness = _coherent_candidates(local, targets(width), settings.stream_coherence)
+        thinned, thin = _floor_thinned(beams, displacements, width <= smallest * (1 + AT_FLOOR), thickness,
+                                       lowest, material.youngs_modulus, material.allowed_stress)
+        local_width, local_thickness = np.where(thin, smallest, local_width), np.where(thin, thinned, local_thickness)
         width = width + settings.step * (_with_floor(local_width, smallest, beams.side_height) - width)
         thickness = thickness + settings.step * (local_thickness - thickness)
         history.append(_volume(beams, width, thickness))
@@ -266,11 +355,11 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
             break
     width, thickness = _diagonals_matched(beams, network, shell, width, thickness, forces, supports, problem)
     width, thickness, displacements, ratio = _stress_repaired(beams, shell, width, thickness, forces, supports,
-                                                              problem, settings)
+                                                              problem, settings, _diagonal_edges(beams, network))
     history.append(_volume(beams, width, thickness))
     overloaded = int(np.sum(ratio > 1 + STRESS_SLACK))
     return CellDesign(beams, width, thickness, history[-1], np.array(history), displacements, ratio, supports,
-                      forces, overloaded)
+                      forces, overloaded, start)
 
 
 def _with_floor(width: np.ndarray, smallest: np.ndarray, side_height: np.ndarray) -> np.ndarray:
@@ -352,8 +441,7 @@ def _diagonals_matched(beams: BeamNetwork, network, shell, width: np.ndarray, th
     wide blocks (in-plane cantilever: 496 to 698 mm^3); the stress repair
     that follows restores the bound wherever the forces then move.
     """
-    on_diagonal = np.zeros(len(beams.edges), dtype=bool)
-    on_diagonal[beam_edge_index(beams, network.edges[np.asarray(network.is_diagonal, dtype=bool)])] = True
+    on_diagonal = _diagonal_edges(beams, network)
     largest = np.zeros(len(beams.edges))
     np.maximum.at(largest, beams.block_edge.ravel(), thickness.ravel())
     raised = on_diagonal[beams.block_edge] & (largest[beams.block_edge] > thickness)
@@ -368,27 +456,40 @@ def _diagonals_matched(beams: BeamNetwork, network, shell, width: np.ndarray, th
 
 
 def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np.ndarray, forces: np.ndarray,
-                     supports: np.ndarray, problem: ShellProblem, settings: CellSettings):
-    """Widen or thicken overstressed blocks until the global step holds the bound; never removes material.
+                     supports: np.ndarray, problem: ShellProblem, settings: CellSettings, on_diagonal: np.ndarray):
+    """Widen, thicken or thin overstressed blocks until the global step holds the bound.
 
-    A block over the bound by the ratio ``r`` asks for ``r (1 + REPAIR_OVERSHOOT)``
-    times its width. A cell with too little room left gives its overstressed
-    blocks what room it has, in proportion, and thickens them by ``sqrt(r)``
-    (bending stress falls with the square of the thickness), up to the largest
-    thickness. It stops when no block is over the bound, when every
-    overstressed block is in a full cell at the largest thickness, or after
-    ``repair_rounds`` global steps.
+    An overstressed block at the width floor is thinned by
+    :func:`_floor_thinned` to the thickness at which its stress is
+    ``sigma_0 (1 - REPAIR_OVERSHOOT)``, unless it lies on a cell diagonal
+    (``on_diagonal``, (e,) bool) whose other block is off the floor: the two
+    blocks of a diagonal keep one thickness. That removes a sliver of
+    material; every other change adds some. Any other block over the bound
+    by the ratio ``r`` asks for ``r (1 + REPAIR_OVERSHOOT)`` times its width.
+    A cell with too little room left gives its overstressed blocks what room
+    it has, in proportion, and thickens them by ``sqrt(r)`` (bending stress
+    falls with the square of the thickness), up to the largest thickness. It
+    stops when no block is over the bound, when every overstressed block is
+    in a full cell at the largest thickness, or after ``repair_rounds``
+    global steps.
 
     Returns widths, thicknesses (t, 3) mm, displacements (p, 3) mm and stress ratios (t, 3), all of one state.
     """
     material = problem.material
+    lowest = max(problem.min_thickness, settings.min_width * problem.max_thickness)
+    floor = width <= settings.min_width * beams.side_height * (1 + AT_FLOOR)
+    off_floor = np.bincount(beams.block_edge.ravel(), ~floor.ravel(), len(beams.edges)) > 0
+    sheddable = floor & ~(on_diagonal & off_floor)[beams.block_edge]
     for _ in range(settings.repair_rounds):
         displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
         ratio = block_stress(beams, displacements, thickness, material.youngs_modulus) / material.allowed_stress
-        over = ratio > 1.0
+        thinned, thin = _floor_thinned(beams, displacements, sheddable, thickness, lowest, material.youngs_modulus,
+                                       material.allowed_stress * (1 - REPAIR_OVERSHOOT))
+        thickness = np.where(thin, thinned, thickness)
+        over = (ratio > 1.0) & ~thin
         room = 1.0 - (width / beams.side_height).sum(axis=1)
         stuck = over & (room[:, None] <= ON_EDGE) & (thickness >= problem.max_thickness)
-        if not np.any(over & ~stuck):
+        if not np.any(over & ~stuck) and not np.any(thin):
             return width, thickness, displacements, ratio
         wanted = np.where(over, width * (ratio * (1 + REPAIR_OVERSHOOT) - 1.0), 0.0) / beams.side_height
         asked = wanted.sum(axis=1)
@@ -400,3 +501,87 @@ def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np
     displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
     ratio = block_stress(beams, displacements, thickness, material.youngs_modulus) / material.allowed_stress
     return width, thickness, displacements, ratio
+
+
+def _diagonal_edges(beams: BeamNetwork, network) -> np.ndarray:
+    """(e,) bool: the beam network's edges that are cell diagonals."""
+    on_diagonal = np.zeros(len(beams.edges), dtype=bool)
+    on_diagonal[beam_edge_index(beams, network.edges[np.asarray(network.is_diagonal, dtype=bool)])] = True
+    return on_diagonal
+
+
+def _floor_thinned(beams: BeamNetwork, displacements: np.ndarray, at_floor: np.ndarray, thickness: np.ndarray,
+                   lowest: float, youngs_modulus: float, allowed_stress: float) -> tuple[np.ndarray, np.ndarray]:
+    """Thicknesses (t, 3) mm at which the blocks' stresses (3.6) at these displacements (p, 3) mm are
+    ``allowed_stress`` (MPa), and which blocks (t, 3) bool take them: those ``at_floor`` (t, 3) bool over that
+    stress whose thickness can fall that far, to a positive thickness not below ``lowest`` mm (a block over it
+    in tension alone cannot).
+
+    With the strains fixed the stress ``E (|eps^t| + h |eps^b|)`` does not depend on the width, so a block at
+    the width floor sheds stress only by thinning (its bending stiffness falls with ``h^3``).
+    """
+    tensile, bending = block_strains(beams, displacements)
+    slack = allowed_stress / youngs_modulus - np.abs(tensile)
+    curvature = np.abs(bending)
+    wanted = np.divide(slack, curvature, out=np.zeros_like(slack), where=curvature > 0)
+    over = youngs_modulus * (np.abs(tensile) + thickness * curvature) > allowed_stress
+    thin = at_floor & over & (wanted > 0) & (wanted >= lowest)
+    return np.where(thin, wanted, thickness), thin
+
+
+def _plastic_start(beams: BeamNetwork, forces: np.ndarray, supports: np.ndarray, problem: ShellProblem,
+                   smallest: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Widths and thicknesses (t, 3) mm of the plastic design at ``h_max`` (module docstring), its widths at
+    least ``smallest`` (t, 3) mm; None when the plastic program has no solution."""
+    beam_cost = problem.max_thickness * beams.edge_length[beams.block_edge]
+    program = _plastic_program(beams, forces, supports, problem, smallest)
+    width = _plastic_widths(program, beam_cost)
+    if width is None:
+        return None
+    fill = (width / beams.side_height).sum(axis=1, keepdims=True)
+    gathered = _plastic_widths(program, np.maximum(1.0 - fill, FULL_CELL_COST) * beam_cost)
+    return (_with_floor(width if gathered is None else gathered, smallest, beams.side_height),
+            np.full(beams.block_edge.shape, problem.max_thickness))
+
+
+def _plastic_program(beams: BeamNetwork, forces: np.ndarray, supports: np.ndarray, problem: ShellProblem,
+                     smallest: np.ndarray) -> dict:
+    """The constraints of the plastic design at ``h_max``, as :func:`scipy.optimize.linprog` arguments.
+
+    Variables: ``N+, N-`` (N) and ``M+, M-`` (N mm) of every edge (e each), then the block widths ``w`` (mm,
+    t x 3). Equilibrium on the free degrees of freedom, ``sum_e l_e (N_e d^t_e + M_e d^b_e) = f`` (an edge's
+    nodal forces, ``K^B u`` of (3.5)); critical widths (3.17) per edge, ``(|N| / h_max + 6 |M| / h_max^2) /
+    sigma_0 <= sum w`` over its blocks (how the blocks share an edge's forces is free); ``w >= smallest`` (t, 3)
+    mm and the cells (3.2). The kept shell carries nothing here.
+    """
+    count, edges, cells, h = beams.block_edge.size, len(beams.edges), len(beams.triangles), problem.max_thickness
+    free_vertex = np.ones(len(beams.vertices), dtype=bool)
+    free_vertex[supports] = False
+    free = np.flatnonzero(np.repeat(free_vertex, 3))
+    length = sparse.diags(beams.edge_length)
+    tension = (beams.tension.tocsc()[:, free].T @ length).tocsr()
+    bending = (beams.bending.tocsc()[:, free].T @ length).tocsr()
+    equilibrium = sparse.hstack([tension, -tension, bending, -bending, sparse.csr_matrix((len(free), count))])
+    identity = sparse.identity(edges, format="csr")
+    blocks = sparse.csr_matrix((np.ones(count), (beams.block_edge.ravel(), np.arange(count))), shape=(edges, count))
+    critical = sparse.hstack([identity / h, identity / h, 6.0 * identity / h ** 2, 6.0 * identity / h ** 2,
+                              -problem.material.allowed_stress * blocks])
+    fill = sparse.hstack([sparse.csr_matrix((cells, 4 * edges)),
+                          sparse.csr_matrix((1.0 / beams.side_height.ravel(), (np.arange(count) // 3, np.arange(count))),
+                                            shape=(cells, count))])
+    return dict(A_ub=sparse.vstack([critical, fill]).tocsr(), b_ub=np.concatenate([np.zeros(edges), np.ones(cells)]),
+                A_eq=equilibrium.tocsr(), b_eq=np.asarray(forces, dtype=float).ravel()[free],
+                bounds=np.column_stack([np.concatenate([np.zeros(4 * edges), smallest.ravel()]),
+                                        np.full(4 * edges + count, np.inf)]))
+
+
+def _plastic_widths(program: dict, cost: np.ndarray) -> np.ndarray | None:
+    """(t, 3) mm: the widths of the plastic design minimizing ``sum cost * w`` (cost (t, 3), mm^2), or None when
+    the program has no solution.
+
+    By HiGHS's interior point method (with its crossover): the dual simplex took 12 s against 0.7 s on the
+    576-cell shelf at h_max 8 mm, for the same optimum.
+    """
+    forces = program["A_eq"].shape[1] - cost.size
+    result = linprog(np.concatenate([np.zeros(forces), cost.ravel()]), method="highs-ipm", **program)
+    return result.x[forces:].reshape(cost.shape) if result.status == 0 else None

@@ -12,7 +12,7 @@ import pytest
 
 from kernel import shell_samples
 from kernel.shell_beams import beam_stiffness, block_stress, shell_stiffness, solve_displacements
-from kernel.shell_cells import CellSettings, network_loads, network_supports, optimize_cells
+from kernel.shell_cells import CellSettings, beam_edge_index, network_loads, network_supports, optimize_cells
 from kernel.shell_samples import grid_cell_network
 
 
@@ -32,15 +32,21 @@ def _fill(design):
     return (design.width / design.beams.side_height).sum(axis=1)
 
 
-def test_shelf_design_holds_the_stress_bound(shelf_design):
-    """Every block stress, from an independent global solve of the final design, is at most sigma_0 (1 + 1e-6)."""
-    problem, design, _ = shelf_design
+def _independent_stress(problem, design):
+    """(t, 3) MPa: the block stresses of the design from a global solve of its own."""
     material = problem.material
     stiffness = (beam_stiffness(design.beams, design.width, design.thickness, material.youngs_modulus)
                  + shell_stiffness(design.beams.vertices, design.beams.triangles, problem.shell_thickness,
                                    material.youngs_modulus))
     displacements = solve_displacements(stiffness, design.forces, design.supports)
-    stress = block_stress(design.beams, displacements, design.thickness, material.youngs_modulus)
+    return block_stress(design.beams, displacements, design.thickness, material.youngs_modulus)
+
+
+def test_shelf_design_holds_the_stress_bound(shelf_design):
+    """Every block stress, from an independent global solve of the final design, is at most sigma_0 (1 + 1e-6)."""
+    problem, design, _ = shelf_design
+    material = problem.material
+    stress = _independent_stress(problem, design)
     assert stress.max() <= material.allowed_stress * (1 + 1e-6)
     assert stress.max() >= 0.99 * material.allowed_stress  # the lightest design is critically stressed somewhere
     assert design.overloaded == 0
@@ -56,8 +62,9 @@ def test_shelf_volume_converges_within_20_iterations(shelf_design):
     assert abs(iterated[-1] - iterated[-2]) <= 1e-3 * iterated[-2]
     filled = problem.max_thickness * design.beams.area.sum()
     assert iterated[0] < filled and design.volume < 0.2 * filled
-    assert design.volume >= iterated[-1]  # post-processing only adds material
-    assert len(messages) == len(iterated) and "volume" in messages[-1]
+    assert design.volume >= iterated[-1]  # post-processing adds material (thinning at the width floor, slivers)
+    chosen = [text for text in messages if text.startswith(f"{design.start} start: ")]
+    assert len(chosen) == len(iterated) and "volume" in chosen[-1]
 
 
 @pytest.mark.parametrize("sample", [shell_samples.shelf, shell_samples.cantilever_plate])
@@ -154,3 +161,51 @@ def test_a_design_with_stream_coherence_holds_the_bound():
     network = build_cell_network(problem.vertices, problem.faces, field.directions, problem.cell_size)
     design = optimize_cells(problem, network, CellSettings(stream_coherence=0.05))
     assert design.overloaded == 0 and design.max_stress_ratio <= 1 + 1e-6
+
+
+def test_the_plastic_start_gathers_the_bending_cantilever_into_lighter_ribs():
+    """benchmarks/shell_slsqp.py's cantilever across its plane (396 blocks): with the plastic start the final
+    design holds the bound at about two thirds of the volume reached from the uniform start alone (measured
+    1235 against 1910 mm^3), with the two blocks of every cell diagonal at one thickness."""
+    problem = shell_samples.cantilever_plate(resolution=0.0784, in_plane=False, load=10.0)
+    network = grid_cell_network(problem)
+    plastic = optimize_cells(problem, network, CellSettings(iterations=60))
+    uniform = optimize_cells(problem, network, CellSettings(iterations=60, plastic_start=False))
+    for design in (plastic, uniform):
+        assert design.overloaded == 0
+        assert _independent_stress(problem, design).max() <= problem.material.allowed_stress * (1 + 1e-6)
+    assert plastic.volume < 0.7 * uniform.volume
+    assert (plastic.start, uniform.start) == ("plastic", "uniform")
+    beams = plastic.beams
+    diagonal = np.zeros(len(beams.edges), dtype=bool)
+    diagonal[beam_edge_index(beams, network.edges[network.is_diagonal])] = True
+    on_diagonal = diagonal[beams.block_edge]
+    thickest, thinnest = np.zeros(len(beams.edges)), np.full(len(beams.edges), np.inf)
+    np.maximum.at(thickest, beams.block_edge[on_diagonal], plastic.thickness[on_diagonal])
+    np.minimum.at(thinnest, beams.block_edge[on_diagonal], plastic.thickness[on_diagonal])
+    np.testing.assert_array_equal(thickest[diagonal], thinnest[diagonal])
+
+
+def test_floor_thinning_brings_the_stress_at_fixed_strains_to_the_bound():
+    """_floor_thinned: every block it thins has, at the same displacements, exactly the asked stress; the blocks
+    it leaves over that stress are off the floor or cannot get there above the lowest thickness."""
+    from kernel.shell_beams import beam_network, block_strains
+    from kernel.shell_cells import _floor_thinned
+
+    network = grid_cell_network(shell_samples.shelf(resolution=0.1))
+    beams = beam_network(network.vertices, network.triangles)
+    rng = np.random.default_rng(3)
+    displacements = rng.normal(size=beams.vertices.shape) * [0.03, 0.03, 0.2]  # mm: some blocks over in tension alone
+    thickness = rng.uniform(0.5, 4.0, beams.block_edge.shape)
+    at_floor = rng.random(beams.block_edge.shape) < 0.5
+    youngs_modulus, allowed, lowest = 3500.0, 40.0, 0.2
+    thinned, thin = _floor_thinned(beams, displacements, at_floor, thickness, lowest, youngs_modulus, allowed)
+    stress = block_stress(beams, displacements, thinned, youngs_modulus)
+    assert np.any(thin) and np.all(at_floor[thin])
+    np.testing.assert_allclose(stress[thin], allowed, rtol=1e-12)
+    assert np.all(thinned[thin] >= lowest) and np.all(thinned[thin] < thickness[thin])
+    np.testing.assert_array_equal(thinned[~thin], thickness[~thin])
+    tensile, bending = block_strains(beams, displacements)
+    left_over = at_floor & ~thin & (stress > allowed)
+    reachable = (allowed / youngs_modulus - np.abs(tensile)) / np.maximum(np.abs(bending), 1e-300)
+    assert np.any(left_over) and np.all(reachable[left_over] < lowest)
