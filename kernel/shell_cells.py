@@ -26,21 +26,27 @@ thickness a cell's volume is ``A h (2 S - S^2)``: width is cheaper where a
 cell is fuller). From the uniform start the iteration settles on a fully
 stressed design that spreads the load over many paths (the bending
 cantilever of ``benchmarks/shell_slsqp.py``: 46 % of the blocks carry
-material, none of its cells full); the plastic design gathers it into few,
-wide ones (4 %, one block filling each cell along the middle), where (3.1)
-counts the overlaps once. The plastic program ignores compatibility and the
+material, none of its cells full); the plastic design gathers it into
+few, wide ones (4 %, one block filling 0.998 of each cell along the
+middle), where (3.1) counts the overlaps once. The plastic program ignores compatibility and the
 kept shell, so its elastic stresses break the bound, and the local step,
 holding block forces, would widen the blocks at the width floor that the
-paths bend with them until the load spread out again. A block at the width
-floor carries no load by design: its stress ``E (|eps^t| + h |eps^b|)``
-(3.6) is set by its neighbours' displacements, so an overstressed one keeps
-the floor and is thinned to the thickness at which that stress is
-``sigma_0`` instead, in the iteration and in the stress repair.
+paths bend with them until the load spread out again. So in the run from
+the plastic design a block at the width floor is a *trace*, the thesis's
+"minimal width/thickness beam": it also takes the lowest thickness
+(``min_width`` times ``h_max``, at least ``min_thickness``), in the iteration
+and, for the overstressed ones, in the stress repair. Its stress
+``E (|eps^t| + h |eps^b|)`` (3.6) is set by its neighbours' displacements,
+not by its width, so thinning is what brings it under the bound (except in
+tension alone: such a block is widened as before), and the load stays on the
+paths the plastic design chose. The run from the uniform start is the
+thesis's iteration unchanged (there traces cut load paths too early: the
+pipe at resolution 0.3 came out at 1478 mm^3 against 1377).
 
 Post-processing: the blocks on the two sides of a diagonal take the larger
 thickness (and the narrower critical width that goes with it); then every
 block whose stress exceeds ``sigma_0`` is widened (or, in a full cell,
-thickened; or, at the width floor, thinned as above) until the final global
+thickened; or, a trace of the plastic run, thinned) until the final global
 step satisfies the bound.
 
 The shell problem lives on its own mesh; :func:`network_supports` and
@@ -128,15 +134,15 @@ class CellSettings:
         solution (the cells cannot hold the critical widths at ``h_max``).
         Final volumes, uniform start alone -> both (all holding the bound,
         largest stress ratio >= 0.9988): the 396-block cantilever of
-        ``benchmarks/shell_slsqp.py`` across its plane 1909.9 -> 1235.0
-        mm^3 (SLSQP 1154.6), in its plane 508.4 -> 501.8 (SLSQP 490); the
+        ``benchmarks/shell_slsqp.py`` across its plane 1909.9 -> 1137.8
+        mm^3 (SLSQP 1154.6), in its plane 508.4 -> 487.5 (SLSQP 489.9); the
         shelf through :func:`kernel.shell_reinforce.reinforce` (100 cells)
-        429.1 -> 417.5; the pipe at resolution 0.3 1377.0 -> 1259.1; the
-        bowl at 0.3 keeps 121.4 (from the plastic design 158.1: its shell
-        carries the load as a membrane, which the program ignores). The
-        cost is the second run and the two programs: the cantilever 0.26 ->
-        1.3 s, the shelf's 1152-cell grid 1.4 -> 7.8 s (the programs 2.3 s
-        each).
+        429.1 -> 372.5, its 1152-cell grid at resolution 0.5 431.6 ->
+        394.4; the bowl (121.4), the pipe (1377.0) and the cantilever
+        (98.9) at resolution 0.3 keep the uniform start's design. The cost
+        is the second run and the two programs: the bending cantilever
+        0.26 -> 0.5 s, the shelf's 1152-cell grid 1.4 -> 5.7 s (the
+        programs about 2.3 s each).
     """
 
     iterations: int = 20
@@ -331,7 +337,8 @@ def _descent(problem: ShellProblem, network, beams: BeamNetwork, shell: sparse.c
              supports: np.ndarray, settings: CellSettings, progress: Progress | None, start: str, width: np.ndarray,
              thickness: np.ndarray) -> CellDesign:
     """The local-global iteration from the widths and thicknesses (t, 3) mm named ``start``, then the
-    post-processing."""
+    post-processing; from the plastic start the blocks at the width floor become traces (module docstring)."""
+    traced = start == "plastic"
     material = problem.material
     smallest = settings.min_width * beams.side_height
     lowest = max(problem.min_thickness, settings.min_width * problem.max_thickness)
@@ -343,9 +350,9 @@ def _descent(problem: ShellProblem, network, beams: BeamNetwork, shell: sparse.c
         local = solve_local_step(tension, bending, beams.side_height, beams.area, problem.max_thickness,
                                  problem.min_thickness, material.allowed_stress)
         local_width, local_thickness = _coherent_candidates(local, targets(width), settings.stream_coherence)
-        thinned, thin = _floor_thinned(beams, displacements, width <= smallest * (1 + AT_FLOOR), thickness,
-                                       lowest, material.youngs_modulus, material.allowed_stress)
-        local_width, local_thickness = np.where(thin, smallest, local_width), np.where(thin, thinned, local_thickness)
+        trace = traced & _traces(beams, displacements, width <= smallest * (1 + AT_FLOOR), lowest,
+                                 material.youngs_modulus, material.allowed_stress)
+        local_width, local_thickness = np.where(trace, smallest, local_width), np.where(trace, lowest, local_thickness)
         width = width + settings.step * (_with_floor(local_width, smallest, beams.side_height) - width)
         thickness = thickness + settings.step * (local_thickness - thickness)
         history.append(_volume(beams, width, thickness))
@@ -354,8 +361,9 @@ def _descent(problem: ShellProblem, network, beams: BeamNetwork, shell: sparse.c
         if len(history) > 1 and abs(history[-2] - history[-1]) <= settings.tolerance * history[-2]:
             break
     width, thickness = _diagonals_matched(beams, network, shell, width, thickness, forces, supports, problem)
+    on_diagonal = _diagonal_edges(beams, network) if traced else None
     width, thickness, displacements, ratio = _stress_repaired(beams, shell, width, thickness, forces, supports,
-                                                              problem, settings, _diagonal_edges(beams, network))
+                                                              problem, settings, on_diagonal)
     history.append(_volume(beams, width, thickness))
     overloaded = int(np.sum(ratio > 1 + STRESS_SLACK))
     return CellDesign(beams, width, thickness, history[-1], np.array(history), displacements, ratio, supports,
@@ -456,15 +464,17 @@ def _diagonals_matched(beams: BeamNetwork, network, shell, width: np.ndarray, th
 
 
 def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np.ndarray, forces: np.ndarray,
-                     supports: np.ndarray, problem: ShellProblem, settings: CellSettings, on_diagonal: np.ndarray):
+                     supports: np.ndarray, problem: ShellProblem, settings: CellSettings,
+                     on_diagonal: np.ndarray | None):
     """Widen, thicken or thin overstressed blocks until the global step holds the bound.
 
-    An overstressed block at the width floor is thinned by
-    :func:`_floor_thinned` to the thickness at which its stress is
-    ``sigma_0 (1 - REPAIR_OVERSHOOT)``, unless it lies on a cell diagonal
-    (``on_diagonal``, (e,) bool) whose other block is off the floor: the two
-    blocks of a diagonal keep one thickness. That removes a sliver of
-    material; every other change adds some. Any other block over the bound
+    With traces (``on_diagonal`` given, (e,) bool: the diagonal edges), an
+    overstressed block at the width floor becomes a trace, thinned to the
+    lowest thickness, where that brings its stress to at most
+    ``sigma_0 (1 - REPAIR_OVERSHOOT)`` (:func:`_traces`), unless it lies on
+    a cell diagonal whose other block is off the floor: the two blocks of a
+    diagonal keep one thickness. That removes a sliver of material; every
+    other change adds some. Any other block over the bound
     by the ratio ``r`` asks for ``r (1 + REPAIR_OVERSHOOT)`` times its width.
     A cell with too little room left gives its overstressed blocks what room
     it has, in proportion, and thickens them by ``sqrt(r)`` (bending stress
@@ -479,13 +489,13 @@ def _stress_repaired(beams: BeamNetwork, shell, width: np.ndarray, thickness: np
     lowest = max(problem.min_thickness, settings.min_width * problem.max_thickness)
     floor = width <= settings.min_width * beams.side_height * (1 + AT_FLOOR)
     off_floor = np.bincount(beams.block_edge.ravel(), ~floor.ravel(), len(beams.edges)) > 0
-    sheddable = floor & ~(on_diagonal & off_floor)[beams.block_edge]
+    sheddable = (np.zeros_like(floor) if on_diagonal is None else floor & ~(on_diagonal & off_floor)[beams.block_edge])
     for _ in range(settings.repair_rounds):
         displacements = _global_step(beams, shell, width, thickness, forces, supports, material.youngs_modulus)
         ratio = block_stress(beams, displacements, thickness, material.youngs_modulus) / material.allowed_stress
-        thinned, thin = _floor_thinned(beams, displacements, sheddable, thickness, lowest, material.youngs_modulus,
+        thin = (ratio > 1.0) & _traces(beams, displacements, sheddable, lowest, material.youngs_modulus,
                                        material.allowed_stress * (1 - REPAIR_OVERSHOOT))
-        thickness = np.where(thin, thinned, thickness)
+        thickness = np.where(thin, lowest, thickness)
         over = (ratio > 1.0) & ~thin
         room = 1.0 - (width / beams.side_height).sum(axis=1)
         stuck = over & (room[:, None] <= ON_EDGE) & (thickness >= problem.max_thickness)
@@ -510,23 +520,16 @@ def _diagonal_edges(beams: BeamNetwork, network) -> np.ndarray:
     return on_diagonal
 
 
-def _floor_thinned(beams: BeamNetwork, displacements: np.ndarray, at_floor: np.ndarray, thickness: np.ndarray,
-                   lowest: float, youngs_modulus: float, allowed_stress: float) -> tuple[np.ndarray, np.ndarray]:
-    """Thicknesses (t, 3) mm at which the blocks' stresses (3.6) at these displacements (p, 3) mm are
-    ``allowed_stress`` (MPa), and which blocks (t, 3) bool take them: those ``at_floor`` (t, 3) bool over that
-    stress whose thickness can fall that far, to a positive thickness not below ``lowest`` mm (a block over it
-    in tension alone cannot).
+def _traces(beams: BeamNetwork, displacements: np.ndarray, at_floor: np.ndarray, lowest: float,
+            youngs_modulus: float, allowed_stress: float) -> np.ndarray:
+    """(t, 3) bool: the blocks ``at_floor`` (t, 3) bool whose stress (3.6) at these displacements (p, 3) mm
+    would be at most ``allowed_stress`` (MPa) at the ``lowest`` thickness (mm): those that can be traces.
 
-    With the strains fixed the stress ``E (|eps^t| + h |eps^b|)`` does not depend on the width, so a block at
-    the width floor sheds stress only by thinning (its bending stiffness falls with ``h^3``).
+    With the strains fixed the stress ``E (|eps^t| + h |eps^b|)`` does not depend on the width; a block over
+    the bound in tension alone cannot shed it by thinning.
     """
     tensile, bending = block_strains(beams, displacements)
-    slack = allowed_stress / youngs_modulus - np.abs(tensile)
-    curvature = np.abs(bending)
-    wanted = np.divide(slack, curvature, out=np.zeros_like(slack), where=curvature > 0)
-    over = youngs_modulus * (np.abs(tensile) + thickness * curvature) > allowed_stress
-    thin = at_floor & over & (wanted > 0) & (wanted >= lowest)
-    return np.where(thin, wanted, thickness), thin
+    return at_floor & (youngs_modulus * (np.abs(tensile) + lowest * np.abs(bending)) <= allowed_stress)
 
 
 def _plastic_start(beams: BeamNetwork, forces: np.ndarray, supports: np.ndarray, problem: ShellProblem,

@@ -17,6 +17,7 @@ from kernel.rib_mesh import (RibMeshTolerances, corner_volume, fuse, rib_pieces,
                              shell_slab)
 from kernel.rib_streams import RibStream, rib_streams
 from kernel.self_intersection import self_intersections
+from kernel.shell_cells import CellSettings, optimize_cells
 from kernel.shell_reinforce import reinforce
 
 BOWL_RADIUS = 40.0
@@ -28,6 +29,13 @@ def shelf():
     problem = shell_samples.shelf(resolution=0.5)
     result = reinforce(problem)
     return problem, result.network, result.design
+
+
+@pytest.fixture(scope="module")
+def shelf_uniform(shelf):
+    """The shelf's design from the uniform start alone: narrow ribs spread over the cells."""
+    problem, network, _ = shelf
+    return problem, network, optimize_cells(problem, network, CellSettings(plastic_start=False))
 
 
 @pytest.fixture(scope="module")
@@ -233,11 +241,13 @@ def _corner_terms(design):
     return float(np.sum(design.width * design.thickness * beams.edge_length[beams.block_edge])) - design.volume
 
 
-@pytest.mark.parametrize("which", ["shelf", "bowl"])
-def test_corner_volume_is_the_quadratic_part_of_the_cell_volume(which, shelf, bowl):
-    design = (shelf if which == "shelf" else bowl)[2]
+@pytest.mark.parametrize("which", ["shelf", "shelf_uniform", "bowl"])
+def test_corner_volume_is_the_quadratic_part_of_the_cell_volume(which, shelf, shelf_uniform, bowl):
+    """Q is small against the volume where the ribs are narrow (the uniform start's shelf, the bowl: under 2 %);
+    the default shelf's ribs gather into few cells that they fill more, which (3.1) counts (Q 4.3 % of 387.6 mm^3)."""
+    design = {"shelf": shelf, "shelf_uniform": shelf_uniform, "bowl": bowl}[which][2]
     assert corner_volume(design) == pytest.approx(_corner_terms(design), rel=1e-12)
-    assert 0 < corner_volume(design) < 0.02 * design.volume
+    assert 0 < corner_volume(design) < (0.05 if which == "shelf" else 0.02) * design.volume
 
 
 def test_shelf_is_one_watertight_body(shelf_mesh):
@@ -249,12 +259,13 @@ def test_shelf_is_one_watertight_body(shelf_mesh):
 
 def test_shelf_volume_is_the_slab_plus_the_optimizers_ribs(shelf, shelf_mesh):
     """Flat: the slab is 80 x 38 x 0.5 exactly; the ribs hold the blocks' first-order volume less their crossings'
-    overlaps, and (3.1) that volume less its corner terms Q, so they agree within Q (1.1 % of the ribs here)."""
+    overlaps, and (3.1) that volume less its corner terms Q, so they agree within Q (4.3 % of the ribs here;
+    1.1 % for the uniform start's narrower ribs)."""
     problem, _, design = shelf
     assert shelf_mesh.shell_volume == pytest.approx(80 * 38 * problem.shell_thickness, rel=1e-12)
     assert shelf_mesh.volume == pytest.approx(shelf_mesh.shell_volume + shelf_mesh.rib_volume, rel=1e-12)
     assert abs(shelf_mesh.rib_volume - design.volume) <= _corner_terms(design)
-    assert _corner_terms(design) < 0.02 * design.volume
+    assert _corner_terms(design) < 0.05 * design.volume
 
 
 def test_bowl_is_one_watertight_body_of_ribs(bowl_mesh):

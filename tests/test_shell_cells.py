@@ -76,14 +76,18 @@ def test_loads_and_supports_move_onto_the_network(sample):
 
 
 def test_raising_the_thickness_bound_turns_a_bending_plate_into_ribs():
-    """Fig. 3.20: with a low h_max the shelf fills its cells (a thicker plate); a high one leaves narrow ribs."""
+    """Fig. 3.20: with a low h_max the shelf fills its cells (a thicker plate); a high one leaves narrow ribs.
+
+    The fill is the mean over all cells, the share of the plate the blocks cover. (Over the cells with a block
+    above half the bound it would count the ribs' own cells only: the plastic start gathers them into 100 of 576
+    cells at h_max 8 mm, which they fill to 0.025 on average, against 0.006 over 528 cells from the uniform start.)
+    """
     base = shell_samples.shelf(resolution=0.25)
     fills, volumes = [], []
     for largest in (1.0, 2.0, 4.0, 8.0):
         design = _design(dataclasses.replace(base, max_thickness=largest))
         assert design.overloaded == 0
-        loaded = design.stress_ratio.max(axis=1) > 0.5
-        fills.append(_fill(design)[loaded].mean())
+        fills.append(_fill(design).mean())
         volumes.append(design.volume)
     assert np.all(np.diff(fills) < 0) and fills[0] > 0.2 and fills[-1] < 0.02
     assert np.all(np.diff(volumes) < 0)
@@ -165,8 +169,8 @@ def test_a_design_with_stream_coherence_holds_the_bound():
 
 def test_the_plastic_start_gathers_the_bending_cantilever_into_lighter_ribs():
     """benchmarks/shell_slsqp.py's cantilever across its plane (396 blocks): with the plastic start the final
-    design holds the bound at about two thirds of the volume reached from the uniform start alone (measured
-    1235 against 1910 mm^3), with the two blocks of every cell diagonal at one thickness."""
+    design holds the bound at about 0.6 of the volume reached from the uniform start alone (measured 1138
+    against 1910 mm^3), with the two blocks of every cell diagonal at one thickness."""
     problem = shell_samples.cantilever_plate(resolution=0.0784, in_plane=False, load=10.0)
     network = grid_cell_network(problem)
     plastic = optimize_cells(problem, network, CellSettings(iterations=60))
@@ -186,26 +190,21 @@ def test_the_plastic_start_gathers_the_bending_cantilever_into_lighter_ribs():
     np.testing.assert_array_equal(thickest[diagonal], thinnest[diagonal])
 
 
-def test_floor_thinning_brings_the_stress_at_fixed_strains_to_the_bound():
-    """_floor_thinned: every block it thins has, at the same displacements, exactly the asked stress; the blocks
-    it leaves over that stress are off the floor or cannot get there above the lowest thickness."""
-    from kernel.shell_beams import beam_network, block_strains
-    from kernel.shell_cells import _floor_thinned
+def test_traces_are_the_floor_blocks_within_the_bound_at_the_lowest_thickness():
+    """_traces: a block at the width floor is a trace exactly when its stress (3.6), at the same displacements and
+    the lowest thickness, is within the bound; blocks off the floor never are."""
+    from kernel.shell_beams import beam_network
+    from kernel.shell_cells import _traces
 
     network = grid_cell_network(shell_samples.shelf(resolution=0.1))
     beams = beam_network(network.vertices, network.triangles)
     rng = np.random.default_rng(3)
-    displacements = rng.normal(size=beams.vertices.shape) * [0.03, 0.03, 0.2]  # mm: some blocks over in tension alone
-    thickness = rng.uniform(0.5, 4.0, beams.block_edge.shape)
+    displacements = rng.normal(size=beams.vertices.shape) * [0.03, 0.03, 0.2]  # mm: some blocks over the bound even thin
     at_floor = rng.random(beams.block_edge.shape) < 0.5
     youngs_modulus, allowed, lowest = 3500.0, 40.0, 0.2
-    thinned, thin = _floor_thinned(beams, displacements, at_floor, thickness, lowest, youngs_modulus, allowed)
-    stress = block_stress(beams, displacements, thinned, youngs_modulus)
-    assert np.any(thin) and np.all(at_floor[thin])
-    np.testing.assert_allclose(stress[thin], allowed, rtol=1e-12)
-    assert np.all(thinned[thin] >= lowest) and np.all(thinned[thin] < thickness[thin])
-    np.testing.assert_array_equal(thinned[~thin], thickness[~thin])
-    tensile, bending = block_strains(beams, displacements)
-    left_over = at_floor & ~thin & (stress > allowed)
-    reachable = (allowed / youngs_modulus - np.abs(tensile)) / np.maximum(np.abs(bending), 1e-300)
-    assert np.any(left_over) and np.all(reachable[left_over] < lowest)
+    trace = _traces(beams, displacements, at_floor, lowest, youngs_modulus, allowed)
+    stress = block_stress(beams, displacements, np.full(beams.block_edge.shape, lowest), youngs_modulus)
+    assert np.any(trace) and not np.any(trace & ~at_floor)
+    assert np.all(stress[trace] <= allowed)
+    left = at_floor & ~trace
+    assert np.any(left) and np.all(stress[left] > allowed)
