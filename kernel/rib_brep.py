@@ -92,6 +92,7 @@ import numpy as np
 import trimesh
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import (
+    BRepBuilderAPI_Copy,
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakePolygon,
     BRepBuilderAPI_MakeSolid,
@@ -612,8 +613,13 @@ def mesh_union_volume(solids: list[bd.Solid]) -> float:
     exact and the union's volume is the fuse's to rounding (measured: 3e-15
     relative on the full shelf, 7e-6 on the bowl, where manifold3d merges
     near-coincident rib corners).
+
+    Each solid is copied first: tessellating a shape stores its triangulation
+    and may widen its edges' tolerances, and OCCT's fuse of the tessellated
+    shelf pieces came out invalid (``BRepCheck_Analyzer``) where the same
+    pieces untouched fuse into a valid solid.
     """
-    meshes = [solid_to_mesh(solid) for solid in solids]
+    meshes = [solid_to_mesh(bd.Solid(BRepBuilderAPI_Copy(solid.wrapped).Shape())) for solid in solids]
     return float(union([to_manifold(mesh.vertices, mesh.faces, "rib piece") for mesh in meshes]).volume())
 
 
