@@ -8,9 +8,12 @@ scikit-fem (:func:`kernel.solid_fea.linear_elastic_compliance`) under the
 same supports and loads: every finite-element node within ``radius`` of a
 supported vertex of the problem is held (``radius`` = half the edge length
 plus ``h_s``, so that the slab's and the ribs' nodes on a supported edge are
-both caught), and each vertex force of the problem is spread over an equal
-patch of radius ``edge_length``. A ratio above 1 means the ribs are stiffer
-than the same material spread evenly.
+both caught), and the loads are the ones the optimizer designed for, the
+problem's moved onto the cell network's vertices (``design.forces``), each
+spread over an equal patch of radius ``edge_length``: without a shell
+(``h_s = 0``) only the ribs are there to take a load, and the network's
+vertices lie on them. A ratio above 1 means the ribs are stiffer than the
+same material spread evenly.
 
 The optimizer's thinnest ribs can be a tenth of a millimetre wide; fTetWild
 then pinches where ribs cross (a non-manifold tet mesh after 20 minutes on
@@ -88,9 +91,9 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
     solid = rib_solid_mesh(problem, network, design, min_feature=min_feature)
     slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
     supported = problem.vertices[problem.supports]
-    loaded = np.flatnonzero(np.any(problem.free_loads != 0, axis=1))
+    loaded = np.flatnonzero(np.any(design.forces != 0, axis=1))
     common = dict(fixed=(supported, 0.5 * edge_length + problem.shell_thickness),
-                  loads=(problem.vertices[loaded], problem.free_loads[loaded]),
+                  loads=(design.beams.vertices[loaded], design.forces[loaded]),
                   youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
                   edge_length=edge_length, load_radius=edge_length)
     ribs = linear_elastic_compliance(solid.vertices, solid.faces, **common)

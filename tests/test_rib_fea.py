@@ -28,26 +28,28 @@ TET_VOLUME_SHARE = 0.03
 def shelf_comparison():
     problem = shell_samples.shelf(resolution=0.5)
     result = reinforce(problem)
-    return problem, compliance_comparison(problem, result.network, result.design, edge_length=EDGE,
-                                          min_feature=MIN_FEATURE)
+    return problem, result.design, compliance_comparison(problem, result.network, result.design, edge_length=EDGE,
+                                                         min_feature=MIN_FEATURE)
 
 
 def test_shelf_ribs_are_stiffer_than_the_plain_shell_of_equal_weight(shelf_comparison):
-    _, comparison = shelf_comparison
+    _, _, comparison = shelf_comparison
     assert comparison.ratio > 1.0
     assert comparison.ribs.compliance > 0 and comparison.plain.compliance > 0
 
 
 def test_both_solids_are_meshed_at_the_same_volume(shelf_comparison):
-    _, comparison = shelf_comparison
+    _, _, comparison = shelf_comparison
     assert comparison.ribs.volume == pytest.approx(comparison.solid_volume, rel=TET_VOLUME_SHARE)
     assert comparison.plain.volume == pytest.approx(comparison.solid_volume, rel=TET_VOLUME_SHARE)
 
 
-def test_compliance_is_the_work_of_the_problems_loads(shelf_comparison):
-    """c = f . u over the shelf's own vertex loads, both solids held at their ends and sagging under them."""
-    problem, comparison = shelf_comparison
-    forces = problem.free_loads[np.any(problem.free_loads != 0, axis=1)]
+def test_compliance_is_the_work_of_the_designed_loads(shelf_comparison):
+    """c = f . u over the loads the optimizer designed for, the shelf's whole load; both solids held at their ends
+    and sagging under it."""
+    problem, design, comparison = shelf_comparison
+    forces = design.forces[np.any(design.forces != 0, axis=1)]
+    assert forces.sum(axis=0) == pytest.approx(problem.free_loads.sum(axis=0), abs=1e-9)
     for solve in (comparison.ribs, comparison.plain):
         assert solve.fixed_node_count > 0
         assert len(solve.load_displacements) == len(forces)
