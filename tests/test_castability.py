@@ -184,7 +184,7 @@ def test_a_face_in_the_plane_belongs_to_the_side_it_faces():
     mesh = dome.to_mesh64()
     vertices, faces = np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)
     state = CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))
-    flat = np.abs(vertices[faces][:, :, 2]).max(axis=1) == 0
+    flat = np.abs(vertices[faces][:, :, 2]).max(axis=1) < 1e-12  # manifold3d 4 leaves the rim at z = 10 cos(pi/2) = 6e-16
     assert flat.any() and (face_sides(state)[flat] == 2).all()
     assert castability_energy(state) == 0.0
     assert castability_energy(state.with_(plane_normal=(0, 0, -1), plane_offset=0.0, direction_1=(0, 0, -1), direction_2=(0, 0, 1))) == 0.0
