@@ -624,10 +624,12 @@ def mesh_union_volume(solids: list[bd.Solid]) -> float:
 
 
 def _fused_with_slab(shell: bd.Solid | None, ribs: list[bd.Solid], what: str) -> TopoDS_Shape:
-    """The ribs fused by :func:`fuse_batched`, then with the slab by one more fuse."""
-    rib_union = fuse_batched(ribs, what) if ribs else None
-    if shell is None or rib_union is None:
-        return rib_union if shell is None else shell.wrapped
+    """The ribs fused by :func:`fuse_batched`, then with the slab (when there is one) by one more fuse."""
+    if not ribs:
+        return shell.wrapped
+    rib_union = fuse_batched(ribs, what)
+    if shell is None:
+        return rib_union
     try:
         fuse = BRepAlgoAPI_Fuse(shell.wrapped, rib_union)
     except Exception as err:  # OCP raises Standard_Failure subclasses
