@@ -26,7 +26,7 @@ compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
 at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
 only the shelf is solved.
 
-    .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever] [--edge MM] [--min-feature MM]
+    .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever] [--edge MM] [--min-feature MM] [--load-scale K]
     .venv/bin/python benchmarks/shell_ribs.py --no-fea | --fea-only
 """
 
@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 from kernel import shell_samples
 from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_checked, fuse_one_by_one, rib_brep_pieces
@@ -95,9 +96,10 @@ def construction(name: str) -> None:
           f"(target 1 %: {'met' if agreement <= 0.01 else 'NOT met'})")
 
 
-def fea(name: str, edge_length: float, min_feature: float) -> None:
-    """Solve one sample and its equal-volume plain shell; print c_eq / c beside Table 3.2."""
+def fea(name: str, edge_length: float, min_feature: float, load_scale: float) -> None:
+    """Solve one sample (its loads times ``load_scale``) and its equal-volume plain shell; print c_eq / c."""
     problem = SAMPLES[name]()
+    problem = replace(problem, loads=load_scale * problem.loads)
     start = time.perf_counter()
     result = reinforce(problem)
     comparison = compliance_comparison(problem, result.network, result.design, edge_length=edge_length,
@@ -105,7 +107,7 @@ def fea(name: str, edge_length: float, min_feature: float) -> None:
     ours, plain, ratio = comparison.ribs, comparison.plain, comparison.ratio
     target = 3.0 if name == "shelf" else 1.0
     paper = f"Table 3.2: {TABLE_3_2[name]:.2f}" if name in TABLE_3_2 else "not in Table 3.2"
-    print(f"  {name}: ribs {result.design.volume:.0f} mm^3 on a {problem.shell_thickness:g} mm shell, min feature "
+    print(f"  {name} (loads x {load_scale:g}): ribs {result.design.volume:.0f} mm^3 on a {problem.shell_thickness:g} mm shell, min feature "
           f"{min_feature:g} mm; solid {comparison.solid_volume:.0f} mm^3 (tet meshes: ours {ours.volume:.0f}, "
           f"plain {plain.volume:.0f} mm^3)")
     print(f"    compliance ours {ours.compliance:.4g} N mm ({ours.dof_count} DOF), plain {plain.compliance:.4g} N mm "
@@ -120,6 +122,9 @@ def main() -> None:
     parser.add_argument("--no-fea", action="store_true", help="only time the construction")
     parser.add_argument("--fea-only", action="store_true", help="only the FEA comparison")
     parser.add_argument("--edge", type=float, default=1.0, help="tet edge length, mm (default 1)")
+    parser.add_argument("--load-scale", type=float, default=1.0,
+                        help="the samples' loads times this for the FEA (default 1): heavier loads give wider ribs, "
+                        "which the min feature no longer dominates")
     parser.add_argument("--min-feature", type=float, default=MIN_FEATURE,
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
     arguments = parser.parse_args()
@@ -131,7 +136,7 @@ def main() -> None:
         return
     print(f"c_eq / c by fTetWild + scikit-fem P2 tetrahedra, edge {arguments.edge:g} mm:")
     for name in arguments.fea:
-        fea(name, arguments.edge, arguments.min_feature)
+        fea(name, arguments.edge, arguments.min_feature, arguments.load_scale)
 
 
 if __name__ == "__main__":
