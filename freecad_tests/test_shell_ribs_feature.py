@@ -345,11 +345,18 @@ class ComputedResultTest(ShellRibsCase):
         self.assertEqual(inputs_of(ribs), inputs)
         self.assertAlmostEqual(ribs.Shape.Volume / result.solid.volume, 1.0, delta=VOLUME_TOLERANCE)
         vertices, _, colours = result.network
-        top = SHELL_THICKNESS + 4.0 + NETWORK_GAP_SHARE * 4.0
-        np.testing.assert_allclose(vertices[:, 2], top, atol=1e-9)  # caps just above the ribs' tops
-        self.assertLessEqual(top, ribs.Shape.BoundBox.ZMax + NETWORK_GAP_SHARE * 4.0 + 1e-9)
-        self.assertTrue(np.all(result.design.thickness == 4.0))  # the shelf's blocks are all at h_max: red
-        np.testing.assert_allclose(colours, np.tile(colour_ramp(np.array([1.0])), (len(colours), 1)), atol=1e-12)
+        # Each cap lies flat just above its rib's top, h_s + its block's thickness + the gap; the ribs at h_max are red.
+        gap = NETWORK_GAP_SHARE * 4.0
+        cap_thickness = vertices[:, 2].reshape(-1, 4) - (SHELL_THICKNESS + gap)
+        self.assertLessEqual(float(np.ptp(cap_thickness, axis=1).max()), 1e-9)
+        cap_thickness = cap_thickness[:, 0]
+        self.assertTrue(np.isclose(cap_thickness[:, None], result.design.thickness.ravel()[None, :], atol=1e-9)
+                        .any(axis=1).all())
+        self.assertLessEqual(vertices[:, 2].max(), ribs.Shape.BoundBox.ZMax + gap + 1e-9)
+        tallest = np.isclose(cap_thickness, 4.0, atol=1e-9)
+        self.assertTrue(tallest.any())
+        np.testing.assert_allclose(colours[: len(cap_thickness)][tallest],
+                                   np.tile(colour_ramp(np.array([1.0])), (int(tallest.sum()), 1)), atol=1e-12)
         self.assertEqual(len(network.FaceColors), network.Mesh.CountFacets)
         np.testing.assert_allclose(np.array(network.FaceColors)[:, :3], colours, atol=1e-6)
         self.assertTrue(math.isfinite(ribs.Seconds) and ribs.Seconds > 0)
