@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from kernel import shell_samples
-from kernel.shell_beams import beam_stiffness, block_stress, shell_stiffness, solve_displacements
-from kernel.shell_cells import CellSettings, beam_edge_index, network_loads, network_supports, optimize_cells
+from kernel.shell_beams import beam_network, beam_stiffness, block_stress, shell_stiffness, solve_displacements
+from kernel.shell_cells import CellSettings, _traces, beam_edge_index, network_loads, network_supports, optimize_cells
 from kernel.shell_samples import grid_cell_network
 
 
@@ -62,7 +62,7 @@ def test_shelf_volume_converges_within_20_iterations(shelf_design):
     assert abs(iterated[-1] - iterated[-2]) <= 1e-3 * iterated[-2]
     filled = problem.max_thickness * design.beams.area.sum()
     assert iterated[0] < filled and design.volume < 0.2 * filled
-    assert design.volume >= iterated[-1]  # post-processing adds material (thinning at the width floor, slivers)
+    assert design.volume >= iterated[-1]  # the repair adds more than thinning traces at the width floor removes
     chosen = [text for text in messages if text.startswith(f"{design.start} start: ")]
     assert len(chosen) == len(iterated) and "volume" in chosen[-1]
 
@@ -193,9 +193,6 @@ def test_the_plastic_start_gathers_the_bending_cantilever_into_lighter_ribs():
 def test_traces_are_the_floor_blocks_within_the_bound_at_the_lowest_thickness():
     """_traces: a block at the width floor is a trace exactly when its stress (3.6), at the same displacements and
     the lowest thickness, is within the bound; blocks off the floor never are."""
-    from kernel.shell_beams import beam_network
-    from kernel.shell_cells import _traces
-
     network = grid_cell_network(shell_samples.shelf(resolution=0.1))
     beams = beam_network(network.vertices, network.triangles)
     rng = np.random.default_rng(3)
