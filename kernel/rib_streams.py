@@ -46,16 +46,29 @@ floor), so each diagonal becomes a short rib of its own, one edge long,
 ``diagonal=True``: dropping them would miss the optimizer's volume by that
 much.
 
-``min_feature`` (mm), the smallest wall the printer makes: when it is
-positive, a rib whose every block carries only the trace the optimizer keeps
-on every edge (:attr:`kernel.shell_cells.CellSettings.min_width`, 1e-3 of the
-triangle height, within :data:`TRACE_SLACK`) is dropped: raising a 5 um trace
-to a printable wall would add material the design never needed (unless
-``drop_traces`` is off: without a shell the traces are what holds the loaded
-ribs together, and dropping them leaves loose pieces). Every kept
-rib has its thickness raised to at least ``min_feature`` and its full width
-``w_l + w_r`` scaled up to at least ``min_feature``, the two sides keeping
-their proportion (so a boundary rib stays flush with the boundary).
+``min_feature`` (mm), the smallest wall the printer makes. When it is
+positive, each stream is split into runs of *loaded* edges and runs of
+*trace* edges, those whose every block carries only the trace the optimizer
+keeps on every edge (:attr:`kernel.shell_cells.CellSettings.min_width`, 1e-3
+of the triangle height, within :data:`TRACE_SLACK`); each run is a rib of its
+own (a closed stream that has both becomes open runs), so that the two kinds
+are raised apart:
+
+- a loaded rib has its thickness raised to at least ``min_feature`` and its
+  full width ``w_l + w_r`` scaled up to at least ``min_feature``, the two sides
+  keeping their proportion (so a boundary rib stays flush with the boundary);
+- a trace run is dropped (``drop_traces``, the default with a shell): raising
+  a 5 um trace to a printable wall would add material the design never
+  needed. On the shelf at 0.8 mm the trace ends of the loaded streams held
+  120 mm^3, a third of the optimizer's 372 mm^3. What is dropped is under
+  ``sum l w h`` over the trace blocks (0.45 % of the optimizer's volume on the
+  shelf).
+- Without a shell the traces are what holds the loaded ribs together, and
+  dropping them leaves loose pieces. With ``drop_traces`` off a trace run
+  becomes the smallest printable wall, ``min_feature`` wide and tall: the
+  optimizer asked nothing of it, and keeping the thickness of its block (the
+  uniform start leaves traces at ``h_max``) made the bowl's 2 mm tall traces
+  2.5 times the material of the smallest wall.
 
 Units: mm.
 """
@@ -168,12 +181,13 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
     design : kernel.shell_cells.CellDesign
         Its blocks' widths and thicknesses, (t, 3) mm, on ``network.triangles``.
     min_feature : float, mm, default 0
-        Smallest wall the printer makes. When positive, ribs carrying only
-        the width floor's trace are dropped (if ``drop_traces``) and the
-        others thickened and widened to at least this (see the module notes);
-        0 keeps the design as it is.
+        Smallest wall the printer makes. When positive, the edges carrying
+        only the width floor's trace are dropped (if ``drop_traces``), each
+        stream split into the runs between them, and the ribs thickened and
+        widened to at least this (see the module notes); 0 keeps the design
+        as it is, one rib per stream.
     drop_traces : bool, default True
-        Whether ``min_feature`` drops the trace-only ribs or raises them like
+        Whether ``min_feature`` drops the trace-only edges or raises them like
         the others. Without a shell (``h_s = 0``) the traces are what joins
         the loaded ribs, so :func:`kernel.rib_mesh.rib_solid_mesh` keeps them there.
     floor_share : float, default ``CellSettings().min_width`` (1e-3)
@@ -183,7 +197,8 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
     Returns
     -------
     list of RibStream
-        The streams' ribs in the network's stream order, then the diagonals'.
+        The streams' ribs (their runs, in order along each stream) in the
+        network's stream order, then the diagonals'.
 
     Raises
     ------
@@ -200,19 +215,55 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
         raise ValueError(f"design: its {len(beams.triangles)} triangles are not the network's "
                          f"{len(network.triangles)}; optimize the design on this network")
     blocks = _edge_blocks(network, design, floor_share)
+    trace = blocks.trace if min_feature > 0 else np.zeros(len(blocks.trace), dtype=bool)
     ribs = []
     for edges, vertices, closed in zip(network.streams, network.stream_vertices, network.stream_closed):
         edges, vertices = np.asarray(edges, dtype=np.int64), np.asarray(vertices, dtype=np.int64)
-        rib = _rib(network, blocks, edges, vertices[:-1] if closed else vertices, bool(closed), False, min_feature,
-                   drop_traces)
-        if rib is not None:
-            ribs.append(rib)
+        for run_edges, run_vertices, run_closed, run_trace in stream_runs(
+                edges, vertices[:-1] if closed else vertices, bool(closed), trace[edges]):
+            if not (run_trace and drop_traces):
+                ribs.append(_rib(network, blocks, run_edges, run_vertices, run_closed, False, min_feature, run_trace))
     for edge in np.flatnonzero(network.is_diagonal):
-        rib = _rib(network, blocks, np.array([edge]), np.asarray(network.edges[edge], dtype=np.int64), False, True,
-                   min_feature, drop_traces)
-        if rib is not None:
-            ribs.append(rib)
+        if not (trace[edge] and drop_traces):
+            ribs.append(_rib(network, blocks, np.array([edge]), np.asarray(network.edges[edge], dtype=np.int64),
+                             False, True, min_feature, bool(trace[edge])))
     return ribs
+
+
+def stream_runs(edges: np.ndarray, vertices: np.ndarray, closed: bool,
+                trace: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, bool, bool]]:
+    """A stream split into its runs of trace and of loaded edges, as ``(edges, vertices, closed, trace)``.
+
+    Parameters
+    ----------
+    edges : (m,) int
+        The stream's edges in order.
+    vertices : (m + 1,) int open, (m,) closed
+        Its vertices (a closed stream does not repeat its first); edge i joins
+        vertices i and i + 1.
+    closed : bool
+    trace : (m,) bool
+        Which edges carry only the trace.
+
+    Returns
+    -------
+    list of (edges (r,), vertices (r + 1,) or (r,), closed, trace)
+        In order along the stream, trace and loaded runs alternating. A stream
+        of one kind stays one run (closed if it was); a closed stream of both
+        kinds becomes open runs, started where the kind changes so that no
+        run wraps past its start.
+    """
+    trace = np.asarray(trace, dtype=bool)
+    if np.all(trace == trace[0]):
+        return [(edges, vertices, closed, bool(trace[0]))]
+    if closed:
+        shift = int(np.flatnonzero(trace != np.roll(trace, 1))[0])
+        edges, trace = np.roll(edges, -shift), np.roll(trace, -shift)
+        vertices = np.roll(vertices, -shift)
+        vertices = np.append(vertices, vertices[0])
+    bounds = np.concatenate([[0], np.flatnonzero(trace[1:] != trace[:-1]) + 1, [len(edges)]])
+    return [(edges[first:last], vertices[first:last + 1], False, bool(trace[first]))
+            for first, last in zip(bounds[:-1], bounds[1:])]
 
 
 def _edge_blocks(network, design, floor_share: float) -> _EdgeBlocks:
@@ -253,10 +304,12 @@ def _edge_blocks(network, design, floor_share: float) -> _EdgeBlocks:
 
 
 def _rib(network, blocks: _EdgeBlocks, edges: np.ndarray, vertices: np.ndarray, closed: bool, diagonal: bool,
-         min_feature: float, drop_traces: bool) -> RibStream | None:
-    """The rib of one stream (edges (m,), vertices (m + 1,) open or (m,) closed), or None when dropped."""
-    if min_feature > 0 and drop_traces and np.all(blocks.trace[edges]):
-        return None
+         min_feature: float, trace: bool) -> RibStream:
+    """The rib of one run of a stream (edges (m,), vertices (m + 1,) open or (m,) closed).
+
+    A ``trace`` run with a positive ``min_feature`` becomes the smallest wall,
+    ``min_feature`` wide and tall (see the module notes).
+    """
     following = np.roll(vertices, -1)[: len(edges)]
     forward = np.asarray(network.edges, dtype=np.int64)[edges, 0] == vertices[: len(edges)]
     if np.any(np.where(forward, network.edges[edges, 1], network.edges[edges, 0]) != following):
@@ -272,7 +325,7 @@ def _rib(network, blocks: _EdgeBlocks, edges: np.ndarray, vertices: np.ndarray, 
     width_right = _at_vertices(right, length * edge_thickness, closed, fallback=length)
     across = _across(points, normals, closed)
     if min_feature > 0:
-        thickness = np.maximum(thickness, min_feature)
+        thickness = np.full_like(thickness, min_feature) if trace else np.maximum(thickness, min_feature)
         width_left, width_right = _widened(width_left, width_right, min_feature)
     return RibStream(points, normals, across, thickness, width_left, width_right, edges.copy(), closed, diagonal)
 

@@ -329,7 +329,8 @@ def test_min_feature_solid_has_printable_ribs(shelf):
     mesh = rib_solid_mesh(problem, network, design, min_feature=0.4)
     _valid(mesh)
     assert mesh.bodies == 1
-    assert 0 < len(mesh.streams) < len(network.streams) + int(network.is_diagonal.sum())  # the traces went
+    kept = np.concatenate([rib.edges for rib in mesh.streams])
+    assert 0 < len(kept) == len(np.unique(kept)) < len(network.edges)  # the traces went
     for rib in mesh.streams:
         assert np.all(rib.thickness >= 0.4) and np.all(rib.width_left + rib.width_right >= 0.4 - 1e-12)
 
@@ -337,7 +338,8 @@ def test_min_feature_solid_has_printable_ribs(shelf):
 def test_min_feature_keeps_traces_without_a_shell(bowl):
     problem, network, design = bowl
     mesh = rib_solid_mesh(problem, network, design, min_feature=0.3)
-    assert len(mesh.streams) == len(network.streams) + int(network.is_diagonal.sum())
+    kept = np.concatenate([rib.edges for rib in mesh.streams])
+    assert np.array_equal(np.sort(kept), np.arange(len(network.edges)))
     assert mesh.bodies == 1
 
 

@@ -127,22 +127,56 @@ def test_min_feature_raises_walls_and_drops_only_traces(sample, min_feature):
         assert np.all(rib.width_left + rib.width_right >= min_feature * (1 - 1e-12))
     kept = np.concatenate([rib.edges for rib in ribs] or [np.empty(0, dtype=int)])
     trace = _trace_edges(network, design)
-    assert np.all(np.isin(np.flatnonzero(~trace), kept))  # every loaded edge, diagonal or not, is kept
-    dropped = np.setdiff1d(np.arange(len(network.edges)), kept)
-    assert np.all(trace[dropped])
-    assert len(dropped) > 0  # both samples have ribs that carry only the trace
-    everything = rib_streams(network, design, min_feature=min_feature, drop_traces=False)
-    assert np.array_equal(np.sort(np.concatenate([rib.edges for rib in everything])), np.arange(len(network.edges)))
+    assert np.array_equal(np.sort(kept), np.flatnonzero(~trace))  # every loaded edge once, no trace edge
+    assert np.any(trace)  # both samples have edges that carry only the trace
 
 
-def test_min_feature_keeps_wider_ribs_as_they_are(sample):
+def test_kept_traces_are_the_smallest_wall(sample):
     network, design = sample
-    plain = {tuple(rib.edges): rib for rib in rib_streams(network, design)}
-    small = 1e-4  # below every width and thickness of both samples
-    for rib in rib_streams(network, design, min_feature=small):
-        original = plain[tuple(rib.edges)]
-        assert np.array_equal(rib.width_left, original.width_left)
-        assert np.array_equal(rib.thickness, original.thickness)
+    min_feature = 0.4
+    ribs = rib_streams(network, design, min_feature=min_feature, drop_traces=False)
+    assert np.array_equal(np.sort(np.concatenate([rib.edges for rib in ribs])), np.arange(len(network.edges)))
+    trace = _trace_edges(network, design)
+    trace_ribs = [rib for rib in ribs if np.all(trace[rib.edges])]
+    assert trace_ribs and all(np.all(trace[rib.edges]) or not np.any(trace[rib.edges]) for rib in ribs)
+    for rib in trace_ribs:
+        assert np.allclose(rib.thickness, min_feature, rtol=1e-12)
+        assert np.allclose(rib.width_left + rib.width_right, min_feature, rtol=1e-12)
+
+
+def _stream_positions(network):
+    """{network edge: (stream, position along it)} for the edges of streams."""
+    return {int(edge): (stream, position) for stream, edges in enumerate(network.streams)
+            for position, edge in enumerate(edges)}
+
+
+def test_runs_are_consecutive_parts_of_their_streams_with_their_values(sample):
+    """Split at the traces, a stream's loaded runs are unbroken stretches of it, and inside a run each vertex
+    keeps the values it has in the whole stream (only a run's end vertices lose the trace edge's share)."""
+    network, design = sample
+    positions = _stream_positions(network)
+    whole = [rib for rib in rib_streams(network, design) if not rib.diagonal]
+    small = 1e-4  # below every width and thickness of both samples: nothing is raised
+    runs = [rib for rib in rib_streams(network, design, min_feature=small) if not rib.diagonal]
+    assert len(runs) > 0
+    split = 0
+    for run in runs:
+        stream, first = positions[int(run.edges[0])]
+        length = len(network.streams[stream])
+        steps = [positions[int(edge)] for edge in run.edges]
+        assert all(s == stream and p == (first + k) % length for k, (s, p) in enumerate(steps))
+        source = whole[stream]
+        if run.segment_count == source.segment_count:
+            for name in ("thickness", "width_left", "width_right"):
+                assert np.array_equal(getattr(run, name), getattr(source, name))
+            continue
+        split += 1
+        assert not run.closed
+        inside = (first + np.arange(1, run.segment_count)) % len(source.points)
+        assert np.allclose(run.thickness[1:-1], source.thickness[inside], rtol=1e-12)
+        assert np.allclose(run.width_left[1:-1], source.width_left[inside], rtol=1e-12)
+        assert np.allclose(run.width_right[1:-1], source.width_right[inside], rtol=1e-12)
+    assert split > 0  # both samples have streams of loaded and trace edges
 
 
 @pytest.mark.parametrize("ends", [((1.0, 1.0), (2.0, 0.5)), ((4.0, 0.01), (0.02, 5.0)), ((0.0, 2.0), (3.0, 1.0))])
