@@ -29,7 +29,17 @@ it measures in one run:
     its status, iterations, wall time, final volume, and its largest stress
     ratio from the kernel's own global solve are printed;
 
-and the ratio ours / SLSQP against the target: at most 0.5 ("On a small
+  - **SLSQP as in §3.8**, the thesis's own setting for Fig. 3.19: "an
+    approximation of the beams volume that is smoother (it uses average
+    instead of max)". (3.1) is the largest of the six ``V_ijk`` over the
+    orders of a cell's blocks; their mean is ``A (2 - S) sum_k y_k h_k``
+    with ``S = y_1 + y_2 + y_3`` (each ordered pair of blocks comes first
+    in half of the orders), smooth where (3.1) has a kink at every tie of
+    thicknesses. Same start, bounds and constraints (the cell constraint
+    (3.2) kept, so the result is a valid cell design), then its final point
+    measured by the exact (3.1);
+
+and the ratio ours / SLSQP for both peers against the target: at most 0.5 ("On a small
 cantilever of about 400 beams, the final volume is at most 0.5x that of
 SciPy's SLSQP"). The thesis reports Ipopt "almost an order of magnitude
 larger" and SLSQP not moving far from its start "after a few hundred
@@ -88,11 +98,12 @@ strain is 0; a flat plate under a load in its plane has no bending strain,
 and under a load across it no tensile strain (linear theory decouples
 them), so the kinks sit at zero stress, away from the active constraints.
 
-About 4 minutes, nearly all of it SLSQP's own QP subproblems (dense, 726
+About 8 minutes (two SLSQP runs per case), nearly all of it SLSQP's own QP subproblems (dense, 726
 variables; about 0.7-1 s per iteration). This machine has 2 shared cores:
 times vary by ~20 % between runs. Printed figures, not a test.
 
     .venv/bin/python benchmarks/shell_slsqp.py [--maxiter 300] [--case both|in-plane|bending] [--free-diagonals]
+        [--peer both|exact|average]
 """
 
 from __future__ import annotations
@@ -276,6 +287,28 @@ def volume_and_gradient(model: Model, width: np.ndarray, thickness: np.ndarray) 
     return volume, gradient_y.ravel() / model.side_height, gradient_h.ravel()
 
 
+def average_volume_and_gradient(model: Model, width: np.ndarray,
+                                thickness: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """§3.8's smoothed volume, mm^3: the mean of (3.1) over the six orders of each cell's blocks, and its gradient.
+
+    Per cell ``A (2 - S) sum_k y_k h_k`` with ``S = sum_k y_k``:
+    ``dV/dy_k = A ((2 - S) h_k - sum_m y_m h_m)``, ``dV/dh_k = A (2 - S) y_k``.
+    """
+    area = model.beams.area[:, None]
+    y = (width / model.side_height).reshape(-1, 3)
+    h = thickness.reshape(-1, 3)
+    free = 2.0 - y.sum(axis=1, keepdims=True)
+    moment = np.sum(y * h, axis=1, keepdims=True)
+    volume = float(np.sum(area * free * moment))
+    by_y = area * (free * h - moment)
+    by_h = area * free * y
+    return volume, by_y.ravel() / model.side_height, by_h.ravel()
+
+
+PEERS = {"exact": volume_and_gradient, "average": average_volume_and_gradient}
+"""SLSQP's objective: the exact (3.1), or §3.8's smoother mean over the orders of the blocks."""
+
+
 def exact_volume(model: Model, width: np.ndarray, thickness: np.ndarray) -> float:
     """The summed (3.1) through :func:`kernel.cell_local_step.cell_volume`, mm^3."""
     return float(cell_volume((width / model.side_height).reshape(-1, 3), thickness.reshape(-1, 3),
@@ -373,8 +406,9 @@ class SlsqpProblem:
     ``thickness_variable`` (B,) names each block's.
     """
 
-    def __init__(self, model: Model, match_diagonals: bool):
+    def __init__(self, model: Model, match_diagonals: bool, volume=volume_and_gradient):
         self.model = model
+        self.volume = volume
         index = np.arange(model.blocks)
         if match_diagonals and len(model.diagonal_pairs):
             index[model.diagonal_pairs[:, 1]] = model.diagonal_pairs[:, 0]
@@ -414,10 +448,10 @@ class SlsqpProblem:
         return self.cached_state
 
     def objective(self, point: np.ndarray) -> float:
-        return volume_and_gradient(self.model, *self.split(point))[0] / self.volume_scale
+        return self.volume(self.model, *self.split(point))[0] / self.volume_scale
 
     def objective_gradient(self, point: np.ndarray) -> np.ndarray:
-        _, by_width, by_thickness = volume_and_gradient(self.model, *self.split(point))
+        _, by_width, by_thickness = self.volume(self.model, *self.split(point))
         return self.gathered(by_width, by_thickness) / self.volume_scale
 
     def stress_margin(self, point: np.ndarray) -> np.ndarray:
@@ -429,19 +463,22 @@ class SlsqpProblem:
         return -self.gathered(jacobian[:, :count], jacobian[:, count:])
 
     def record(self, point: np.ndarray) -> None:
-        self.history.append(self.objective(point) * self.volume_scale)
+        """Keep the exact volume (3.1) of the iterate, whatever the objective."""
+        self.history.append(volume_and_gradient(self.model, *self.split(point))[0])
 
 
-def run_slsqp(model: Model, start_width: np.ndarray, maxiter: int, match_diagonals: bool):
-    """SLSQP from ``start_width`` at ``h_max``; returns (result, problem, seconds).
+def run_slsqp(model: Model, start_width: np.ndarray, maxiter: int, match_diagonals: bool,
+              volume=volume_and_gradient):
+    """SLSQP minimizing ``volume`` (a :data:`PEERS` function) from ``start_width`` at ``h_max``.
 
-    With ``match_diagonals`` the two blocks of every cell diagonal share one
-    thickness variable, as (3.7) asks and :func:`optimize_cells` enforces.
+    Returns (result, problem, seconds). With ``match_diagonals`` the two
+    blocks of every cell diagonal share one thickness variable, as (3.7)
+    asks and :func:`optimize_cells` enforces.
     """
     count = model.blocks
-    problem = SlsqpProblem(model, match_diagonals)
+    problem = SlsqpProblem(model, match_diagonals, volume)
     start = problem.point(np.maximum(start_width, model.floor), np.full(count, model.max_thickness))
-    problem.volume_scale = volume_and_gradient(model, *problem.split(start))[0]
+    problem.volume_scale = volume(model, *problem.split(start))[0]
     lower = np.concatenate([model.floor / model.side_height, np.zeros(problem.thickness_count)])
     upper = np.concatenate([np.full(count, np.inf), np.ones(problem.thickness_count)])  # y <= 1 follows from (3.2)
     fill = LinearConstraint(np.hstack([(cell_rows(model) @ sparse.diags(model.side_height)).toarray(),
@@ -454,7 +491,7 @@ def run_slsqp(model: Model, start_width: np.ndarray, maxiter: int, match_diagona
     return result, problem, time.perf_counter() - began
 
 
-def run_case(name: str, in_plane: bool, load: float, maxiter: int, match_diagonals: bool) -> None:
+def run_case(name: str, in_plane: bool, load: float, maxiter: int, match_diagonals: bool, peers: list[str]) -> None:
     problem = cantilever_plate(resolution=RESOLUTION, in_plane=in_plane, load=load)
     network = grid_cell_network(problem)
     settings = CellSettings(iterations=OUR_ITERATIONS)
@@ -490,7 +527,14 @@ def run_case(name: str, in_plane: bool, load: float, maxiter: int, match_diagona
           f"vs central differences ({CHECKED_ENTRIES} entries), largest relative error "
           f"{check_jacobian(model, check_width, lp_thickness):.1e}")
 
-    result, slsqp, slsqp_seconds = run_slsqp(model, lp_width, maxiter, match_diagonals)
+    for peer in peers:
+        report_slsqp(peer, problem, model, lp_width, design.volume, ours_seconds, maxiter, match_diagonals)
+
+
+def report_slsqp(peer: str, problem, model: Model, lp_width: np.ndarray, our_volume: float, ours_seconds: float,
+                 maxiter: int, match_diagonals: bool) -> None:
+    """Run SLSQP with the ``peer``'s objective (:data:`PEERS`) from the LP design and print it against ours."""
+    result, slsqp, slsqp_seconds = run_slsqp(model, lp_width, maxiter, match_diagonals, PEERS[peer])
     width, thickness = slsqp.split(result.x)
     ratio = independent_stress_ratio(problem, model, width, thickness)
     try:
@@ -504,16 +548,16 @@ def run_case(name: str, in_plane: bool, load: float, maxiter: int, match_diagona
     held = (np.all(width >= model.floor * (1 - 1e-9)) and np.all((thickness >= 0) & (thickness <= model.max_thickness))
             and np.all((width / model.side_height).reshape(-1, 3).sum(axis=1) <= 1 + 1e-9))
     diagonals += ", bounds and (3.2) " + ("held" if held else "BROKEN")
-    print(f"   SLSQP  : volume {slsqp_volume:8.1f} mm^3 in {slsqp_seconds:6.2f} s ({diagonals}), status "
+    print(f"   SLSQP ({peer} volume): {slsqp_volume:8.1f} mm^3 in {slsqp_seconds:6.2f} s ({diagonals}), status "
           f"{result.status} ({result.message}), {result.nit} iterations, {slsqp.evaluations} global solves; largest "
           f"stress ratio {ratio:.4f} ({'feasible' if feasible else 'INFEASIBLE'}); "
           f"{describe(model, width, thickness)}")
-    print(f"            volume from the start {slsqp.volume_scale:.1f} mm^3 along the iterations: "
+    print(f"            exact volume (3.1) along the iterations: "
           + ", ".join(f"{trace[i]:.1f} (it. {i + 1})" for i in picks))
-    quotient = design.volume / slsqp_volume
+    quotient = our_volume / slsqp_volume
     verdict = "met" if quotient <= TARGET_RATIO and feasible else "NOT met"
     caveat = "" if feasible else " (SLSQP's final point breaks the stress bound: it is no valid design)"
-    print(f"   ours / SLSQP volume = {quotient:.3f} (target <= {TARGET_RATIO}): {verdict}{caveat}; "
+    print(f"   ours / SLSQP ({peer}) volume = {quotient:.3f} (target <= {TARGET_RATIO}): {verdict}{caveat}; "
           f"time ours {ours_seconds:.2f} s, SLSQP {slsqp_seconds:.1f} s ({slsqp_seconds / ours_seconds:.0f}x)")
 
 
@@ -532,10 +576,13 @@ def main() -> None:
     parser.add_argument("--case", choices=("both", "in-plane", "bending"), default="both")
     parser.add_argument("--free-diagonals", action="store_true",
                         help="let SLSQP give the two blocks of a cell diagonal different thicknesses")
+    parser.add_argument("--peer", choices=("both", *PEERS), default="both",
+                        help="SLSQP's objective: the exact (3.1), the thesis's smoother average, or both (default)")
     arguments = parser.parse_args()
+    peers = list(PEERS) if arguments.peer == "both" else [arguments.peer]
     for name, in_plane, load in CASES:
         if arguments.case == "both" or (arguments.case == "in-plane") == in_plane:
-            run_case(name, in_plane, load, arguments.maxiter, not arguments.free_diagonals)
+            run_case(name, in_plane, load, arguments.maxiter, not arguments.free_diagonals, peers)
 
 
 if __name__ == "__main__":
