@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import replace
+from functools import partial
 
 from kernel import shell_samples
 from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_checked, fuse_one_by_one, rib_brep_pieces
@@ -44,9 +45,10 @@ from kernel.rib_streams import rib_streams
 from kernel.shell_reinforce import reinforce
 
 SAMPLES = {"shelf": shell_samples.shelf, "cantilever": shell_samples.cantilever_plate,
+           "cantilever_across": partial(shell_samples.cantilever_plate, in_plane=False),
            "bowl": shell_samples.bowl, "pipe": shell_samples.pipe}
 CONSTRUCTION_SAMPLES = ("shelf", "bowl")
-TABLE_3_2 = {"shelf": 7.252, "bowl": 4.437}
+TABLE_3_2 = {"shelf": 7.252, "bowl": 4.437, "pipe": 1.161}
 """Thesis Table 3.2's c_eq / c for the models we have samples of."""
 MIN_FEATURE = 0.8
 """mm: the default smallest wall for the FEA: two 0.4 mm nozzle lines, and thick enough for fTetWild at edge 1 mm."""

@@ -54,9 +54,17 @@ of the triangle height, within :data:`TRACE_SLACK`); each run is a rib of its
 own (a closed stream that has both becomes open runs), so that the two kinds
 are raised apart:
 
-- a loaded rib has its thickness raised to at least ``min_feature`` and its
-  full width ``w_l + w_r`` scaled up to at least ``min_feature``, the two sides
-  keeping their proportion (so a boundary rib stays flush with the boundary);
+- a loaded rib becomes the printable section nearest its own: the thickness
+  raised to at least ``min_feature``, and the full width ``w_l + w_r`` set to
+  keep the section area ``(w_l + w_r) h`` but not below ``min_feature``, the
+  two sides keeping their proportion (so a boundary rib stays flush with the
+  boundary). A tall narrow rib is widened; a wide flat one (the optimizer
+  thickens a plate loaded in its plane by a few hundredths of a millimetre
+  over several millimetres) is narrowed as it is raised. Keeping the area
+  keeps the axial stress ``N / (w h)`` and lowers the bending stress ``6 M /
+  (w h^2)``, so the section still holds the stress bound under the forces
+  it was designed for; raising the thickness alone made the cantilever
+  plate's 68 mm^3 of ribs 2,520 mm^3 at 0.8 mm;
 - a trace run is dropped (``drop_traces``, the default with a shell): raising
   a 5 um trace to a printable wall would add material the design never
   needed. On the shelf at 0.8 mm the trace ends of the loaded streams held
@@ -183,9 +191,10 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
     min_feature : float, mm, default 0
         Smallest wall the printer makes. When positive, the edges carrying
         only the width floor's trace are dropped (if ``drop_traces``), each
-        stream split into the runs between them, and the ribs thickened and
-        widened to at least this (see the module notes); 0 keeps the design
-        as it is, one rib per stream.
+        stream split into runs of loaded and of trace edges, and every
+        section made at least this wide and tall, keeping its area where it
+        can (see the module notes); 0 keeps the design as it is, one rib per
+        stream.
     drop_traces : bool, default True
         Whether ``min_feature`` drops the trace-only edges or raises them like
         the others. Without a shell (``h_s = 0``) the traces are what joins
@@ -325,8 +334,9 @@ def _rib(network, blocks: _EdgeBlocks, edges: np.ndarray, vertices: np.ndarray, 
     width_right = _at_vertices(right, length * edge_thickness, closed, fallback=length)
     across = _across(points, normals, closed)
     if min_feature > 0:
+        area = 0.0 if trace else (width_left + width_right) * thickness
         thickness = np.full_like(thickness, min_feature) if trace else np.maximum(thickness, min_feature)
-        width_left, width_right = _widened(width_left, width_right, min_feature)
+        width_left, width_right = _resized(width_left, width_right, np.maximum(area / thickness, min_feature))
     return RibStream(points, normals, across, thickness, width_left, width_right, edges.copy(), closed, diagonal)
 
 
@@ -401,10 +411,9 @@ def _tangent(directions: np.ndarray, normals: np.ndarray) -> np.ndarray:
     return projected / lengths
 
 
-def _widened(left: np.ndarray, right: np.ndarray, smallest: float) -> tuple[np.ndarray, np.ndarray]:
-    """Side widths scaled up, in proportion, so that ``left + right >= smallest`` (equal halves from 0)."""
-    total = left + right
-    scale = np.where(total > 0, np.maximum(1.0, smallest / np.where(total > 0, total, 1.0)), 1.0)
-    left, right = left * scale, right * scale
-    empty = total <= 0
-    return np.where(empty, smallest / 2, left), np.where(empty, smallest / 2, right)
+def _resized(left: np.ndarray, right: np.ndarray, total: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Side widths (k,) scaled, in proportion, to the full widths ``total`` (k,) (equal halves from 0)."""
+    current = left + right
+    empty = current <= 0
+    share = np.where(empty, 0.5, left / np.where(empty, 1.0, current))
+    return share * total, (1 - share) * total

@@ -131,6 +131,30 @@ def test_min_feature_raises_walls_and_drops_only_traces(sample, min_feature):
     assert np.any(trace)  # both samples have edges that carry only the trace
 
 
+def test_min_feature_keeps_the_section_area_where_it_can(sample):
+    """Raised to ``min_feature``, a loaded section keeps its area ``(w_l + w_r) h`` unless that would make it
+    narrower than ``min_feature``; its sides keep their proportion."""
+    network, design = sample
+    min_feature = 0.1  # some sections of both samples are larger, some narrower
+    small = 1e-4  # below every width and thickness of both samples: the same runs, nothing raised
+    trace = _trace_edges(network, design)
+    raised = rib_streams(network, design, min_feature=min_feature, drop_traces=False)
+    plain = rib_streams(network, design, min_feature=small, drop_traces=False)
+    assert [tuple(rib.edges) for rib in raised] == [tuple(rib.edges) for rib in plain]
+    kept = raised_sections = 0
+    for before, after in zip(plain, raised):
+        if np.all(trace[before.edges]):
+            continue
+        width = before.width_left + before.width_right
+        assert np.allclose(after.thickness, np.maximum(before.thickness, min_feature), rtol=1e-12)
+        expected = np.maximum(width * before.thickness / after.thickness, min_feature)
+        assert np.allclose(after.width_left + after.width_right, expected, rtol=1e-12)
+        assert np.allclose(after.width_left * width, before.width_left * expected, rtol=1e-9, atol=1e-15)
+        kept += int(np.sum(width * before.thickness >= min_feature ** 2))
+        raised_sections += int(np.sum(width < min_feature))
+    assert kept > 0 and raised_sections > 0
+
+
 def test_kept_traces_are_the_smallest_wall(sample):
     network, design = sample
     min_feature = 0.4
