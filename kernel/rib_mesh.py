@@ -76,9 +76,11 @@ concave side of a radius R, over a chord of angle theta, holds
 convex side. With that factor c the bound reads ``|V_ribs - c V| <= c Q``: on
 the bowl (resolution 0.3, c = 0.978) ``V_ribs - V = -2.6 mm^3`` (-2.1 %), and
 ``V_ribs - c V = +0.06 mm^3`` against ``c Q = 0.18 mm^3``. Beyond these,
-``min_feature`` adds material by design, sharp-turn clamps remove some, and
-open ends reach ``end_overlap`` past their vertices (``2 end_overlap w h`` per
-rib at most).
+``min_feature`` reshapes the sections by design (it adds material where a
+section is narrower or lower than a printable wall, and drops the traces on a
+shell, :mod:`kernel.rib_streams`), sharp-turn clamps remove some, and open
+ends reach ``end_overlap`` past their vertices (``2 end_overlap w h`` per rib
+at most).
 
 Units: mm.
 """

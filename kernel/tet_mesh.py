@@ -249,12 +249,16 @@ def _oriented(tet_vertices: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, n
     return tet_vertices, tets
 
 
+class TetBoundaryError(GeometryError):
+    """fTetWild's tetrahedra have a boundary that is not a closed, manifold, outward surface."""
+
+
 def _checked_boundary(tet_vertices: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     boundary_faces, boundary_tets = boundary_of(tets)
     check = check_mesh(tet_vertices, boundary_faces)
     if check.problems():
         problems = "; ".join(check.problems())
-        raise GeometryError(
+        raise TetBoundaryError(
             f"the tetrahedral mesh's boundary is not a valid closed surface: {problems}; fTetWild's winding-number "
             "filter can leave tetrahedra touching along an edge where the input is open: close it "
             "(kernel.mesh_io.read_mesh(path, repair=True)) or try another envelope"
