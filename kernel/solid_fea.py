@@ -84,14 +84,6 @@ ENVELOPE_PER_EDGE = 1.0 / 50.0
 """fTetWild's envelope as a fraction of the edge length: fTetWild's own default
 ratio (envelope 1e-3 and edge 1/20 of the bounding-box diagonal)."""
 
-ENVELOPE_RETRIES = 2
-"""Further fTetWild runs, each with half the envelope before it, when a run's
-tetrahedra touch along an edge (a non-manifold boundary). Where two walls of
-the input come closer than the envelope (a narrow wedge between ribs meeting
-at a vertex), fTetWild may fill part of the gap and leave such an edge; a
-tighter envelope follows the walls apart. Seen on the cantilever plate's
-ribs at edge 1 mm (7 edges at 1/50 of the edge)."""
-
 RESIDUAL = 1e-6
 """Largest relative residual ``|K u - f| / |f|`` accepted from the direct solve;
 a sound factorization leaves about 1e-7 on the meshes measured."""
@@ -467,8 +459,9 @@ def linear_elastic_compliance(
     poisson_ratio : float, in (-1, 0.5)
     edge_length : float, mm, optional
         fTetWild's target edge length; default :func:`mean_thickness`. The
-        envelope is ``ENVELOPE_PER_EDGE`` of it (halved up to
-        ``ENVELOPE_RETRIES`` times while fTetWild's boundary is not manifold).
+        envelope is ``ENVELOPE_PER_EDGE`` of it. Tetrahedra touching along
+        an edge are accepted (:func:`kernel.tet_mesh.tetrahedralize`'s
+        ``allow_touching``): the stiffness assembles them like any others.
     order : {1, 2}, default 2
     load_radius : float, mm, optional
         Default the edge length. Pass the same value for solids that are
@@ -489,6 +482,8 @@ def linear_elastic_compliance(
     GeometryError
         fTetWild or the solve failed.
     """
+    from kernel.tet_mesh import tetrahedralize  # noqa: PLC0415 - imports pytetwild (VTK)
+
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = np.asarray(faces)
     require(vertices.ndim == 2 and vertices.shape[1] == 3, "vertices", vertices.shape, "must have shape (n, 3)")
@@ -510,7 +505,8 @@ def linear_elastic_compliance(
 
     report(0, f"fTetWild: edge {edge_length:.4g} mm")
     started = time.perf_counter()
-    tet_mesh = _tetrahedralized(vertices, faces, edge_length)
+    tet_mesh = tetrahedralize(vertices, faces, edge_length=edge_length, envelope=ENVELOPE_PER_EDGE * edge_length,
+                              allow_touching=True)
     meshed = time.perf_counter()
     result = solve_compliance(
         tet_mesh.vertices,
@@ -526,20 +522,6 @@ def linear_elastic_compliance(
     return FeaResult(
         **{**result.__dict__, "edge_length": edge_length, "seconds": {**result.seconds, "mesh": meshed - started}}
     )
-
-
-def _tetrahedralized(vertices: np.ndarray, faces: np.ndarray, edge_length: float):
-    """fTetWild's tetrahedral mesh at ``edge_length`` (mm), retried with tighter envelopes (:data:`ENVELOPE_RETRIES`)."""
-    from kernel.tet_mesh import TetBoundaryError, tetrahedralize  # noqa: PLC0415 - imports pytetwild (VTK)
-
-    envelope = ENVELOPE_PER_EDGE * edge_length
-    for attempt in range(ENVELOPE_RETRIES + 1):
-        try:
-            return tetrahedralize(vertices, faces, edge_length=edge_length, envelope=envelope)
-        except TetBoundaryError:
-            if attempt == ENVELOPE_RETRIES:
-                raise
-            envelope /= 2
 
 
 def _boundary_half_edges(faces: np.ndarray) -> np.ndarray:

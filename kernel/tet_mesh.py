@@ -46,7 +46,7 @@ from __future__ import annotations
 import os
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -249,16 +249,16 @@ def _oriented(tet_vertices: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, n
     return tet_vertices, tets
 
 
-class TetBoundaryError(GeometryError):
-    """fTetWild's tetrahedra have a boundary that is not a closed, manifold, outward surface."""
-
-
-def _checked_boundary(tet_vertices: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _checked_boundary(tet_vertices: np.ndarray, tets: np.ndarray,
+                      allow_touching: bool = False) -> tuple[np.ndarray, np.ndarray]:
     boundary_faces, boundary_tets = boundary_of(tets)
     check = check_mesh(tet_vertices, boundary_faces)
+    if allow_touching and check.misoriented_edges <= 2 * check.nonmanifold_edges:
+        # Tetrahedra touching along an edge put it in four boundary faces, two each way round.
+        check = replace(check, nonmanifold_edges=0, misoriented_edges=0)
     if check.problems():
         problems = "; ".join(check.problems())
-        raise TetBoundaryError(
+        raise GeometryError(
             f"the tetrahedral mesh's boundary is not a valid closed surface: {problems}; fTetWild's winding-number "
             "filter can leave tetrahedra touching along an edge where the input is open: close it "
             "(kernel.mesh_io.read_mesh(path, repair=True)) or try another envelope"
@@ -350,6 +350,7 @@ def tetrahedralize(
     envelope: float | None = None,
     simplify: bool = False,
     threads: int = 0,
+    allow_touching: bool = False,
     progress: Progress | None = None,
 ) -> TetMesh:
     """Tetrahedralize the solid a triangle surface encloses, with fTetWild.
@@ -375,6 +376,15 @@ def tetrahedralize(
     threads : int, default 0
         Threads for fTetWild; 0 uses every core. Several threads may give
         slightly different (equally valid) meshes from run to run.
+    allow_touching : bool, default False
+        Accept tetrahedra that touch along an edge (a boundary edge in four
+        faces). Where two walls of the input come closer than the envelope
+        (a narrow wedge between ribs that meet at a vertex), fTetWild may
+        fill part of the gap and leave such edges (the rib-reinforced
+        cantilever plate at edge 1 mm: 7 at an envelope of 1/50 of the edge,
+        still 2 at 1/200). A finite-element solve assembles those
+        tetrahedra like any others; a deformation that needs the boundary
+        as a surface should keep this off.
     progress : callable, optional
         ``progress(done, total, message)``.
 
@@ -414,7 +424,7 @@ def tetrahedralize(
     )
     tet_vertices, tets = _oriented(*meshed)
     report(1, f"checking {len(tets)} tetrahedra and their boundary")
-    boundary_faces, boundary_tets = _checked_boundary(tet_vertices, tets)
+    boundary_faces, boundary_tets = _checked_boundary(tet_vertices, tets, allow_touching)
     input_volume = _checked_volume(vertices, faces, float(tet_volumes(tet_vertices, tets).sum()), envelope)
     report(2, f"embedding {len(vertices)} input vertices")
     input_tets, input_barycentric = locate_points(vertices, tet_vertices, tets, boundary_faces, boundary_tets)

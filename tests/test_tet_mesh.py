@@ -340,3 +340,19 @@ def test_a_lost_part_of_a_closed_input_is_a_geometry_error(monkeypatch):
     box = trimesh.creation.box((1.0, 1.0, 1.0))
     with pytest.raises(GeometryError, match="lost part of the shape"):
         tetrahedralize(box.vertices + 0.5, box.faces)
+
+
+def test_tetrahedra_touching_along_an_edge_can_be_allowed(monkeypatch):
+    """With ``allow_touching`` (the finite-element check's setting) the same two tetrahedra are a mesh, and their
+    boundary keeps its four faces at the shared edge."""
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, -1, 0], [0, -1, -1.0]])
+    tets = np.array([[0, 1, 2, 3], [0, 1, 4, 5]])
+    tets[tet_volumes(vertices, tets) < 0] = tets[tet_volumes(vertices, tets) < 0][:, [0, 2, 1, 3]]
+    _with_mesher_result(monkeypatch, vertices, tets)
+    surface, _ = boundary_of(tets)
+    with pytest.raises(GeometryError, match="not manifold"):
+        tetrahedralize(vertices, surface)
+    meshed = tetrahedralize(vertices, surface, allow_touching=True)
+    assert len(meshed.tets) == 2
+    assert check_mesh(meshed.vertices, meshed.boundary_faces).nonmanifold_edges == 1
+    assert float(tet_volumes(meshed.vertices, meshed.tets).sum()) == pytest.approx(2 / 6)
