@@ -24,9 +24,14 @@ quadratic tetrahedra under the same supports and loads. Printed: both
 compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
 18.6, bowl 4.44, leaf 1.11, vase 1.95), the DOF counts and times. Targets:
 at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
-only the shelf is solved.
+only the shelf is solved. The samples: ``shelf``, ``bowl`` (about 40 minutes
+and 1M DOF at edge 1 mm), ``pipe`` (larger still), ``cantilever`` (the plate
+loaded in its plane, where ribs on one face are eccentric to the load) and
+``cantilever_across`` (the same plate in bending). ``--load-scale`` makes
+the optimizer's ribs larger against the min feature's walls.
 
-    .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever] [--edge MM] [--min-feature MM] [--load-scale K]
+    .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever cantilever_across] [--edge MM]
+        [--min-feature MM] [--load-scale K]
     .venv/bin/python benchmarks/shell_ribs.py --no-fea | --fea-only
 """
 
