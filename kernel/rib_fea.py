@@ -19,7 +19,11 @@ The optimizer's thinnest ribs can be a tenth of a millimetre wide; fTetWild
 then pinches where ribs cross (a non-manifold tet mesh after 20 minutes on
 the shelf). ``min_feature`` (mm) raises every rib to a printable wall first,
 as a printed part would be (:func:`kernel.rib_streams.rib_streams`); the
-plain shell gets the raised volume too.
+plain shell gets the raised volume too. On a shell the raise drops the
+edges the optimizer left at its trace; on the shelf their 120 mm^3 at the
+loaded streams' ends made ``c_eq / c`` 6.65 instead of 4.45 (edge 1 mm,
+0.8 mm walls), because they reach the supports, whose held nodes then clamp
+the ribs' ends.
 
 Units: mm, N, MPa; compliance in N mm.
 """
