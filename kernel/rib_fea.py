@@ -5,10 +5,14 @@
 the same volume on the same surface (:func:`kernel.solid_fea.equal_volume_slab`,
 thickened on the ribs' side), both tet-meshed by fTetWild and solved by
 scikit-fem (:func:`kernel.solid_fea.linear_elastic_compliance`) under the
-same supports and loads: every finite-element node within ``radius`` of a
-supported vertex of the problem is held (``radius`` = half the edge length
-plus ``h_s``, so that the slab's and the ribs' nodes on a supported edge are
-both caught), and the loads are the ones the optimizer designed for, the
+same supports and loads: every finite-element node within ``radius`` of the
+supported part of the surface is held (:func:`supported_region`: the
+triangles whose corners are all supported, the edges whose ends are, and
+the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
+that the slab's and the ribs' nodes there are both caught). Holding only
+the nodes near the supported *vertices* made spots that depend on the
+mesh: the plain shell, which covers the whole supported cap of the bowl,
+was held at every spot, the ribs only at the spots they cross. The loads are the ones the optimizer designed for, the
 problem's moved onto the cell network's vertices (``design.forces``), each
 spread over an equal patch of radius ``edge_length``: without a shell
 (``h_s = 0``) only the ribs are there to take a load, and the network's
@@ -33,8 +37,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from kernel.rib_mesh import rib_solid_mesh
+from kernel.shape_distance import point_triangle_distance
 from kernel.shell_problem import ShellProblem
 from kernel.solid_fea import FeaResult, equal_volume_slab, linear_elastic_compliance
 
@@ -94,12 +100,44 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
     """
     solid = rib_solid_mesh(problem, network, design, min_feature=min_feature)
     slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
-    supported = problem.vertices[problem.supports]
     loaded = np.flatnonzero(np.any(design.forces != 0, axis=1))
-    common = dict(fixed=(supported, 0.5 * edge_length + problem.shell_thickness),
+    common = dict(fixed=held_near(supported_region(problem), 0.5 * edge_length + problem.shell_thickness),
                   loads=(design.beams.vertices[loaded], design.forces[loaded]),
                   youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
                   edge_length=edge_length, load_radius=edge_length)
     ribs = linear_elastic_compliance(solid.vertices, solid.faces, **common)
     plain = linear_elastic_compliance(slab_vertices, slab_faces, **common)
     return ComplianceComparison(ribs, plain, solid.volume)
+
+
+def supported_region(problem: ShellProblem) -> np.ndarray:
+    """(k, 3, 3) corners, mm: the part of the surface the problem's supports hold, as triangles.
+
+    The faces whose three corners are supported, the edges whose two ends are
+    (as degenerate triangles ``a, b, b``) and the supported vertices (``a, a, a``).
+    """
+    held = np.zeros(len(problem.vertices), dtype=bool)
+    held[problem.supports] = True
+    faces = np.asarray(problem.faces, dtype=np.int64)
+    edges = np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    triangles = np.vstack([faces[held[faces].all(axis=1)], edges[held[edges].all(axis=1)][:, [0, 1, 1]],
+                           np.repeat(np.flatnonzero(held)[:, None], 3, axis=1)])
+    return np.asarray(problem.vertices, dtype=float)[triangles]
+
+
+def held_near(region: np.ndarray, radius: float):
+    """``fixed(points) -> (n,) bool``: the points within ``radius`` (mm) of any triangle of ``region`` (k, 3, 3)."""
+    centres = region.mean(axis=1)
+    reach = np.linalg.norm(region - centres[:, None], axis=2).max(axis=1) + radius
+
+    def fixed(points: np.ndarray) -> np.ndarray:
+        near = cKDTree(points).query_ball_point(centres, reach)
+        element = np.repeat(np.arange(len(region)), [len(found) for found in near])
+        point = np.concatenate([np.asarray(found, dtype=np.int64) for found in near])
+        corners = region[element]
+        distance = point_triangle_distance(points[point], corners[:, 0], corners[:, 1], corners[:, 2])
+        mask = np.zeros(len(points), dtype=bool)
+        mask[point[distance <= radius]] = True
+        return mask
+
+    return fixed

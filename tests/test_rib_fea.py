@@ -13,7 +13,7 @@ import pytest
 pytest.importorskip("skfem", reason="the finite-element check needs scikit-fem (pip install 'scikit-fem>=12')")
 
 from kernel import shell_samples  # noqa: E402
-from kernel.rib_fea import compliance_comparison  # noqa: E402
+from kernel.rib_fea import compliance_comparison, held_near, supported_region  # noqa: E402
 from kernel.shell_reinforce import reinforce  # noqa: E402
 
 EDGE = 2.0
@@ -55,3 +55,20 @@ def test_compliance_is_the_work_of_the_designed_loads(shelf_comparison):
         assert len(solve.load_displacements) == len(forces)
         assert solve.compliance == pytest.approx(float(np.sum(forces * solve.load_displacements)), rel=1e-9)
         assert np.all(solve.load_displacements[:, 2] < 0)
+
+
+def test_supports_hold_the_nodes_near_the_supported_surface_not_just_its_vertices():
+    """The shelf is held along its two short ends: a point over the middle of a supported edge, within the radius
+    of it but farther than that from both its vertices, is held; a point the radius and a little more inward is
+    not."""
+    problem = shell_samples.shelf(resolution=0.5)
+    radius = 0.5
+    fixed = held_near(supported_region(problem), radius)
+    end = problem.vertices[problem.supports]
+    end = end[end[:, 0] == end[:, 0].min()]
+    end = end[np.argsort(end[:, 1])]
+    middles = 0.5 * (end[1:] + end[:-1])
+    lifted = middles + [0.0, 0.0, 0.9 * radius]
+    assert np.all(np.linalg.norm(lifted[:, None] - end[None], axis=2).min(axis=1) > radius)  # no vertex this near
+    inward = middles + [1.1 * radius, 0.0, 0.0]
+    assert np.all(fixed(lifted)) and not np.any(fixed(inward))
