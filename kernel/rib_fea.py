@@ -12,8 +12,9 @@ the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
 that the slab's and the ribs' nodes there are both caught). Holding only
 the nodes near the supported *vertices* made spots that depend on the
 mesh: the plain shell, which covers the whole supported cap of the bowl,
-was held at every spot, the ribs only at the spots they cross. The loads are the ones the optimizer designed for, the
-problem's moved onto the cell network's vertices (``design.forces``), each
+was held at every spot, the ribs only at the spots they cross. The loads
+are the ones the optimizer designed for, the problem's moved onto the cell
+network's vertices (``design.forces``), each
 spread over an equal patch of radius ``edge_length``: without a shell
 (``h_s = 0``) only the ribs are there to take a load, and the network's
 vertices lie on them. A ratio above 1 means the ribs are stiffer than the
