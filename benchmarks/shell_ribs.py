@@ -46,6 +46,7 @@ from kernel import shell_samples
 from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_checked, fuse_one_by_one, rib_brep_pieces
 from kernel.rib_fea import compliance_comparison
 from kernel.rib_mesh import fuse, rib_pieces
+from kernel.rib_placement import PLACEMENTS, rib_placement, tension_share
 from kernel.rib_streams import rib_streams
 from kernel.shell_reinforce import reinforce
 
@@ -103,18 +104,20 @@ def construction(name: str) -> None:
           f"(target 1 %: {'met' if agreement <= 0.01 else 'NOT met'})")
 
 
-def fea(name: str, edge_length: float, min_feature: float, load_scale: float) -> None:
+def fea(name: str, edge_length: float, min_feature: float, load_scale: float, placement: str) -> None:
     """Solve one sample (its loads times ``load_scale``) and its equal-volume plain shell; print c_eq / c."""
     problem = SAMPLES[name]()
     problem = replace(problem, loads=load_scale * problem.loads)
     start = time.perf_counter()
     result = reinforce(problem)
     comparison = compliance_comparison(problem, result.network, result.design, edge_length=edge_length,
-                                       min_feature=min_feature)
+                                       min_feature=min_feature, placement=placement)
+    placed = rib_placement(result.design, problem.shell_thickness, placement)
     ours, plain, ratio = comparison.ribs, comparison.plain, comparison.ratio
     target = 3.0 if name == "shelf" else 1.0
     paper = f"Table 3.2: {TABLE_3_2[name]:.2f}" if name in TABLE_3_2 else "not in Table 3.2"
-    print(f"  {name} (loads x {load_scale:g}): ribs {result.design.volume:.0f} mm^3 on a {problem.shell_thickness:g} mm shell, min feature "
+    print(f"  {name} (loads x {load_scale:g}): ribs {result.design.volume:.0f} mm^3 on a {problem.shell_thickness:g} mm shell, "
+          f"{placed} (tension share {tension_share(result.design):.2f}), min feature "
           f"{min_feature:g} mm; solid {comparison.solid_volume:.0f} mm^3 (tet meshes: ours {ours.volume:.0f}, "
           f"plain {plain.volume:.0f} mm^3)")
     print(f"    compliance ours {ours.compliance:.4g} N mm ({ours.dof_count} DOF), plain {plain.compliance:.4g} N mm "
@@ -134,6 +137,8 @@ def main() -> None:
                         "which the min feature no longer dominates")
     parser.add_argument("--min-feature", type=float, default=MIN_FEATURE,
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
+    parser.add_argument("--placement", choices=PLACEMENTS, default="auto",
+                        help="where the ribs of the FEA solid sit across the shell (default auto, kernel.rib_placement)")
     arguments = parser.parse_args()
     if not arguments.fea_only:
         print("construction (the same pieces fused batched and one by one):")
@@ -143,7 +148,7 @@ def main() -> None:
         return
     print(f"c_eq / c by fTetWild + scikit-fem P2 tetrahedra, edge {arguments.edge:g} mm:")
     for name in arguments.fea:
-        fea(name, arguments.edge, arguments.min_feature, arguments.load_scale)
+        fea(name, arguments.edge, arguments.min_feature, arguments.load_scale, arguments.placement)
 
 
 if __name__ == "__main__":

@@ -1112,6 +1112,8 @@ class Smoke:
         type_value(form, "MeshSize", RIBS_MESH_SIZE)
         form.findChild(QtGui.QComboBox, "LoadKind").setCurrentIndex(shell_ribs_feature.LOAD_KINDS.index(shell_ribs_feature.TOTAL_FORCE))
         form.findChild(QtGui.QDoubleSpinBox, "TotalForce").setValue(20.0)
+        placement = form.findChild(QtGui.QComboBox, "RibPlacement")
+        require(placement is not None and placement.currentText() == "auto", "no rib placement box at auto")
         status_label = form.findChild(QtGui.QLabel, "ShellRibsStatus")
         run = form.findChild(QtGui.QPushButton, "Run")
         seen = {"live": [], "inputs_enabled": []}
@@ -1159,6 +1161,7 @@ class Smoke:
         require(abs(ribs.Shape.Volume / ribs.SolidVolume.Value - 1.0) < 1e-6, "the solid's volume is not the kernel's")
         require([names for _, names in ribs.SupportElements] == [RIBS_SUPPORTS], f"supports {ribs.SupportElements}")
         require(ribs.ShellThickness.Value == 0.5 and ribs.TotalForce.getValueAs("N") == 20.0, "the typed inputs are not in the feature")
+        require(ribs.RibPlacement == "auto", f"rib placement {ribs.RibPlacement!r} in the feature")
         require(network.ViewObject.Coloring and len(network.FaceColors) == network.Mesh.CountFacets, "the network is not coloured per face")
         require(isinstance(ribs.ViewObject.Proxy, shell_ribs_gui.ViewProviderShellRibs), "no view provider on the ribs")
         require(not shelf.Visibility and ribs.Visibility, "OK did not show the ribs in the shelf's place")

@@ -145,6 +145,29 @@ class PartShelfTest(ShellRibsCase):
         self.assertEqual(network.Mesh.CountFacets, ribs.NetworkMesh.CountFacets)
         self.assertGreater(network.Mesh.CountFacets, 0)
 
+    def test_centered_ribs_reach_half_their_height_beyond_the_back_face_with_the_kernels_volume(self):
+        plane = self.add_shelf_plane()
+        ribs = self.plane_ribs(plane, RibPlacement="centered")
+        self.doc.recompute()
+        self.assert_up_to_date(ribs)
+        problem = shell_problem(inputs_of(ribs))
+        reinforcement = reinforce(problem)
+        solid = rib_solid_brep(problem, reinforcement.network, reinforcement.design, placement="centered")
+        self.assertTrue(all(rib.centered for rib in solid.streams))
+        tallest = max(float(rib.thickness.max()) for rib in solid.streams)
+        self.assertEqual(len(ribs.Shape.Solids), 1)
+        self.assertTrue(ribs.Shape.isValid())
+        self.assertAlmostEqual(ribs.Shape.Volume / solid.volume, 1.0, delta=VOLUME_TOLERANCE)
+        self.assertAlmostEqual(ribs.Shape.BoundBox.ZMin, -tallest / 2, delta=1e-4)
+
+    def test_a_document_without_a_newer_property_gets_it_at_its_default(self):
+        plane = self.add_shelf_plane()
+        ribs = self.plane_ribs(plane, RibPlacement="centered")
+        ribs.removeProperty("RibPlacement")
+        shell_ribs_feature.add_missing_input_properties(ribs)
+        self.assertEqual(ribs.RibPlacement, "auto")
+        self.assertEqual(ribs.getEnumerationsOfProperty("RibPlacement"), ["auto", "standing", "centered"])
+
     def test_a_box_top_face_supported_by_its_end_faces_is_fixed_along_its_short_edges(self):
         box = self.add_box("Board", SHELF[0], SHELF[1], SHELL_THICKNESS, (0, 0, -SHELL_THICKNESS))
         inputs = ShellRibsInputs(source=box, shell_faces=("Face6",), shell_thickness=SHELL_THICKNESS, mesh_size=MESH_SIZE,

@@ -30,6 +30,7 @@ import numpy as np
 
 from kernel.mesh_io import MESH_SUFFIXES, read_surface
 from kernel.rib_output import SOLID_SUFFIXES, write_reinforcement
+from kernel.rib_placement import PLACEMENTS
 from kernel.shell_cells import CellSettings
 from kernel.shell_problem import (
     Material,
@@ -64,6 +65,9 @@ def add_ribs_parser(commands, number, report_progress) -> None:
                       help=f"sigma_0 [MPa] (default: {Material().allowed_stress:g})")
     ribs.add_argument("--min-feature", type=number("min_feature"), default=0.0,
                       help="nothing thinner than this in the solid [mm] (default: 0)")
+    ribs.add_argument("--placement", choices=PLACEMENTS, default="auto",
+                      help="ribs standing on the shell, centered across it (half beyond each face), or auto: "
+                      "centered where they work mostly in tension (default: auto)")
     ribs.add_argument("--iterations", type=int, default=CellSettings().iterations,
                       help=f"local-global iterations at most (default: {CellSettings().iterations})")
     ribs.set_defaults(handler=lambda arguments: run_ribs(arguments, report_progress))
@@ -155,8 +159,8 @@ def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
     problem = problem_from_arguments(arguments)
     result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=report_progress)
     design = result.design
-    written, report = write_reinforcement(result, outputs, arguments.min_feature)
-    print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell; largest stress "
+    written, report = write_reinforcement(result, outputs, arguments.min_feature, arguments.placement)
+    print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell, {report['placement']}; largest stress "
           f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
     if design.overloaded:
         print(f"warning: {design.overloaded} blocks stay over the allowed stress: their cells are full at the "

@@ -121,6 +121,7 @@ from kernel.rib_mesh import (
     split_counts,
     unflipped_scale,
 )
+from kernel.rib_placement import rib_placement
 from kernel.rib_streams import RibStream, rib_streams
 from kernel.shell_problem import ShellProblem
 from kernel.tessellate import solid_to_mesh
@@ -504,9 +505,9 @@ def rib_stream_breps(ribs: list[RibStream], shell_thickness: float, *, network=N
     for index, (rib, counts) in enumerate(zip(ribs, split_counts(ribs, None, sections_tolerances))):
         what = f"rib {index} ({'diagonal' if rib.diagonal else 'stream'} of {rib.segment_count} edges)"
         sections = rib_sections(rib, counts, None, (bottom, shell_thickness), sections_tolerances)
-        scale = unflipped_scale(sections, bottom, sections_tolerances, what)
+        scale = unflipped_scale(sections, sections_tolerances, what)
         clamped += int(np.sum(scale < 1))
-        corners = section_corners(sections, bottom, scale)
+        corners = section_corners(sections, scale)
         if not rib.closed:
             for end, inner, vertex in ((0, 1, rib.points[0]), (len(corners) - 1, len(corners) - 2, rib.points[-1])):
                 wall = walls.get(tuple(np.asarray(vertex, dtype=float).tolist()))
@@ -721,7 +722,7 @@ def chordal_error(problem: ShellProblem, network, *, candidates: int = 16) -> fl
 
 
 def rib_solid_brep(problem: ShellProblem, network, design, *, min_feature: float = 0.0,
-                   drop_traces: bool | None = None,
+                   drop_traces: bool | None = None, placement: str = "auto",
                    tolerances: RibBrepTolerances = RIB_BREP_TOLERANCES) -> RibBrep:
     """The reinforced shell of an optimized design as one valid B-rep solid (§3.7 "Inflation").
 
@@ -740,6 +741,9 @@ def rib_solid_brep(problem: ShellProblem, network, design, *, min_feature: float
         Whether ``min_feature`` drops ribs that carry only the width floor's
         trace; by default as :func:`kernel.rib_mesh.rib_solid_mesh`: when there
         is a shell (``h_s > 0``) to join what is left.
+    placement : str, default "auto"
+        ``"standing"`` ribs on the shell's top, ``"centered"`` ribs across it,
+        or ``"auto"``: the one the design suits (:func:`kernel.rib_placement.rib_placement`).
     tolerances : RibBrepTolerances
 
     Returns
@@ -749,13 +753,14 @@ def rib_solid_brep(problem: ShellProblem, network, design, *, min_feature: float
     Raises
     ------
     ValueError
-        On a bad ``min_feature`` or a design not made on ``network``.
+        On a bad ``min_feature`` or ``placement``, or a design not made on ``network``.
     GeometryError
         When a piece can't be built or the fuse is not one valid solid.
     """
     if drop_traces is None:
         drop_traces = problem.shell_thickness > 0
-    ribs = rib_streams(network, design, min_feature=min_feature, drop_traces=drop_traces)
+    centered = rib_placement(design, problem.shell_thickness, placement) == "centered"
+    ribs = rib_streams(network, design, min_feature=min_feature, drop_traces=drop_traces, centered=centered)
     brep = rib_solid_brep_from_streams(network, problem.shell_thickness, ribs, tolerances=tolerances)
     return replace(brep, chordal_error=chordal_error(problem, network))
 

@@ -74,7 +74,8 @@ class ComplianceComparison:
 
 
 def compliance_comparison(problem: ShellProblem, network, design, *, edge_length: float,
-                          min_feature: float = 0.0, poisson_ratio: float = POISSON_RATIO) -> ComplianceComparison:
+                          min_feature: float = 0.0, placement: str = "auto",
+                          poisson_ratio: float = POISSON_RATIO) -> ComplianceComparison:
     """Solve the reinforced shell and its equal-volume plain shell under the problem's supports and loads.
 
     Parameters
@@ -86,6 +87,8 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
         fTetWild's target edge length for both solids; also the load patches' radius.
     min_feature : float, mm, default 0
         Smallest rib wall (see the module notes).
+    placement : str, default "auto"
+        Where the ribs sit across the shell (:mod:`kernel.rib_placement`).
     poisson_ratio : float
 
     Returns
@@ -99,7 +102,7 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
     GeometryError
         When a solid can't be built, meshed or solved.
     """
-    solid = rib_solid_mesh(problem, network, design, min_feature=min_feature)
+    solid = rib_solid_mesh(problem, network, design, min_feature=min_feature, placement=placement)
     slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
     loaded = np.flatnonzero(np.any(design.forces != 0, axis=1))
     common = dict(fixed=held_near(supported_region(problem), 0.5 * edge_length + problem.shell_thickness),

@@ -99,6 +99,7 @@ from scipy.spatial import cKDTree
 from kernel.booleans import GeometryError
 from kernel.export import atomic_write
 from kernel.manifold_mesh import to_arrays, to_manifold, union
+from kernel.rib_placement import rib_placement
 from kernel.rib_streams import RibStream, rib_streams, section_at
 from kernel.shell_problem import ShellProblem, vertex_normals
 from kernel.tolerances import TOLERANCES
@@ -389,6 +390,7 @@ class RibSections:
     lateral_left: np.ndarray  # (K, 3) from the centre line to the left side (mitered)
     lateral_right: np.ndarray  # (K, 3) to the right side (mitered)
     vertical: np.ndarray  # (K, 3) one unit of height (mitered)
+    bottom: np.ndarray  # (K,) height of the bottom
     top: np.ndarray  # (K,) height of the top
     closed: bool
 
@@ -427,6 +429,10 @@ def _thickness_ratio(rib: RibStream, tolerances: RibMeshTolerances) -> np.ndarra
 def rib_sections(rib: RibStream, counts: np.ndarray, surface: _Surface | None, heights: tuple[float, float],
                  tolerances: RibMeshTolerances) -> RibSections:
     """The rib's sections at its vertices and at its edges' split points (moved onto the surface).
+
+    ``heights`` are the bottom of a standing rib and the shell's top (mm
+    along the normal); a centred rib (``rib.centered``) spans ``[-h / 2,
+    shell top + h / 2]`` instead.
 
     Each section lies in the plane that bisects the centre line's turn there
     (its normal is the mean of the directions in and out), with the rib's
@@ -486,9 +492,11 @@ def rib_sections(rib: RibStream, counts: np.ndarray, surface: _Surface | None, h
                      tolerances.smallest_section / np.maximum(total, 1e-300), 1.0)
     left = np.where(total > 0, left * widen, tolerances.smallest_section / 2)
     right = np.where(total > 0, right * widen, tolerances.smallest_section / 2)
-    top = np.maximum(shell_top + thickness, bottom + tolerances.smallest_section)
+    rise = thickness / 2 if rib.centered else thickness
+    low = -rise if rib.centered else np.full_like(thickness, bottom)
+    top = np.maximum(shell_top + rise, low + tolerances.smallest_section)
     return RibSections(centers, tangents, up, mitered(left[:, None] * across), mitered(-right[:, None] * across),
-                     mitered(up), top, rib.closed)
+                     mitered(up), low, top, rib.closed)
 
 
 # Section corners: 0 bottom right, 1 bottom left, 2 top left, 3 top right (counter-clockwise about the
@@ -497,16 +505,16 @@ _RIGHT, _LEFT = 0, 1
 _CORNER_SIDE = np.array([_RIGHT, _LEFT, _LEFT, _RIGHT])
 
 
-def section_corners(sections: RibSections, bottom: float, scale: np.ndarray) -> np.ndarray:
+def section_corners(sections: RibSections, scale: np.ndarray) -> np.ndarray:
     """(K, 4, 3) corners of the sections, each side's lateral extent scaled by ``scale`` (K, 2)."""
     right = sections.lateral_right * scale[:, _RIGHT, None]
     left = sections.lateral_left * scale[:, _LEFT, None]
-    low = sections.centers + bottom * sections.vertical
+    low = sections.centers + sections.bottom[:, None] * sections.vertical
     high = sections.centers + sections.top[:, None] * sections.vertical
     return np.stack([low + right, low + left, high + left, high + right], axis=1)
 
 
-def unflipped_scale(sections: RibSections, bottom: float, tolerances: RibMeshTolerances, what: str) -> np.ndarray:
+def unflipped_scale(sections: RibSections, tolerances: RibMeshTolerances, what: str) -> np.ndarray:
     """(K, 2) lateral scales that keep every part between its two section planes (see "Sharp turns").
 
     Part k joins sections k and k + 1. Its far section's corners must lie
@@ -520,7 +528,7 @@ def unflipped_scale(sections: RibSections, bottom: float, tolerances: RibMeshTol
     end = (start + 1) % count
     lengths = np.linalg.norm(sections.centers[end] - sections.centers[start], axis=1)
     needed = tolerances.rail_share * lengths
-    fixed = section_corners(sections, bottom, np.zeros((count, 2)))
+    fixed = section_corners(sections, np.zeros((count, 2)))
     lateral = np.stack([sections.lateral_right, sections.lateral_left], axis=1)[:, _CORNER_SIDE]  # (K, 4, 3)
     scale = np.ones((count, 2))
     for section, plane, sign in ((end, start, 1.0), (start, end, -1.0)):
@@ -538,7 +546,7 @@ def unflipped_scale(sections: RibSections, bottom: float, tolerances: RibMeshTol
     return scale
 
 
-def sweep_mesh(sections: RibSections, bottom: float, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sweep_mesh(sections: RibSections, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(V, F)`` of a rib's sweep: (4K, 3) corners and outward triangles (quads, caps when open).
 
     Where the normals twist about an edge its quads are not planar. Opposite
@@ -549,7 +557,7 @@ def sweep_mesh(sections: RibSections, bottom: float, scale: np.ndarray) -> tuple
     0.3 rad folds through itself.
     """
     count = len(sections.centers)
-    vertices = section_corners(sections, bottom, scale).reshape(-1, 3)
+    vertices = section_corners(sections, scale).reshape(-1, 3)
     start = np.arange(count if sections.closed else count - 1)
     end = (start + 1) % count
     faces = []
@@ -620,9 +628,9 @@ def rib_pieces(shell_vertices: np.ndarray, shell_faces: np.ndarray, shell_thickn
     for index, (rib, counts) in enumerate(zip(ribs, split_counts(ribs, surface, tolerances))):
         what = f"rib {index} ({'diagonal' if rib.diagonal else 'stream'} of {rib.segment_count} edges)"
         sections = rib_sections(rib, counts, surface, (bottom, shell_thickness), tolerances)
-        scale = unflipped_scale(sections, bottom, tolerances, what)
+        scale = unflipped_scale(sections, tolerances, what)
         clamped += int(np.sum(scale < 1))
-        vertices, faces = sweep_mesh(sections, bottom, scale)
+        vertices, faces = sweep_mesh(sections, scale)
         gap = max(gap, _base_gap(surface, sections, vertices.reshape(-1, 4, 3), shell_thickness))
         solid = to_manifold(vertices, faces, what)
         if solid.volume() <= 0:
@@ -662,7 +670,7 @@ def rib_solid(shell_vertices: np.ndarray, shell_faces: np.ndarray, shell_thickne
 
 
 def rib_solid_mesh(problem: ShellProblem, network, design, *, min_feature: float = 0.0,
-                   drop_traces: bool | None = None,
+                   drop_traces: bool | None = None, placement: str = "auto",
                    tolerances: RibMeshTolerances = RIB_MESH_TOLERANCES) -> RibMesh:
     """The reinforced shell of an optimized design as one watertight mesh (§3.7 "Inflation").
 
@@ -679,6 +687,9 @@ def rib_solid_mesh(problem: ShellProblem, network, design, *, min_feature: float
         Whether ``min_feature`` drops ribs that carry only the width floor's
         trace. Default: when there is a shell (``h_s > 0``) to join what is
         left; without one the traces hold the ribs together and are kept.
+    placement : str, default "auto"
+        ``"standing"`` ribs on the shell's top, ``"centered"`` ribs across it,
+        or ``"auto"``: the one the design suits (:func:`kernel.rib_placement.rib_placement`).
     tolerances : RibMeshTolerances
 
     Returns
@@ -688,13 +699,14 @@ def rib_solid_mesh(problem: ShellProblem, network, design, *, min_feature: float
     Raises
     ------
     ValueError
-        On a bad ``min_feature`` or a design not made on ``network``.
+        On a bad ``min_feature`` or ``placement``, or a design not made on ``network``.
     GeometryError
         When a piece or the union is invalid.
     """
     if drop_traces is None:
         drop_traces = problem.shell_thickness > 0
-    ribs = rib_streams(network, design, min_feature=min_feature, drop_traces=drop_traces)
+    centered = rib_placement(design, problem.shell_thickness, placement) == "centered"
+    ribs = rib_streams(network, design, min_feature=min_feature, drop_traces=drop_traces, centered=centered)
     return rib_solid(problem.vertices, problem.faces, problem.shell_thickness, ribs, tolerances=tolerances)
 
 

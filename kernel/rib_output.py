@@ -16,12 +16,14 @@ import trimesh
 from kernel.export import atomic_write
 from kernel.rib_brep import rib_solid_brep, write_step
 from kernel.rib_mesh import rib_solid_mesh
+from kernel.rib_placement import rib_placement
 from kernel.shell_plots import write_design_plots
 
 SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
 
 
-def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0) -> tuple[list[Path], dict]:
+def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0,
+                        placement: str = "auto") -> tuple[list[Path], dict]:
     """Write the solids ``outputs`` name (by suffix), the pictures and ``<first stem>_report.json``.
 
     Parameters
@@ -31,24 +33,28 @@ def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0) -
         ``.step``/``.stp``, ``.stl`` or ``.3mf`` files; their folders must exist.
     min_feature : float, mm
         Smallest wall of the solids (:func:`kernel.rib_streams.rib_streams`).
+    placement : str, default "auto"
+        Where the ribs sit across the shell (:func:`kernel.rib_placement.rib_placement`).
 
     Returns
     -------
     The paths written, and the report (also written).
     """
     problem = result.problem
+    placement = rib_placement(result.design, problem.shell_thickness, placement)
+    options = dict(min_feature=min_feature, placement=placement)
     written, solids = [], {}
     for path in outputs:
         if path.suffix.lower() in (".step", ".stp"):
-            solids.setdefault("brep", rib_solid_brep(problem, result.network, result.design, min_feature=min_feature))
+            solids.setdefault("brep", rib_solid_brep(problem, result.network, result.design, **options))
             written.append(write_step(solids["brep"], path))
         else:
-            solids.setdefault("mesh", rib_solid_mesh(problem, result.network, result.design, min_feature=min_feature))
+            solids.setdefault("mesh", rib_solid_mesh(problem, result.network, result.design, **options))
             written.append(_write_mesh(solids["mesh"], path))
     stem = outputs[0].with_suffix("")
     written += write_design_plots(stem.parent, stem.name, result.design, result.cross_field,
                                   (problem.vertices, problem.faces))
-    report = ribs_report(result, solids)
+    report = ribs_report(result, solids) | {"placement": placement}
     report_path = stem.parent / f"{stem.name}_report.json"
     written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
     return written, report

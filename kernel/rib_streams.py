@@ -84,7 +84,7 @@ Units: mm.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -133,6 +133,10 @@ class RibStream:
         The stream is a loop (around a pipe, for example).
     diagonal : bool
         A diagonal's own one-edge rib.
+    centered : bool
+        The rib is centred on the shell's mid-surface, reaching ``thickness / 2``
+        beyond either face, instead of standing on its top
+        (:mod:`kernel.rib_placement`).
     """
 
     points: np.ndarray
@@ -144,6 +148,7 @@ class RibStream:
     edges: np.ndarray
     closed: bool = False
     diagonal: bool = False
+    centered: bool = False
 
     def __post_init__(self):
         count = len(self.points)
@@ -178,7 +183,7 @@ class _EdgeBlocks:
     length: np.ndarray  # (e,) mm
 
 
-def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool = True,
+def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool = True, centered: bool = False,
                 floor_share: float = CellSettings().min_width) -> list[RibStream]:
     """The ribs of a cell design, one per stream of network edges and one per diagonal (§3.7 "Inflation").
 
@@ -199,6 +204,9 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
         Whether ``min_feature`` drops the trace-only edges or raises them like
         the others. Without a shell (``h_s = 0``) the traces are what joins
         the loaded ribs, so :func:`kernel.rib_mesh.rib_solid_mesh` keeps them there.
+    centered : bool, default False
+        Centre the ribs on the shell's mid-surface instead of standing them on
+        its top (:mod:`kernel.rib_placement`).
     floor_share : float, default ``CellSettings().min_width`` (1e-3)
         The width floor the design was optimized with, as a share of the
         triangle height (only used when ``min_feature`` is positive).
@@ -236,7 +244,7 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
         if not (trace[edge] and drop_traces):
             ribs.append(_rib(network, blocks, np.array([edge]), np.asarray(network.edges[edge], dtype=np.int64),
                              False, True, min_feature, bool(trace[edge])))
-    return ribs
+    return [replace(rib, centered=True) for rib in ribs] if centered else ribs
 
 
 def stream_runs(edges: np.ndarray, vertices: np.ndarray, closed: bool,

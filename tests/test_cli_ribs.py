@@ -39,6 +39,21 @@ def test_ribs_writes_solids_pictures_and_a_report(shelf_file, capsys):
     solid = trimesh.load(out / "shelf_ribs.3mf", force="mesh", process=False)
     assert solid.is_watertight
     assert solid.volume == pytest.approx(report["rib_volume_mm3"] + report["shell_volume_mm3"], rel=0.02)
+    assert report["placement"] == "standing"  # the shelf's ribs work in bending
+    assert solid.bounds[0][2] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_centered_ribs_reach_beyond_the_back_face(shelf_file):
+    out = shelf_file.parent / "centered"
+    out.mkdir()
+    status = main(["ribs", str(shelf_file), *SHELF_SUPPORTS, "--load", "area:0.0066,0,0,-1", *SHELF_SIZES,
+                   "--placement", "centered", "-o", str(out / "shelf_ribs.3mf")])
+    assert status == 0
+    report = json.loads((out / "shelf_ribs_report.json").read_text())
+    solid = trimesh.load(out / "shelf_ribs.3mf", force="mesh", process=False)
+    assert report["placement"] == "centered" and solid.is_watertight
+    assert solid.bounds[0][2] < -0.1 and solid.bounds[1][2] > 0.5 + 0.1
+    assert solid.volume == pytest.approx(report["rib_volume_mm3"] + report["shell_volume_mm3"], rel=0.02)
 
 
 def test_selectors_pick_what_they_say(shelf_file):
@@ -64,3 +79,10 @@ def test_bad_arguments_exit_2_with_the_rule(shelf_file, capsys, arguments, messa
     status = main(["ribs", str(shelf_file), "--load", "area:0.0066,0,0,-1", *SHELF_SIZES, *arguments])
     assert status == 2
     assert message in capsys.readouterr().err
+
+
+def test_unknown_placement_exits_2_with_the_choices(shelf_file, capsys):
+    with pytest.raises(SystemExit) as exited:
+        main(["ribs", str(shelf_file), *SHELF_SUPPORTS, *SHELF_SIZES, "--placement", "below"])
+    assert exited.value.code == 2
+    assert "standing" in capsys.readouterr().err

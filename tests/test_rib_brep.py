@@ -106,6 +106,22 @@ def test_straight_rib_on_a_plate_adds_its_box(thickness):
     assert (bounds.min.X, bounds.max.X) == pytest.approx((0.0, length), abs=1e-9)
 
 
+@pytest.mark.parametrize("thickness", [(2.0, 2.0), (1.0, 3.0)])
+def test_centred_rib_on_a_plate_adds_the_same_box_across_the_plate(thickness):
+    """Centred (half the rib beyond each face of the plate): one valid solid of the standing rib's volume,
+    from z = -h / 2 to h_s + h / 2, and the mesh's volume."""
+    length, width, shell_thickness = 40.0, 20.0, 0.5
+    network = plate_network(length, width)
+    rib = replace(straight_rib(network, thickness), centered=True)
+    brep = rib_solid_brep_from_streams(network, shell_thickness, [rib])
+    assert is_valid(brep.solid) and len(brep.solid.solids()) == 1
+    assert brep.rib_volume == pytest.approx(length * 0.5 * np.mean(thickness), rel=1e-9)
+    bounds = brep.solid.bounding_box()
+    # abs: the flush cut takes the tapered end back along its sloping rail, by well under 0.1 um of height
+    assert (bounds.min.Z, bounds.max.Z) == pytest.approx((-max(thickness) / 2, shell_thickness + max(thickness) / 2),
+                                                         abs=1e-4)
+
+
 def test_rib_without_a_shell_is_its_box_with_the_end_overlap():
     length, width = 40.0, 20.0
     network = plate_network(length, width)

@@ -4,6 +4,7 @@ shelf and a coarse bowl: watertight, one body, and the optimizer's volume within
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import manifold3d
 import numpy as np
@@ -123,6 +124,23 @@ def test_straight_rib_on_a_plate_is_a_box(shell_thickness):
     assert overlapping.rib_volume == pytest.approx((16 + 2e-3) * 1.5 * 3.0, rel=1e-12)
     low, high = mesh.manifold.bounding_box()[:3], mesh.manifold.bounding_box()[3:]
     assert high[2] == pytest.approx(shell_thickness + 3.0) and low[1] == pytest.approx(0.0 if shell_thickness else 4.5)
+
+
+@pytest.mark.parametrize("thickness", [(3.0, 3.0), (1.0, 4.0)])
+def test_centred_rib_holds_the_standing_ribs_volume_half_on_each_face(thickness):
+    """A centred rib passes through the 0.5 mm plate and reaches h / 2 beyond each face: the same
+    ``l (w_l + w_r) mean(h)`` outside the slab as standing, from z = -h / 2 to h_s + h / 2."""
+    vertices, faces = _plate()
+    standing = _rib([[2.0, 5, 0], [18, 5, 0]], 1.0, 0.5, 0.0)
+    standing = replace(standing, thickness=np.asarray(thickness, dtype=float))
+    centred = replace(standing, centered=True)
+    meshes = [rib_solid(vertices, faces, 0.5, [rib], tolerances=EXACT_ENDS) for rib in (standing, centred)]
+    for mesh in meshes:
+        _valid(mesh)
+        assert mesh.bodies == 1
+        assert mesh.rib_volume == pytest.approx(16 * 1.5 * np.mean(thickness), rel=1e-9)
+    low, high = meshes[1].manifold.bounding_box()[:3], meshes[1].manifold.bounding_box()[3:]
+    assert (low[2], high[2]) == pytest.approx((-max(thickness) / 2, 0.5 + max(thickness) / 2))
 
 
 @pytest.mark.parametrize("ends", [((1.0, 0.5, 3.0), (0.2, 0.1, 3.0)), ((0.5, 0.5, 1.0), (0.5, 0.5, 4.0)),

@@ -42,6 +42,9 @@ fused with the ribs) to ``Shape``, the figures to the read-only "Result"
 group, and the cell network drawn as block strips coloured by thickness to
 the hidden ``NetworkMesh`` / ``NetworkColours``. If the kernel raises, the
 message goes to the report view and the feature keeps its last good shape.
+``RibPlacement`` stands the ribs on the shell, centres them across it, or
+picks by the design (:mod:`kernel.rib_placement`); a document saved before a
+property existed gets it, at its default, when it is opened.
 
 ``FabShellRibsNetwork`` (a ``Mesh::FeaturePython``) shows that network: every
 block of the design wider than the minimum width as its strip of its cell
@@ -78,6 +81,7 @@ import Mesh
 import numpy as np
 import Part
 
+from kernel.rib_placement import PLACEMENTS
 from kernel.shell_cells import CellSettings
 from kernel.shell_problem import (
     Material,
@@ -168,6 +172,8 @@ class ShellRibsInputs:
     gravity_direction : (3,) float
     youngs_modulus, allowed_stress : float, MPa
     shell_thickness, max_thickness, min_thickness, cell_size, min_feature : float, mm
+    rib_placement : str
+        One of :data:`kernel.rib_placement.PLACEMENTS`: where the ribs sit across the shell.
     iterations : int
         Largest number of local-global iterations of the cell optimization.
     """
@@ -196,6 +202,7 @@ class ShellRibsInputs:
     min_thickness: float = 0.0
     cell_size: float = 8.0
     min_feature: float = 0.0
+    rib_placement: str = "auto"
     iterations: int = field(default_factory=lambda: CellSettings().iterations)
 
     def with_(self, **changes) -> ShellRibsInputs:
@@ -242,10 +249,15 @@ PROPERTIES = (
     ("App::PropertyLength", "MinThickness", RIB_GROUP, "min_thickness", "The lowest rib (mm), below the largest"),
     ("App::PropertyLength", "CellSize", RIB_GROUP, "cell_size", "H, the target spacing of the ribs (mm)"),
     ("App::PropertyLength", "MinFeature", RIB_GROUP, "min_feature", "Nothing thinner than this in the solid (mm): the printer's smallest wall"),
+    ("App::PropertyEnumeration", "RibPlacement", RIB_GROUP, "rib_placement",
+     "Ribs standing on the shell, centered across it (half beyond each face), or auto: centered where they work "
+     "mostly in tension"),
     ("App::PropertyInteger", "Iterations", RIB_GROUP, "iterations", "Largest number of local-global iterations of the cell optimization"),
 )
 """(type, name, group, :class:`ShellRibsInputs` field, tooltip) of the plain input properties;
 ``Source``, ``SupportElements`` and ``LoadElements`` are links (see :func:`add_input_properties`)."""
+ENUMERATIONS = {"LoadKind": LOAD_KINDS, "RibPlacement": PLACEMENTS}
+"""The values of the enumeration properties."""
 
 RESULT_PROPERTIES = (
     ("App::PropertyVolume", "RibVolume", "The ribs' volume, the optimizer's sum of (3.1) (mm^3)"),
@@ -591,19 +603,21 @@ class RibSolid:
     kernel_solid: object
 
 
-def rib_solid(problem: ShellProblem, reinforcement: Reinforcement, min_feature: float) -> RibSolid:
+def rib_solid(problem: ShellProblem, reinforcement: Reinforcement, min_feature: float,
+              placement: str = "auto") -> RibSolid:
     """The B-rep solid of a reinforcement (:func:`kernel.rib_brep.rib_solid_brep`) as a Part shape.
 
     Raises
     ------
     ValueError
-        A bad ``min_feature`` (the kernel's message).
+        A bad ``min_feature`` or ``placement`` (the kernel's message).
     GeometryError
         A rib or the union is invalid (the kernel's message).
     """
     from kernel.rib_brep import rib_solid_brep  # here: it loads OCP's booleans, which opening a document need not wait for
 
-    brep = rib_solid_brep(problem, reinforcement.network, reinforcement.design, min_feature=min_feature)
+    brep = rib_solid_brep(problem, reinforcement.network, reinforcement.design, min_feature=min_feature,
+                          placement=placement)
     return RibSolid(to_part_shape(brep.solid), float(brep.volume), float(brep.shell_volume), brep)
 
 
@@ -691,7 +705,7 @@ def reinforce_shell(inputs: ShellRibsInputs, progress: Progress | None = None) -
             raise
         raise ImportError(TBB_CLASH_HINT + f" ({err})") from err
     _stage(progress, solid_start, 1.0)(0, 1, "solid: sweeping and fusing the ribs")
-    solid = rib_solid(problem, reinforcement, inputs.min_feature)
+    solid = rib_solid(problem, reinforcement, inputs.min_feature, inputs.rib_placement)
     network = network_strips(reinforcement)
     _stage(progress, solid_start, 1.0)(1, 1, "done")
     return ShellRibsResult(inputs, problem, reinforcement, solid, network, time.perf_counter() - start)
@@ -735,7 +749,19 @@ def add_input_properties(obj) -> None:
                     "Faces of the source that carry the load (none: the whole shell)")
     for property_type, name, group, _, tooltip in PROPERTIES:
         obj.addProperty(property_type, name, group, tooltip)
-    obj.LoadKind = list(LOAD_KINDS)
+    for name, values in ENUMERATIONS.items():
+        setattr(obj, name, list(values))
+
+
+def add_missing_input_properties(obj) -> None:
+    """Add the :data:`PROPERTIES` that a document saved by an older version lacks, with their defaults."""
+    defaults = ShellRibsInputs()
+    for property_type, name, group, field_name, tooltip in PROPERTIES:
+        if name not in obj.PropertiesList:
+            obj.addProperty(property_type, name, group, tooltip)
+            if name in ENUMERATIONS:
+                setattr(obj, name, list(ENUMERATIONS[name]))
+            _write(obj, property_type, name, getattr(defaults, field_name))
 
 
 def add_result_properties(obj) -> None:
@@ -804,6 +830,9 @@ class ShellRibs(StatelessProxy):
         add_result_properties(obj)
         obj.setEditorMode("Placement", HIDDEN)  # the solid lies where the shell is
         write_inputs(obj, ShellRibsInputs())
+
+    def onDocumentRestored(self, obj):
+        add_missing_input_properties(obj)
 
     def execute(self, obj):
         try:

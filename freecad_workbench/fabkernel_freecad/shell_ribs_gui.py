@@ -46,6 +46,7 @@ import numpy as np
 from PySide import QtGui
 
 from kernel.booleans import GeometryError
+from kernel.rib_placement import PLACEMENTS
 
 from fabkernel_freecad import shell_ribs_feature
 from fabkernel_freecad.castability_gui import FaceColoursViewProvider
@@ -394,6 +395,13 @@ class ReinforceShellTaskPanel:
             widget = _length_box(name, getattr(initial, field_name), low, high, step, tooltips[name])
             self._connect(widget)
             form_layout.addRow(label, widget)
+        self.rib_placement = QtGui.QComboBox()
+        self.rib_placement.setObjectName("RibPlacement")
+        self.rib_placement.addItems(list(PLACEMENTS))
+        self.rib_placement.setCurrentIndex(PLACEMENTS.index(initial.rib_placement))
+        self.rib_placement.setToolTip(tooltips["RibPlacement"])
+        self.rib_placement.currentIndexChanged.connect(lambda _: self._inputs_changed())
+        form_layout.addRow("Placement:", self.rib_placement)
         iterations = QtGui.QSpinBox()
         iterations.setObjectName("Iterations")
         iterations.setRange(1, 1000)
@@ -449,6 +457,7 @@ class ReinforceShellTaskPanel:
             gravity_thickness=self._length("GravityThickness"),
             gravity_direction=self.gravity_direction,
             iterations=self.field("Iterations").value(),
+            rib_placement=self.rib_placement.currentText(),
             **values,
         )
 
