@@ -18,7 +18,9 @@ network's vertices (``design.forces``), each
 spread over an equal patch of radius ``edge_length``: without a shell
 (``h_s = 0``) only the ribs are there to take a load, and the network's
 vertices lie on them. A ratio above 1 means the ribs are stiffer than the
-same material spread evenly.
+same material spread evenly. The ribs sit across the shell as
+:func:`kernel.rib_placement.rib_placement` puts them (``placement``): on
+the plate loaded in its plane, standing ribs gave 0.96 and centred ones 1.01.
 
 The optimizer's thinnest ribs can be a tenth of a millimetre wide; fTetWild
 then pinches where ribs cross (a non-manifold tet mesh after 20 minutes on

@@ -19,8 +19,11 @@ Pieces
   end to start. The rib starts ``overlap``
   (:attr:`RibMeshTolerances.shell_overlap`) below the shell's top so that the
   union fuses it to the slab; that part lies inside the slab and adds no
-  volume. Open ribs reach :attr:`RibMeshTolerances.end_overlap` past their
-  ends, so ribs meeting end to end overlap.
+  volume. A centred rib (:attr:`kernel.rib_streams.RibStream.centered`,
+  :mod:`kernel.rib_placement`) spans ``[-thickness / 2, h_s + thickness / 2]``
+  instead: through the slab, the same material outside it. Open ribs reach
+  :attr:`RibMeshTolerances.end_overlap` past their ends, so ribs meeting end
+  to end overlap.
 - On a curved shell a stream edge is a chord that leaves the surface (the
   bowl's 10 mm edges stand 0.3 mm off it). Such edges are split into equal
   parts, with the split points moved onto the surface and the section values
