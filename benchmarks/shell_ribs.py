@@ -26,12 +26,15 @@ compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
 at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
 only the shelf is solved. The samples: ``shelf``, ``bowl`` (about 40 minutes
 and 1M DOF at edge 1 mm), ``pipe`` (larger still), ``cantilever`` (the plate
-loaded in its plane, where ribs on one face are eccentric to the load) and
-``cantilever_across`` (the same plate in bending). ``--load-scale`` makes
-the optimizer's ribs larger against the min feature's walls.
+loaded in its plane, about 6 minutes: ribs on one face are eccentric to the
+load, so ``--placement auto`` centres them, :mod:`kernel.rib_placement`) and
+``cantilever_across`` (the same plate in bending, about 7 minutes).
+``--load-scale`` makes the optimizer's ribs larger against the min feature's
+walls; the bowl at 100 times its load is past SuperLU's memory here (24 GiB;
+at edge 1 and 1.25 mm).
 
     .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever cantilever_across] [--edge MM]
-        [--min-feature MM] [--load-scale K]
+        [--min-feature MM] [--load-scale K] [--placement auto|standing|centered]
     .venv/bin/python benchmarks/shell_ribs.py --no-fea | --fea-only
 """
 
