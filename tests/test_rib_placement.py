@@ -53,3 +53,20 @@ def test_unloaded_design_counts_as_bending(plate):
     _, problem, _ = plate
     result = reinforce(replace(problem, loads=0 * problem.loads))
     assert tension_share(result.design) == 0.0
+
+
+def test_centred_ribs_on_a_curved_shell_make_one_body_and_one_valid_solid():
+    """A hemisphere with a 0.5 mm shell under 300 times the bowl's load (a membrane: tension share > 0.5):
+    auto centres its ribs, the mesh is one watertight body and the B-rep one valid solid within 1 % of it."""
+    from kernel.rib_brep import rib_solid_brep  # noqa: PLC0415 - OCCT, only here in this module
+
+    problem = shell_samples.bowl(resolution=0.3)
+    problem = replace(problem, shell_thickness=0.5, loads=300 * problem.loads)
+    result = reinforce(problem)
+    assert rib_placement(result.design, problem.shell_thickness) == "centered"
+    mesh = rib_solid_mesh(problem, result.network, result.design, min_feature=0.8)
+    brep = rib_solid_brep(problem, result.network, result.design, min_feature=0.8)
+    assert mesh.bodies == 1 and mesh.rib_volume > 0.1 * mesh.volume
+    assert all(rib.centered for rib in mesh.streams + brep.streams)
+    assert len(brep.solid.solids()) == 1 and brep.solid.is_valid
+    assert brep.volume == pytest.approx(mesh.volume, rel=0.01)
