@@ -126,6 +126,8 @@ def fea(name: str, edge_length: float, min_feature: float, load_scale: float, pl
     print(f"    compliance ours {ours.compliance:.4g} N mm ({ours.dof_count} DOF), plain {plain.compliance:.4g} N mm "
           f"({plain.dof_count} DOF); c_eq / c = {ratio:.2f} ({paper}; target >= {target:g}: "
           f"{'met' if ratio >= target else 'NOT met'}); {time.perf_counter() - start:.0f} s")
+    for label, solve in (("ours", ours), ("plain", plain)):
+        print(f"    {label}: " + ", ".join(f"{stage} {seconds:.0f} s" for stage, seconds in solve.seconds.items()))
 
 
 def main() -> None:
@@ -149,7 +151,8 @@ def main() -> None:
             construction(name)
     if arguments.no_fea:
         return
-    print(f"c_eq / c by fTetWild + scikit-fem P2 tetrahedra, edge {arguments.edge:g} mm:")
+    print(f"c_eq / c by scikit-fem P2 tetrahedra (ours meshed by fTetWild, the plain shell as prisms), "
+          f"edge {arguments.edge:g} mm:")
     for name in arguments.fea:
         fea(name, arguments.edge, arguments.min_feature, arguments.load_scale, arguments.placement)
 

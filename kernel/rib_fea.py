@@ -2,10 +2,14 @@
 
 ``c`` is the compliance ``f . u`` of the reinforced solid (the mesh form of
 :func:`kernel.rib_mesh.rib_solid_mesh`) and ``c_eq`` that of a plain shell of
-the same volume on the same surface (:func:`kernel.solid_fea.equal_volume_slab`,
-thickened on the ribs' side), both tet-meshed by fTetWild and solved by
-scikit-fem (:func:`kernel.solid_fea.linear_elastic_compliance`) under the
-same supports and loads: every finite-element node within ``radius`` of the
+the same volume on the same surface (thickened on the ribs' side), both
+solved by scikit-fem under the same supports and loads. The reinforced solid
+is tet-meshed by fTetWild (:func:`kernel.solid_fea.linear_elastic_compliance`);
+the plain shell is meshed directly, as prisms on its surface cut into
+tetrahedra (:func:`kernel.solid_fea.equal_volume_slab_tets`), which keep its
+thickness exactly: the bowl's plain shell is 0.23 mm, ten times fTetWild's
+envelope at edge 1 mm, and on the shelf the two meshes of the plain shell
+gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports: every finite-element node within ``radius`` of the
 supported part of the surface is held (:func:`supported_region`: the
 triangles whose corners are all supported, the edges whose ends are, and
 the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
@@ -37,7 +41,8 @@ Units: mm, N, MPa; compliance in N mm.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -45,7 +50,7 @@ from scipy.spatial import cKDTree
 from kernel.rib_mesh import rib_solid_mesh
 from kernel.shape_distance import point_triangle_distance
 from kernel.shell_problem import ShellProblem
-from kernel.solid_fea import FeaResult, equal_volume_slab, linear_elastic_compliance
+from kernel.solid_fea import FeaResult, equal_volume_slab_tets, linear_elastic_compliance, solve_compliance
 
 POISSON_RATIO = 0.35
 """PLA's, about (the thesis gives none)."""
@@ -105,14 +110,18 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
         When a solid can't be built, meshed or solved.
     """
     solid = rib_solid_mesh(problem, network, design, min_feature=min_feature, placement=placement)
-    slab_vertices, slab_faces = equal_volume_slab(problem.vertices, problem.faces, solid.volume, side="front")
     loaded = np.flatnonzero(np.any(design.forces != 0, axis=1))
     common = dict(fixed=held_near(supported_region(problem), 0.5 * edge_length + problem.shell_thickness),
                   loads=(design.beams.vertices[loaded], design.forces[loaded]),
                   youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
-                  edge_length=edge_length, load_radius=edge_length)
-    ribs = linear_elastic_compliance(solid.vertices, solid.faces, **common)
-    plain = linear_elastic_compliance(slab_vertices, slab_faces, **common)
+                  load_radius=edge_length)
+    ribs = linear_elastic_compliance(solid.vertices, solid.faces, edge_length=edge_length, **common)
+    started = time.perf_counter()
+    slab_vertices, slab_tets = equal_volume_slab_tets(problem.vertices, problem.faces, solid.volume, edge_length,
+                                                      side="front")
+    meshed = time.perf_counter() - started
+    plain = solve_compliance(slab_vertices, slab_tets, **common)
+    plain = replace(plain, edge_length=edge_length, seconds={**plain.seconds, "mesh": meshed})
     return ComplianceComparison(ribs, plain, solid.volume)
 
 

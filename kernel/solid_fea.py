@@ -39,7 +39,17 @@ Choices, with what was measured on this 2-core machine:
   definite): 22 s and 3 GB for 143,424 DOF on the 1 mm slab, where the
   default column ordering took 131 s for 178k DOF and conjugate gradients
   with a Jacobi preconditioner needed 15,476 iterations (376 s) for 33k DOF
-  that the factorization solves in 1.3 s.
+  that the factorization solves in 1.3 s. Its fill outgrows the machine past
+  about a million DOF (the bowl's ribs: killed at 15 GB), so above
+  :data:`DIRECT_DOF_LIMIT` free DOF the system is solved by conjugate
+  gradients preconditioned with pyamg's smoothed-aggregation multigrid (MIT),
+  its aggregates built on the six rigid-body modes (:func:`rigid_body_modes`),
+  with the same residual check. On the 28k-DOF beam of the tests the two
+  agree to 3e-11 (3 s direct, 8 s multigrid: the factorization wins while it fits).
+* The plain shell (:func:`equal_volume_slab_tets`): its surface split to the
+  edge length, thickened, and each triangle's prism cut into three
+  tetrahedra, conforming across neighbours; exact in thickness and volume,
+  where fTetWild's envelope (1/50 of the edge) is a tenth of a 0.2 mm shell.
 
 Measured on the 80 x 38 x 1 mm slab (the shelf's footprint: its 2,400-triangle
 surface thickened by :func:`equal_volume_slab`, the end lines held, the
@@ -64,6 +74,7 @@ Units: mm, N, MPa (N/mm^2); compliance in N mm.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -87,6 +98,17 @@ ratio (envelope 1e-3 and edge 1/20 of the bounding-box diagonal)."""
 RESIDUAL = 1e-6
 """Largest relative residual ``|K u - f| / |f|`` accepted from the direct solve;
 a sound factorization leaves about 1e-7 on the meshes measured."""
+
+DIRECT_DOF_LIMIT = 300_000
+"""Above this many free DOF, ``solver="auto"`` solves by multigrid: SuperLU's
+fill grows faster than the system (3 GB at 143k DOF; the bowl's 1M DOF were
+killed at 15 GB)."""
+
+MULTIGRID_TOLERANCE = 1e-9
+"""Relative residual the multigrid conjugate gradients stop at (the residual
+check after it is :data:`RESIDUAL`)."""
+
+SOLVERS = ("auto", "direct", "multigrid")
 
 FLAT_TET = 1e-12
 """A tetrahedron below this fraction of the mean volume is flat: its Jacobian
@@ -260,6 +282,7 @@ def solve_compliance(
     poisson_ratio: float,
     order: int = 2,
     load_radius: float | None = None,
+    solver: str = "auto",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Compliance of a tetrahedral mesh under point loads, by scikit-fem.
@@ -285,6 +308,9 @@ def solve_compliance(
     load_radius : float, mm, optional
         Radius of the patch each force is spread on; default the mean edge
         length of the boundary triangles.
+    solver : {"auto", "direct", "multigrid"}, default "auto"
+        SuperLU, or pyamg's smoothed aggregation with conjugate gradients;
+        ``"auto"`` is direct up to :data:`DIRECT_DOF_LIMIT` free DOF.
     progress : callable, optional
         ``progress(done, total, message)``.
 
@@ -313,6 +339,7 @@ def solve_compliance(
     require(int(tets.min()) >= 0 and int(tets.max()) < len(tet_vertices), "tets", (int(tets.min()), int(tets.max())),
             f"must index the {len(tet_vertices)} vertices")
     require(order in (1, 2), "order", order, "must be 1 (linear) or 2 (quadratic)")
+    require(solver in SOLVERS, "solver", solver, f"must be one of {', '.join(SOLVERS)}")
     youngs_modulus, poisson_ratio = _checked_material(youngs_modulus, poisson_ratio)
     points, forces = _checked_loads(loads)
     used, compact = np.unique(tets, return_inverse=True)  # a vertex in no tetrahedron has no stiffness
@@ -363,7 +390,12 @@ def solve_compliance(
     free = np.setdiff1d(np.arange(basis.N), fixed_dofs)
     report(2, f"solving for {len(free)} free DOF")
     displacement = np.zeros(basis.N)
-    displacement[free] = _solve(stiffness[free][:, free].tocsc(), nodal_loads[free])
+    condensed = stiffness[free][:, free]
+    if solver == "direct" or (solver == "auto" and len(free) <= DIRECT_DOF_LIMIT):
+        displacement[free] = _solve(condensed.tocsc(), nodal_loads[free])
+    else:
+        modes = rigid_body_modes(basis.doflocs.T, _dof_directions(node_dofs, basis.N))
+        displacement[free] = _solve_multigrid(condensed.tocsr(), nodal_loads[free], modes[free])
     solved = time.perf_counter()
 
     load_displacements = np.zeros((len(points), 3))
@@ -406,13 +438,65 @@ def _solve(matrix, right_hand_side: np.ndarray) -> np.ndarray:
             f"the stiffness matrix could not be factorized ({err}); check the mesh for flat tetrahedra"
         ) from err
     solution = factor.solve(right_hand_side)
+    _check_residual(matrix, solution, right_hand_side)
+    return solution
+
+
+def _dof_directions(node_dofs: np.ndarray, count: int) -> np.ndarray:
+    """(count,) int: the direction (0 x, 1 y, 2 z) of each DOF, from the (nodes, 3) node DOF table."""
+    directions = np.zeros(count, dtype=np.int64)
+    for direction in range(3):
+        directions[node_dofs[:, direction]] = direction
+    return directions
+
+
+def rigid_body_modes(locations: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """(N, 6) float: the three translations and three rotations of a body, sampled at its DOF.
+
+    Parameters
+    ----------
+    locations : (N, 3) float, mm
+        Where each DOF's node is.
+    directions : (N,) int
+        The displacement component each DOF holds (0 x, 1 y, 2 z).
+
+    Returns
+    -------
+    (N, 6) float
+        Column k < 3 is a unit translation along axis k; columns 3..5 are
+        unit rotations about x, y, z through the nodes' centroid: the
+        stiffness's null space before the supports, which the multigrid
+        coarsens with (its near-null space).
+    """
+    centred = np.asarray(locations, dtype=float) - np.mean(locations, axis=0)
+    modes = np.zeros((len(directions), 6))
+    rows = np.arange(len(directions))
+    modes[rows, directions] = 1.0
+    for axis in range(3):  # the rotation omega = e_axis gives u = e_axis x r
+        velocity = np.cross(np.eye(3)[axis], centred)
+        modes[:, 3 + axis] = velocity[rows, directions]
+    return modes
+
+
+def _solve_multigrid(matrix, right_hand_side: np.ndarray, near_null_space: np.ndarray) -> np.ndarray:
+    """Solve the symmetric positive definite system by conjugate gradients with a smoothed-aggregation
+    multigrid preconditioner (pyamg, MIT), its aggregates built on the rigid-body modes."""
+    import pyamg  # noqa: PLC0415 - the test extra's, like scikit-fem
+
+    hierarchy = pyamg.smoothed_aggregation_solver(matrix, B=near_null_space, symmetry="symmetric")
+    solution = hierarchy.solve(right_hand_side, tol=MULTIGRID_TOLERANCE, accel="cg", maxiter=2000)
+    _check_residual(matrix, solution, right_hand_side)
+    return solution
+
+
+def _check_residual(matrix, solution: np.ndarray, right_hand_side: np.ndarray) -> None:
+    """Raise GeometryError when ``|K u - f| / |f|`` is above :data:`RESIDUAL`."""
     residual = np.linalg.norm(matrix @ solution - right_hand_side) / np.linalg.norm(right_hand_side)
     if not np.isfinite(residual) or residual > RESIDUAL:
         raise GeometryError(
             f"the elastic solve left a relative residual of {residual:.3g} (more than {RESIDUAL:g}): "
             "the stiffness is near singular; check the mesh for flat tetrahedra"
         )
-    return solution
 
 
 def mean_thickness(vertices, faces) -> float:
@@ -442,6 +526,7 @@ def linear_elastic_compliance(
     edge_length: float | None = None,
     order: int = 2,
     load_radius: float | None = None,
+    solver: str = "auto",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Tetrahedralize a closed solid with fTetWild and solve it by scikit-fem.
@@ -466,6 +551,8 @@ def linear_elastic_compliance(
     load_radius : float, mm, optional
         Default the edge length. Pass the same value for solids that are
         compared (a patch of fixed size converges under refinement).
+    solver : {"auto", "direct", "multigrid"}, default "auto"
+        See :func:`solve_compliance`.
     progress : callable, optional
         ``progress(done, total, message)``, done counting 0..4.
 
@@ -517,6 +604,7 @@ def linear_elastic_compliance(
         poisson_ratio=poisson_ratio,
         order=order,
         load_radius=load_radius,
+        solver=solver,
         progress=None if progress is None else (lambda done, _, message: report(done + 1, message)),
     )
     return FeaResult(
@@ -638,3 +726,100 @@ def equal_volume_slab(surface_vertices, surface_faces, volume: float, side: str 
         f"no constant thickness near {volume / area:.4g} mm gives a slab of {volume:.6g} mm^3 "
         f"(last {enclosed:.6g} mm^3): the offset surface folds; use a finer or smoother surface"
     )
+
+
+def subdivided_surface(surface_vertices, surface_faces, edge_length: float) -> tuple[np.ndarray, np.ndarray]:
+    """The surface split 1 to 4 at its edge midpoints until its mean edge is at most 1.5 ``edge_length``.
+
+    Each split halves the edges, so the mean edge ends within
+    [0.75, 1.5] x ``edge_length`` (or stays below it). The new vertices lie on
+    the old triangles: the surface is the same set of points.
+
+    Returns
+    -------
+    vertices : (n', 3) float64, mm
+    faces : (m 4^k, 3) int64
+    """
+    vertices, faces = _checked_surface(surface_vertices, surface_faces)
+    edge_length = check_positive("edge_length", edge_length)
+    while _mean_edge(vertices, faces) > 1.5 * edge_length:
+        vertices, faces = _split_at_midpoints(vertices, faces)
+    return vertices, faces
+
+
+def _mean_edge(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Mean length of the faces' sides, mm."""
+    return float(np.linalg.norm(vertices[faces] - vertices[np.roll(faces, 1, axis=1)], axis=2).mean())
+
+
+def _split_at_midpoints(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each triangle a, b, c into four by the midpoints of its sides (shared by the neighbours)."""
+    sides = np.sort(np.stack([faces, np.roll(faces, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    unique, side_index = np.unique(sides, axis=0, return_inverse=True)
+    middle = len(vertices) + side_index.reshape(-1, 3)  # (m, 3): midpoints of a-b, b-c, c-a
+    a, b, c = faces.T
+    ab, bc, ca = middle.T
+    split = np.concatenate([np.column_stack(corners) for corners in
+                            ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
+    return np.concatenate([vertices, vertices[unique].mean(axis=1)]), split
+
+
+def slab_tets(front: np.ndarray, back: np.ndarray, faces: np.ndarray, layers: int) -> tuple[np.ndarray, np.ndarray]:
+    """A conforming tetrahedral mesh of the prisms between two copies of a triangulated surface.
+
+    Each triangle's prism is cut into ``layers`` prisms through the
+    thickness and each of those into three tetrahedra. The cut of a prism's
+    side quad runs from its lower-numbered vertex on the back to the other's on
+    the front, the same in both prisms that share it, so the mesh is conforming.
+
+    Parameters
+    ----------
+    front, back : (n, 3) float, mm
+        The two copies, vertex for vertex.
+    faces : (m, 3) int
+    layers : int, >= 1
+
+    Returns
+    -------
+    vertices : ((layers + 1) n, 3) float64, mm
+        Level k (from the back) is ``vertices[k n:(k + 1) n]``.
+    tets : (3 layers m, 4) int64
+        Orientation is free (:func:`solve_compliance` accepts either).
+    """
+    require(int(layers) == layers and layers >= 1, "layers", layers, "must be an integer >= 1")
+    count = len(front)
+    levels = [back + (front - back) * (level / layers) for level in range(layers + 1)]
+    a, b, c = np.sort(np.asarray(faces, dtype=np.int64), axis=1).T
+    tets = []
+    for level in range(layers):
+        low, high = level * count, (level + 1) * count
+        tets += [np.column_stack([a + low, b + low, c + low, c + high]),
+                 np.column_stack([a + low, b + low, b + high, c + high]),
+                 np.column_stack([a + low, a + high, b + high, c + high])]
+    return np.concatenate(levels), np.concatenate(tets)
+
+
+def equal_volume_slab_tets(surface_vertices, surface_faces, volume: float, edge_length: float,
+                           side: str = "both") -> tuple[np.ndarray, np.ndarray]:
+    """The plain shell of :func:`equal_volume_slab` meshed directly into prisms cut into tetrahedra.
+
+    The surface is split to about ``edge_length`` (:func:`subdivided_surface`)
+    and thickened to ``volume``; the thickness is cut into
+    ``ceil(h / edge_length)`` layers. A plain shell is thinner than fTetWild's
+    envelope can follow once the ribs are light (0.04 mm for the bowl's
+    ribs: the envelope at edge 1 mm is 0.02 mm), and prisms keep its
+    thickness exactly, however thin, with one element through it, as
+    quadratic tetrahedra allow (see the module notes).
+
+    Returns
+    -------
+    vertices : (k, 3) float64, mm
+    tets : (t, 4) int64
+        Their volume is ``volume`` to the slab's accuracy, less the difference
+        between the side walls' two triangulations (none for a closed surface).
+    """
+    vertices, faces = subdivided_surface(surface_vertices, surface_faces, edge_length)
+    slab_vertices, _ = equal_volume_slab(vertices, faces, volume, side)
+    front, back = slab_vertices[: len(vertices)], slab_vertices[len(vertices):]
+    thickness = float(np.linalg.norm(front - back, axis=1).mean())
+    return slab_tets(front, back, faces, max(1, math.ceil(thickness / edge_length)))

@@ -14,10 +14,15 @@ from kernel.shell_samples import grid_plate  # noqa: E402
 from kernel.solid_fea import (  # noqa: E402
     constant_thickness_slab,
     equal_volume_slab,
+    equal_volume_slab_tets,
     linear_elastic_compliance,
     mean_thickness,
+    rigid_body_modes,
+    slab_tets,
     solve_compliance,
+    subdivided_surface,
 )
+from kernel.tet_mesh import boundary_of  # noqa: E402
 from kernel.tet_mesh import tetrahedralize  # noqa: E402
 from tet_grids import box_cast  # noqa: E402
 
@@ -302,3 +307,106 @@ def test_supports_by_points_and_radius_select_like_a_predicate(coarse_beam):
     by_predicate = _solve(coarse_beam)
     assert by_ball.fixed_node_count == by_predicate.fixed_node_count
     assert by_ball.compliance == pytest.approx(by_predicate.compliance, rel=1e-12)
+
+
+# --- the multigrid solve -----------------------------------------------------------
+
+
+def test_multigrid_and_direct_solves_agree():
+    """On the beam meshed as prisms (deterministic, 36k DOF), and on the closed form to 2 %."""
+    vertices, faces = grid_plate(LENGTH, WIDTH, 40, 4)
+    vertices = vertices - np.array([0.0, WIDTH / 2.0, 0.0])
+    tet_vertices, tets = slab_tets(vertices + np.array([0.0, 0.0, HEIGHT / 2.0]),
+                                   vertices - np.array([0.0, 0.0, HEIGHT / 2.0]), faces, layers=4)
+    solves = [solve_compliance(tet_vertices, tets, fixed=_clamped_root, loads=(TIP, np.array([[0.0, 0.0, -FORCE]])),
+                               youngs_modulus=YOUNGS_MODULUS, poisson_ratio=POISSON_RATIO, load_radius=4.0,
+                               solver=solver) for solver in ("direct", "multigrid")]
+    direct, multigrid = solves
+    assert multigrid.compliance == pytest.approx(direct.compliance, rel=1e-7)  # measured 3e-11 on fTetWild's beam
+    assert np.allclose(multigrid.load_displacements, direct.load_displacements, rtol=1e-6, atol=1e-12)
+    euler_bernoulli = FORCE * LENGTH**3 / (3.0 * YOUNGS_MODULUS * SECOND_MOMENT)
+    assert direct.compliance / FORCE == pytest.approx(euler_bernoulli, rel=0.02)
+
+
+def test_rigid_body_modes_are_the_free_stiffness_null_space(coarse_beam):
+    """K B = 0 for the unsupported beam's P2 stiffness: the six modes are rigid motions."""
+    import skfem  # noqa: PLC0415
+    from skfem.models.elasticity import lame_parameters, linear_elasticity  # noqa: PLC0415
+
+    mesh = skfem.MeshTet(coarse_beam.vertices.T.copy(), coarse_beam.tets.T.astype(np.int64).copy())
+    basis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
+    stiffness = linear_elasticity(*lame_parameters(YOUNGS_MODULUS, POISSON_RATIO)).assemble(basis)
+    node_dofs = np.concatenate([basis.nodal_dofs.T, basis.edge_dofs.T])
+    directions = np.zeros(basis.N, dtype=np.int64)
+    for direction in range(3):
+        directions[node_dofs[:, direction]] = direction
+    modes = rigid_body_modes(basis.doflocs.T, directions)
+    assert np.linalg.matrix_rank(modes) == 6
+    scale = abs(stiffness).max() * np.abs(modes).max()
+    assert np.abs(stiffness @ modes).max() < 1e-9 * scale
+    stretch = modes.copy()
+    stretch[:, 0] = basis.doflocs[0] * (directions == 0)  # u = (x, 0, 0) strains the beam
+    assert np.abs(stiffness @ stretch[:, 0]).max() > 1e-3 * scale
+
+
+def test_unknown_solver_is_refused(coarse_beam):
+    with pytest.raises(ValueError, match="solver"):
+        _solve(coarse_beam, solver="cholesky")
+
+
+# --- the plain shell meshed as prisms ----------------------------------------------
+
+
+def test_subdivision_keeps_the_surface_and_reaches_the_edge_length():
+    sphere = trimesh.creation.icosphere(subdivisions=1, radius=10.0)
+    vertices, faces = subdivided_surface(sphere.vertices, sphere.faces, 1.0)
+    edges = np.linalg.norm(vertices[faces] - vertices[np.roll(faces, 1, axis=1)], axis=2)
+    assert 0.75 <= edges.mean() <= 1.5
+    assert len(faces) == len(sphere.faces) * 4 ** round(np.log(len(faces) / len(sphere.faces)) / np.log(4))
+    assert check_mesh(vertices, faces).problems() == []  # still closed: the midpoints are shared
+    area = 0.5 * np.linalg.norm(np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]],
+                                         vertices[faces[:, 2]] - vertices[faces[:, 0]]), axis=1).sum()
+    assert area == pytest.approx(sphere.area, rel=1e-12)  # the new vertices lie on the old triangles
+
+
+def test_slab_tets_of_a_flat_plate_are_conforming_with_the_closed_form_volume():
+    vertices, faces = grid_plate(20.0, 10.0, 4, 2)
+    front = vertices + np.array([0.0, 0.0, 0.9])
+    tet_vertices, tets = slab_tets(front, vertices, faces, layers=3)
+    assert len(tets) == 3 * 3 * len(faces)
+    corners = tet_vertices[tets]
+    volumes = np.abs(np.linalg.det(corners[:, 1:] - corners[:, :1])) / 6.0
+    assert volumes.min() > 0 and volumes.sum() == pytest.approx(20.0 * 10.0 * 0.9, rel=1e-12)
+    # Conforming: every inner triangle is shared by two tetrahedra, so the boundary is the slab's own
+    # surface (two faces, the side walls' quads as two triangles per layer), closed.
+    boundary_faces, _ = boundary_of(tets)
+    walls = 2 * 3 * 2 * (4 + 2)
+    assert len(boundary_faces) == 2 * len(faces) + walls
+    assert check_mesh(tet_vertices, boundary_faces).boundary_edges == 0
+
+
+def test_slab_tets_of_a_cap_hold_the_volume_and_bend_like_the_fTetWild_slab():
+    """The strip of the beam-and-plate test, meshed as prisms: the same closed-form bounds."""
+    length, width, thickness = 40.0, 10.0, 1.0
+    vertices, tets = equal_volume_slab_tets(*grid_plate(length, width, 8, 2), length * width * thickness, 1.0)
+    corners = vertices[tets]
+    assert (np.abs(np.linalg.det(corners[:, 1:] - corners[:, :1])).sum() / 6.0
+            == pytest.approx(length * width * thickness, rel=1e-9))
+    result = solve_compliance(
+        vertices, tets, fixed=lambda points: points[:, 0] < 0.01,
+        loads=(np.array([[length, width / 2.0, 0.0]]), np.array([[0.0, 0.0, -1.0]])),
+        youngs_modulus=YOUNGS_MODULUS, poisson_ratio=POISSON_RATIO, load_radius=0.5,
+    )
+    beam = length**3 / (3.0 * YOUNGS_MODULUS * width * thickness**3 / 12.0)
+    assert beam * (1.0 - POISSON_RATIO**2) < -result.load_displacements[0, 2] < 1.02 * beam
+
+
+def test_slab_tets_of_a_curved_cap_match_the_volume():
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=20.0)
+    cap = sphere.submesh([np.flatnonzero(sphere.triangles_center[:, 2] > 5.0)], append=True)
+    vertices, tets = equal_volume_slab_tets(cap.vertices, cap.faces, 300.0, 2.0, side="front")
+    corners = vertices[tets]
+    volumes = np.linalg.det(corners[:, 1:] - corners[:, :1]) / 6.0
+    assert np.abs(volumes).min() > 0.1 * np.abs(volumes).mean()  # none flat
+    # The side walls' quads are cut otherwise than the slab surface cuts them: a hair of volume.
+    assert np.abs(volumes).sum() == pytest.approx(300.0, rel=1e-4)
