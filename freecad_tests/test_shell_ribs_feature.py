@@ -62,7 +62,7 @@ ON_END = 1e-6
 """mm: a vertex of the shelf is on an end when its x is this close to 0 or 80."""
 
 
-def kernel_solid(problem, reinforcement, min_feature: float = 0.0):
+def kernel_solid(problem, reinforcement, min_feature: float):
     """The kernel's reinforced solid of ``reinforcement``, as ``fabkernel ribs`` builds it for STEP."""
     return rib_solid_brep(problem, reinforcement.network, reinforcement.design, min_feature=min_feature)
 
@@ -107,9 +107,10 @@ class ShellRibsCase(FreshDocumentCase):
 
     def assert_kernel_solid(self, ribs):
         """One valid solid whose volume is the kernel's, run on the feature's problem; the figures are the kernel's."""
-        problem = shell_problem(inputs_of(ribs))
+        inputs = inputs_of(ribs)
+        problem = shell_problem(inputs)
         reinforcement = reinforce(problem)
-        solid = kernel_solid(problem, reinforcement)
+        solid = kernel_solid(problem, reinforcement, inputs.min_feature)
         shape = ribs.Shape
         self.assertEqual(len(shape.Solids), 1)
         self.assertTrue(shape.isValid())
@@ -150,9 +151,11 @@ class PartShelfTest(ShellRibsCase):
         ribs = self.plane_ribs(plane, RibPlacement="centered")
         self.doc.recompute()
         self.assert_up_to_date(ribs)
-        problem = shell_problem(inputs_of(ribs))
+        inputs = inputs_of(ribs)
+        problem = shell_problem(inputs)
         reinforcement = reinforce(problem)
-        solid = rib_solid_brep(problem, reinforcement.network, reinforcement.design, placement="centered")
+        solid = rib_solid_brep(problem, reinforcement.network, reinforcement.design, min_feature=inputs.min_feature,
+                               placement="centered")
         self.assertTrue(all(rib.centered for rib in solid.streams))
         tallest = max(float(rib.thickness.max()) for rib in solid.streams)
         self.assertEqual(len(ribs.Shape.Solids), 1)

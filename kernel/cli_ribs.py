@@ -31,6 +31,7 @@ import numpy as np
 from kernel.mesh_io import MESH_SUFFIXES, read_surface
 from kernel.rib_output import SOLID_SUFFIXES, write_reinforcement
 from kernel.rib_placement import PLACEMENTS
+from kernel.rib_streams import PRINTABLE_WALL
 from kernel.shell_cells import CellSettings
 from kernel.shell_problem import (
     Material,
@@ -63,8 +64,9 @@ def add_ribs_parser(commands, number, report_progress) -> None:
                       help=f"E [MPa] (default: {Material().youngs_modulus:g}, PLA)")
     ribs.add_argument("--allowed-stress", type=number("allowed_stress"), default=Material().allowed_stress,
                       help=f"sigma_0 [MPa] (default: {Material().allowed_stress:g})")
-    ribs.add_argument("--min-feature", type=number("min_feature"), default=0.0,
-                      help="nothing thinner than this in the solid [mm] (default: 0)")
+    ribs.add_argument("--min-feature", type=number("min_feature"), default=PRINTABLE_WALL,
+                      help=f"nothing thinner than this in the solid [mm] (default: {PRINTABLE_WALL:g}, one nozzle "
+                      "line; 0 writes the design as optimized, with its micrometre traces)")
     ribs.add_argument("--placement", choices=PLACEMENTS, default="auto",
                       help="ribs standing on the shell, centered across it (half beyond each face), or auto: "
                       "centered where they work mostly in tension (default: auto)")

@@ -144,12 +144,13 @@ def format_mold(demo: MoldDemo) -> str:
 
 @dataclass(frozen=True)
 class RibsDemo:
-    """Figures of the demonstrated shelf reinforcement (mm^3, seconds) and its files."""
+    """Figures of the demonstrated shelf reinforcement (mm^3, mm, seconds) and its files."""
 
     rib_volume: float
     shell_volume: float
     brep_volume: float
     mesh_volume: float
+    min_feature: float
     largest_stress_ratio: float
     cells: int
     seconds: float
@@ -164,7 +165,8 @@ def run_ribs_demo(out_dir: Path, progress: Progress | None = None) -> RibsDemo:
     outputs = [out_dir / f"shelf_ribs{suffix}" for suffix in (".step", ".stl", ".3mf")]
     files, report = write_reinforcement(result, outputs)
     return RibsDemo(report["rib_volume_mm3"], report["shell_volume_mm3"], report["brep_volume_mm3"],
-                    report["mesh_volume_mm3"], report["largest_stress_over_allowed"], report["network"]["cells"],
+                    report["mesh_volume_mm3"], report["min_feature_mm"], report["largest_stress_over_allowed"],
+                    report["network"]["cells"],
                     result.total_seconds, tuple(files))
 
 
@@ -172,5 +174,6 @@ def format_ribs(demo: RibsDemo) -> str:
     """Two plain-text lines about the demonstrated shelf."""
     return (f"shelf ribs: {demo.rib_volume:.0f} mm3 of ribs on a {demo.shell_volume:.0f} mm3 shell, {demo.cells} cells, "
             f"largest stress {demo.largest_stress_ratio:.4f} of the allowed; solids {demo.brep_volume:.0f} mm3 (STEP), "
-            f"{demo.mesh_volume:.0f} mm3 (mesh); optimized in {demo.seconds:.1f} s\n"
+            f"{demo.mesh_volume:.0f} mm3 (mesh), nothing thinner than {demo.min_feature:g} mm; "
+            f"optimized in {demo.seconds:.1f} s\n"
             f"files: {' '.join(path.name for path in demo.files)}")

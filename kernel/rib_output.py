@@ -17,12 +17,13 @@ from kernel.export import atomic_write
 from kernel.rib_brep import rib_solid_brep, write_step
 from kernel.rib_mesh import rib_solid_mesh
 from kernel.rib_placement import rib_placement
+from kernel.rib_streams import PRINTABLE_WALL
 from kernel.shell_plots import write_design_plots
 
 SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
 
 
-def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0,
+def write_reinforcement(result, outputs: list[Path], min_feature: float = PRINTABLE_WALL,
                         placement: str = "auto") -> tuple[list[Path], dict]:
     """Write the solids ``outputs`` name (by suffix), the pictures and ``<first stem>_report.json``.
 
@@ -31,8 +32,8 @@ def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0,
     result : kernel.shell_reinforce.Reinforcement
     outputs : list of Path
         ``.step``/``.stp``, ``.stl`` or ``.3mf`` files; their folders must exist.
-    min_feature : float, mm
-        Smallest wall of the solids (:func:`kernel.rib_streams.rib_streams`).
+    min_feature : float, mm, default :data:`kernel.rib_streams.PRINTABLE_WALL` (0.4)
+        Smallest wall of the solids (:func:`kernel.rib_streams.rib_streams`); 0 writes the design as optimized.
     placement : str, default "auto"
         Where the ribs sit across the shell (:func:`kernel.rib_placement.rib_placement`).
 
@@ -54,7 +55,7 @@ def write_reinforcement(result, outputs: list[Path], min_feature: float = 0.0,
     stem = outputs[0].with_suffix("")
     written += write_design_plots(stem.parent, stem.name, result.design, result.cross_field,
                                   (problem.vertices, problem.faces))
-    report = ribs_report(result, solids) | {"placement": placement}
+    report = ribs_report(result, solids) | {"placement": placement, "min_feature_mm": min_feature}
     report_path = stem.parent / f"{stem.name}_report.json"
     written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
     return written, report

@@ -90,6 +90,11 @@ import numpy as np
 
 from kernel.shell_cells import CellSettings
 
+PRINTABLE_WALL = 0.4
+"""mm: the ``min_feature`` of the tools that write files (``fabkernel ribs``, the FreeCAD
+feature, the demo): one line of a 0.4 mm nozzle. The kernel's functions default to 0, the
+design as optimized, whose 5 um traces no printer makes."""
+
 TRACE_SLACK = 0.1
 """A block is a trace when its width is at most ``min_width a (1 + TRACE_SLACK)``.
 

@@ -117,6 +117,7 @@ def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, 
         assert name in names
     assert ribs.startswith("shelf ribs: ")
     assert float(ribs.split("largest stress ")[1].split()[0]) <= 1 + 1e-6
+    assert "nothing thinner than 0.4 mm" in ribs  # printable by default
     for name in ("shelf_ribs.step", "shelf_ribs.stl", "shelf_ribs.3mf", "shelf_ribs_design.png", "shelf_ribs_report.json"):
         assert name in names
 

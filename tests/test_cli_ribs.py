@@ -38,7 +38,11 @@ def test_ribs_writes_solids_pictures_and_a_report(shelf_file, capsys):
     assert report["rib_volume_mm3"] > 0 and report["shell_volume_mm3"] == pytest.approx(0.5 * 80 * 38)
     solid = trimesh.load(out / "shelf_ribs.3mf", force="mesh", process=False)
     assert solid.is_watertight
-    assert solid.volume == pytest.approx(report["rib_volume_mm3"] + report["shell_volume_mm3"], rel=0.02)
+    # By default nothing is thinner than one nozzle line: the ribs raised to 0.4 mm walls weigh more than
+    # the design (whose thinnest ribs are micrometres wide).
+    assert report["min_feature_mm"] == 0.4
+    assert solid.volume == pytest.approx(report["mesh_volume_mm3"], rel=1e-9)
+    assert solid.volume > 1.05 * (report["rib_volume_mm3"] + report["shell_volume_mm3"])
     assert report["placement"] == "standing"  # the shelf's ribs work in bending
     assert solid.bounds[0][2] == pytest.approx(0.0, abs=1e-9)
 
@@ -47,12 +51,13 @@ def test_centered_ribs_reach_beyond_the_back_face(shelf_file):
     out = shelf_file.parent / "centered"
     out.mkdir()
     status = main(["ribs", str(shelf_file), *SHELF_SUPPORTS, "--load", "area:0.0066,0,0,-1", *SHELF_SIZES,
-                   "--placement", "centered", "-o", str(out / "shelf_ribs.3mf")])
+                   "--placement", "centered", "--min-feature", "0", "-o", str(out / "shelf_ribs.3mf")])
     assert status == 0
     report = json.loads((out / "shelf_ribs_report.json").read_text())
     solid = trimesh.load(out / "shelf_ribs.3mf", force="mesh", process=False)
     assert report["placement"] == "centered" and solid.is_watertight
     assert solid.bounds[0][2] < -0.1 and solid.bounds[1][2] > 0.5 + 0.1
+    # At --min-feature 0 the solid is the design as optimized.
     assert solid.volume == pytest.approx(report["rib_volume_mm3"] + report["shell_volume_mm3"], rel=0.02)
 
 

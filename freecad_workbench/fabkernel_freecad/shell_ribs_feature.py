@@ -82,6 +82,7 @@ import numpy as np
 import Part
 
 from kernel.rib_placement import PLACEMENTS
+from kernel.rib_streams import PRINTABLE_WALL
 from kernel.shell_cells import CellSettings
 from kernel.shell_problem import (
     Material,
@@ -201,7 +202,7 @@ class ShellRibsInputs:
     max_thickness: float = 4.0
     min_thickness: float = 0.0
     cell_size: float = 8.0
-    min_feature: float = 0.0
+    min_feature: float = PRINTABLE_WALL
     rib_placement: str = "auto"
     iterations: int = field(default_factory=lambda: CellSettings().iterations)
 
