@@ -18,9 +18,9 @@ after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
 
 Part 2, ``c_eq / c`` (:func:`kernel.rib_fea.compliance_comparison`): the
 reinforced solid (the mesh form, its ribs raised to the printer's
-``--min-feature``) and a constant-thickness shell of the same volume on the
-same surface, tet-meshed by fTetWild and solved by scikit-fem with
-quadratic tetrahedra under the same supports and loads. Printed: both
+``--min-feature``, tet-meshed by fTetWild) and a constant-thickness shell of
+the same volume on the same surface (prisms cut into tetrahedra), solved by
+scikit-fem with quadratic tetrahedra under the same supports and loads. Printed: both
 compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
 18.6, bowl 4.44, leaf 1.11, vase 1.95), the DOF counts and times. Targets:
 at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
@@ -30,8 +30,14 @@ loaded in its plane, about 6 minutes: ribs on one face are eccentric to the
 load, so ``--placement auto`` centres them, :mod:`kernel.rib_placement`) and
 ``cantilever_across`` (the same plate in bending, about 7 minutes).
 ``--load-scale`` makes the optimizer's ribs larger against the min feature's
-walls; by default the bowl is solved at 200 times its load (:data:`FEA_LOAD_SCALE`),
-past SuperLU's memory here, so multigrid solves it (:mod:`kernel.solid_fea`).
+walls. The bowl's 10 N asks for 132 mm^3 of ribs, below what a printer
+makes: at 0.8 mm walls its solid is 2,342 mm^3 and the comparison measures
+the walls, not the design (0.87, with the plain shell meshed by fTetWild). Table 3.2's bowl holds 4,084 mm^3 of ribs
+(its load is not given); 200 times ours asks for 3,918 mm^3, whose solid
+(6,667 mm^3) is 411k tetrahedra and 2.06M DOF at edge 1.25 mm (fTetWild 23
+minutes), past SuperLU's memory here. A coarser edge is no way out: on the
+shelf, edge 2.5 mm already overstates c_eq / c by a third (6.03 against
+4.56 at 1 mm).
 
     .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever cantilever_across] [--edge MM]
         [--min-feature MM] [--load-scale K] [--placement auto|standing|centered]
@@ -58,11 +64,6 @@ SAMPLES = {"shelf": shell_samples.shelf, "cantilever": shell_samples.cantilever_
            "bowl": shell_samples.bowl, "pipe": shell_samples.pipe}
 CONSTRUCTION_SAMPLES = ("shelf", "bowl")
 TABLE_3_2 = {"shelf": 7.252, "bowl": 4.437, "pipe": 1.161}
-FEA_LOAD_SCALE = {"bowl": 200.0}
-"""The loads the FEA compares at, times the sample's, unless ``--load-scale`` says. The bowl's 10 N
-asks for 132 mm^3 of ribs, below what a printer makes: at 0.8 mm walls its solid is 2,342 mm^3, 18 times
-the design, and the comparison measures the walls, not the design (0.87). Table 3.2's bowl holds
-4,084 mm^3 of ribs (its load is not given); 200 times ours asks for 3,918 mm^3."""
 """Thesis Table 3.2's c_eq / c for the models we have samples of."""
 MIN_FEATURE = 0.8
 """mm: the default smallest wall for the FEA: two 0.4 mm nozzle lines, and thick enough for fTetWild at edge 1 mm."""
@@ -112,10 +113,8 @@ def construction(name: str) -> None:
           f"(target 1 %: {'met' if agreement <= 0.01 else 'NOT met'})")
 
 
-def fea(name: str, edge_length: float, min_feature: float, load_scale: float | None, placement: str) -> None:
-    """Solve one sample (its loads times ``load_scale``, default :data:`FEA_LOAD_SCALE`) and its equal-volume
-    plain shell; print c_eq / c."""
-    load_scale = FEA_LOAD_SCALE.get(name, 1.0) if load_scale is None else load_scale
+def fea(name: str, edge_length: float, min_feature: float, load_scale: float, placement: str) -> None:
+    """Solve one sample (its loads times ``load_scale``) and its equal-volume plain shell; print c_eq / c."""
     problem = SAMPLES[name]()
     problem = replace(problem, loads=load_scale * problem.loads)
     start = time.perf_counter()
@@ -144,9 +143,9 @@ def main() -> None:
     parser.add_argument("--no-fea", action="store_true", help="only time the construction")
     parser.add_argument("--fea-only", action="store_true", help="only the FEA comparison")
     parser.add_argument("--edge", type=float, default=1.0, help="tet edge length, mm (default 1)")
-    parser.add_argument("--load-scale", type=float, default=None,
-                        help="the samples' loads times this for the FEA (default 1, the bowl 200: Table 3.2's rib "
-                        "volume): heavier loads give wider ribs, which the min feature no longer dominates")
+    parser.add_argument("--load-scale", type=float, default=1.0,
+                        help="the samples' loads times this for the FEA (default 1): heavier loads give wider ribs, "
+                        "which the min feature no longer dominates")
     parser.add_argument("--min-feature", type=float, default=MIN_FEATURE,
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
     parser.add_argument("--placement", choices=PLACEMENTS, default="auto",

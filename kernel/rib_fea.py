@@ -7,10 +7,10 @@ solved by scikit-fem under the same supports and loads. The reinforced solid
 is tet-meshed by fTetWild (:func:`kernel.solid_fea.linear_elastic_compliance`);
 the plain shell is meshed directly, as prisms on its surface cut into
 tetrahedra (:func:`kernel.solid_fea.equal_volume_slab_tets`), which keep its
-thickness exactly: the bowl's plain shell is 0.23 mm, ten times fTetWild's
-envelope at edge 1 mm, and on the shelf the two meshes of the plain shell
-gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports: every finite-element node within ``radius`` of the
-supported part of the surface is held (:func:`supported_region`: the
+thickness exactly: fTetWild's envelope at edge 1 mm (0.02 mm) is a tenth of
+the bowl's 0.23 mm plain shell. On the shelf the two meshes of the plain
+shell gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports: every
+finite-element node within ``radius`` of the supported part of the surface is held (:func:`supported_region`: the
 triangles whose corners are all supported, the edges whose ends are, and
 the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
 that the slab's and the ribs' nodes there are both caught). Holding only

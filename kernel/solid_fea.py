@@ -39,13 +39,14 @@ Choices, with what was measured on this 2-core machine:
   definite): 22 s and 3 GB for 143,424 DOF on the 1 mm slab, where the
   default column ordering took 131 s for 178k DOF and conjugate gradients
   with a Jacobi preconditioner needed 15,476 iterations (376 s) for 33k DOF
-  that the factorization solves in 1.3 s. Its fill outgrows the machine past
-  about a million DOF (the bowl's ribs: killed at 15 GB), so above
-  :data:`DIRECT_DOF_LIMIT` free DOF the system is solved by conjugate
-  gradients preconditioned with pyamg's smoothed-aggregation multigrid (MIT),
-  its aggregates built on the six rigid-body modes (:func:`rigid_body_modes`),
-  with the same residual check. On the 28k-DOF beam of the tests the two
-  agree to 3e-11 (3 s direct, 8 s multigrid: the factorization wins while it fits).
+  that the factorization solves in 1.3 s. Its fill outgrows the machine
+  past about a million DOF (the bowl's ribs: killed at 15 GB). pyamg's
+  smoothed-aggregation multigrid (with the rigid-body modes, scalar or 3 x 3
+  blocks, Jacobi or energy smoothing) was tried for the larger systems: on
+  the shelf's ribs at edge 2.5 mm (46k DOF, 2.6 s direct) conjugate gradients
+  preconditioned by it had not converged after 1,500 iterations (2 minutes),
+  and 35 minutes did not solve the bowl's 2M; quadratic tetrahedra on thin
+  walls are hard for it, so it is not a dependency.
 * The plain shell (:func:`equal_volume_slab_tets`): its surface split to the
   edge length, thickened, and each triangle's prism cut into three
   tetrahedra, conforming across neighbours; exact in thickness and volume,
@@ -98,17 +99,6 @@ ratio (envelope 1e-3 and edge 1/20 of the bounding-box diagonal)."""
 RESIDUAL = 1e-6
 """Largest relative residual ``|K u - f| / |f|`` accepted from the direct solve;
 a sound factorization leaves about 1e-7 on the meshes measured."""
-
-DIRECT_DOF_LIMIT = 300_000
-"""Above this many free DOF, ``solver="auto"`` solves by multigrid: SuperLU's
-fill grows faster than the system (3 GB at 143k DOF; the bowl's 1M DOF were
-killed at 15 GB)."""
-
-MULTIGRID_TOLERANCE = 1e-9
-"""Relative residual the multigrid conjugate gradients stop at (the residual
-check after it is :data:`RESIDUAL`)."""
-
-SOLVERS = ("auto", "direct", "multigrid")
 
 FLAT_TET = 1e-12
 """A tetrahedron below this fraction of the mean volume is flat: its Jacobian
@@ -282,7 +272,6 @@ def solve_compliance(
     poisson_ratio: float,
     order: int = 2,
     load_radius: float | None = None,
-    solver: str = "auto",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Compliance of a tetrahedral mesh under point loads, by scikit-fem.
@@ -308,9 +297,6 @@ def solve_compliance(
     load_radius : float, mm, optional
         Radius of the patch each force is spread on; default the mean edge
         length of the boundary triangles.
-    solver : {"auto", "direct", "multigrid"}, default "auto"
-        SuperLU, or pyamg's smoothed aggregation with conjugate gradients;
-        ``"auto"`` is direct up to :data:`DIRECT_DOF_LIMIT` free DOF.
     progress : callable, optional
         ``progress(done, total, message)``.
 
@@ -339,7 +325,6 @@ def solve_compliance(
     require(int(tets.min()) >= 0 and int(tets.max()) < len(tet_vertices), "tets", (int(tets.min()), int(tets.max())),
             f"must index the {len(tet_vertices)} vertices")
     require(order in (1, 2), "order", order, "must be 1 (linear) or 2 (quadratic)")
-    require(solver in SOLVERS, "solver", solver, f"must be one of {', '.join(SOLVERS)}")
     youngs_modulus, poisson_ratio = _checked_material(youngs_modulus, poisson_ratio)
     points, forces = _checked_loads(loads)
     used, compact = np.unique(tets, return_inverse=True)  # a vertex in no tetrahedron has no stiffness
@@ -390,12 +375,7 @@ def solve_compliance(
     free = np.setdiff1d(np.arange(basis.N), fixed_dofs)
     report(2, f"solving for {len(free)} free DOF")
     displacement = np.zeros(basis.N)
-    condensed = stiffness[free][:, free]
-    if solver == "direct" or (solver == "auto" and len(free) <= DIRECT_DOF_LIMIT):
-        displacement[free] = _solve(condensed.tocsc(), nodal_loads[free])
-    else:
-        modes = rigid_body_modes(basis.doflocs.T, _dof_directions(node_dofs, basis.N))
-        displacement[free] = _solve_multigrid(condensed.tocsr(), nodal_loads[free], modes[free])
+    displacement[free] = _solve(stiffness[free][:, free].tocsc(), nodal_loads[free])
     solved = time.perf_counter()
 
     load_displacements = np.zeros((len(points), 3))
@@ -442,53 +422,6 @@ def _solve(matrix, right_hand_side: np.ndarray) -> np.ndarray:
     return solution
 
 
-def _dof_directions(node_dofs: np.ndarray, count: int) -> np.ndarray:
-    """(count,) int: the direction (0 x, 1 y, 2 z) of each DOF, from the (nodes, 3) node DOF table."""
-    directions = np.zeros(count, dtype=np.int64)
-    for direction in range(3):
-        directions[node_dofs[:, direction]] = direction
-    return directions
-
-
-def rigid_body_modes(locations: np.ndarray, directions: np.ndarray) -> np.ndarray:
-    """(N, 6) float: the three translations and three rotations of a body, sampled at its DOF.
-
-    Parameters
-    ----------
-    locations : (N, 3) float, mm
-        Where each DOF's node is.
-    directions : (N,) int
-        The displacement component each DOF holds (0 x, 1 y, 2 z).
-
-    Returns
-    -------
-    (N, 6) float
-        Column k < 3 is a unit translation along axis k; columns 3..5 are
-        unit rotations about x, y, z through the nodes' centroid: the
-        stiffness's null space before the supports, which the multigrid
-        coarsens with (its near-null space).
-    """
-    centred = np.asarray(locations, dtype=float) - np.mean(locations, axis=0)
-    modes = np.zeros((len(directions), 6))
-    rows = np.arange(len(directions))
-    modes[rows, directions] = 1.0
-    for axis in range(3):  # the rotation omega = e_axis gives u = e_axis x r
-        velocity = np.cross(np.eye(3)[axis], centred)
-        modes[:, 3 + axis] = velocity[rows, directions]
-    return modes
-
-
-def _solve_multigrid(matrix, right_hand_side: np.ndarray, near_null_space: np.ndarray) -> np.ndarray:
-    """Solve the symmetric positive definite system by conjugate gradients with a smoothed-aggregation
-    multigrid preconditioner (pyamg, MIT), its aggregates built on the rigid-body modes."""
-    import pyamg  # noqa: PLC0415 - the test extra's, like scikit-fem
-
-    hierarchy = pyamg.smoothed_aggregation_solver(matrix, B=near_null_space, symmetry="symmetric")
-    solution = hierarchy.solve(right_hand_side, tol=MULTIGRID_TOLERANCE, accel="cg", maxiter=2000)
-    _check_residual(matrix, solution, right_hand_side)
-    return solution
-
-
 def _check_residual(matrix, solution: np.ndarray, right_hand_side: np.ndarray) -> None:
     """Raise GeometryError when ``|K u - f| / |f|`` is above :data:`RESIDUAL`."""
     residual = np.linalg.norm(matrix @ solution - right_hand_side) / np.linalg.norm(right_hand_side)
@@ -526,7 +459,6 @@ def linear_elastic_compliance(
     edge_length: float | None = None,
     order: int = 2,
     load_radius: float | None = None,
-    solver: str = "auto",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Tetrahedralize a closed solid with fTetWild and solve it by scikit-fem.
@@ -551,8 +483,6 @@ def linear_elastic_compliance(
     load_radius : float, mm, optional
         Default the edge length. Pass the same value for solids that are
         compared (a patch of fixed size converges under refinement).
-    solver : {"auto", "direct", "multigrid"}, default "auto"
-        See :func:`solve_compliance`.
     progress : callable, optional
         ``progress(done, total, message)``, done counting 0..4.
 
@@ -604,7 +534,6 @@ def linear_elastic_compliance(
         poisson_ratio=poisson_ratio,
         order=order,
         load_radius=load_radius,
-        solver=solver,
         progress=None if progress is None else (lambda done, _, message: report(done + 1, message)),
     )
     return FeaResult(

@@ -17,7 +17,6 @@ from kernel.solid_fea import (  # noqa: E402
     equal_volume_slab_tets,
     linear_elastic_compliance,
     mean_thickness,
-    rigid_body_modes,
     slab_tets,
     solve_compliance,
     subdivided_surface,
@@ -309,51 +308,6 @@ def test_supports_by_points_and_radius_select_like_a_predicate(coarse_beam):
     assert by_ball.compliance == pytest.approx(by_predicate.compliance, rel=1e-12)
 
 
-# --- the multigrid solve -----------------------------------------------------------
-
-
-def test_multigrid_and_direct_solves_agree():
-    """On the beam meshed as prisms (deterministic, 36k DOF), and on the closed form to 2 %."""
-    vertices, faces = grid_plate(LENGTH, WIDTH, 40, 4)
-    vertices = vertices - np.array([0.0, WIDTH / 2.0, 0.0])
-    tet_vertices, tets = slab_tets(vertices + np.array([0.0, 0.0, HEIGHT / 2.0]),
-                                   vertices - np.array([0.0, 0.0, HEIGHT / 2.0]), faces, layers=4)
-    solves = [solve_compliance(tet_vertices, tets, fixed=_clamped_root, loads=(TIP, np.array([[0.0, 0.0, -FORCE]])),
-                               youngs_modulus=YOUNGS_MODULUS, poisson_ratio=POISSON_RATIO, load_radius=4.0,
-                               solver=solver) for solver in ("direct", "multigrid")]
-    direct, multigrid = solves
-    assert multigrid.compliance == pytest.approx(direct.compliance, rel=1e-7)  # measured 3e-11 on fTetWild's beam
-    assert np.allclose(multigrid.load_displacements, direct.load_displacements, rtol=1e-6, atol=1e-12)
-    euler_bernoulli = FORCE * LENGTH**3 / (3.0 * YOUNGS_MODULUS * SECOND_MOMENT)
-    assert direct.compliance / FORCE == pytest.approx(euler_bernoulli, rel=0.02)
-
-
-def test_rigid_body_modes_are_the_free_stiffness_null_space(coarse_beam):
-    """K B = 0 for the unsupported beam's P2 stiffness: the six modes are rigid motions."""
-    import skfem  # noqa: PLC0415
-    from skfem.models.elasticity import lame_parameters, linear_elasticity  # noqa: PLC0415
-
-    mesh = skfem.MeshTet(coarse_beam.vertices.T.copy(), coarse_beam.tets.T.astype(np.int64).copy())
-    basis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
-    stiffness = linear_elasticity(*lame_parameters(YOUNGS_MODULUS, POISSON_RATIO)).assemble(basis)
-    node_dofs = np.concatenate([basis.nodal_dofs.T, basis.edge_dofs.T])
-    directions = np.zeros(basis.N, dtype=np.int64)
-    for direction in range(3):
-        directions[node_dofs[:, direction]] = direction
-    modes = rigid_body_modes(basis.doflocs.T, directions)
-    assert np.linalg.matrix_rank(modes) == 6
-    scale = abs(stiffness).max() * np.abs(modes).max()
-    assert np.abs(stiffness @ modes).max() < 1e-9 * scale
-    stretch = modes.copy()
-    stretch[:, 0] = basis.doflocs[0] * (directions == 0)  # u = (x, 0, 0) strains the beam
-    assert np.abs(stiffness @ stretch[:, 0]).max() > 1e-3 * scale
-
-
-def test_unknown_solver_is_refused(coarse_beam):
-    with pytest.raises(ValueError, match="solver"):
-        _solve(coarse_beam, solver="cholesky")
-
-
 # --- the plain shell meshed as prisms ----------------------------------------------
 
 
@@ -385,7 +339,18 @@ def test_slab_tets_of_a_flat_plate_are_conforming_with_the_closed_form_volume():
     assert check_mesh(tet_vertices, boundary_faces).boundary_edges == 0
 
 
-def test_slab_tets_of_a_cap_hold_the_volume_and_bend_like_the_fTetWild_slab():
+def test_beam_meshed_as_prisms_bends_like_euler_bernoulli():
+    vertices, faces = grid_plate(LENGTH, WIDTH, 40, 4)
+    vertices = vertices - np.array([0.0, WIDTH / 2.0, 0.0])
+    tet_vertices, tets = slab_tets(vertices + np.array([0.0, 0.0, HEIGHT / 2.0]),
+                                   vertices - np.array([0.0, 0.0, HEIGHT / 2.0]), faces, layers=4)
+    result = solve_compliance(tet_vertices, tets, fixed=_clamped_root, loads=(TIP, np.array([[0.0, 0.0, -FORCE]])),
+                              youngs_modulus=YOUNGS_MODULUS, poisson_ratio=POISSON_RATIO, load_radius=4.0)
+    euler_bernoulli = FORCE * LENGTH**3 / (3.0 * YOUNGS_MODULUS * SECOND_MOMENT)
+    assert result.compliance / FORCE == pytest.approx(euler_bernoulli, rel=0.02)
+
+
+def test_slab_tets_of_a_strip_hold_the_volume_and_bend_between_beam_and_plate():
     """The strip of the beam-and-plate test, meshed as prisms: the same closed-form bounds."""
     length, width, thickness = 40.0, 10.0, 1.0
     vertices, tets = equal_volume_slab_tets(*grid_plate(length, width, 8, 2), length * width * thickness, 1.0)
