@@ -166,8 +166,7 @@ def run_ribs_demo(out_dir: Path, progress: Progress | None = None) -> RibsDemo:
     files, report = write_reinforcement(result, outputs)
     return RibsDemo(report["rib_volume_mm3"], report["shell_volume_mm3"], report["brep_volume_mm3"],
                     report["mesh_volume_mm3"], report["min_feature_mm"], report["largest_stress_over_allowed"],
-                    report["network"]["cells"],
-                    result.total_seconds, tuple(files))
+                    report["network"]["cells"], result.total_seconds, tuple(files))
 
 
 def format_ribs(demo: RibsDemo) -> str:

@@ -73,16 +73,17 @@ are raised apart:
   shelf).
 - Without a shell the traces are what holds the loaded ribs together, and
   dropping them leaves loose pieces. They carry load too: a block at the
-  floor holds the stress bound with a force under ``sigma_0`` times its
-  micrometre section, and at the bowl's 10 N (4 mN a vertex) that is the
-  design: its 22 mm^3 of loaded ribs (409 mm^3 raised to 0.8 mm, in 3
-  pieces) span z = 1.5 to 14 mm of the 40 mm bowl and reach neither its rim
-  nor its support, so keeping only the traces that join the pieces (a
-  Steiner tree, tried) leaves loads on nothing. With ``drop_traces`` off a trace run
-  becomes the smallest printable wall, ``min_feature`` wide and tall: the
-  optimizer asked nothing of it, and keeping the thickness of its block (the
-  uniform start leaves traces at ``h_max``) made the bowl's 2 mm tall traces
-  2.5 times the material of the smallest wall.
+  floor holds the stress bound under a force up to ``sigma_0`` times its
+  micrometre section (0.16 N for 2 um x 2 mm), and the bowl's 10 N reach
+  the network as 115 loads, 0.09 N on average: its 22 mm^3 of loaded ribs (409
+  mm^3 raised to 0.8 mm, in 3 pieces) span z = 1.5 to 14 mm of the 40 mm
+  bowl and reach neither its rim nor its support, so keeping only the
+  traces that join the pieces (a Steiner tree, tried) leaves loads on
+  nothing. With ``drop_traces`` off a trace run becomes the smallest
+  printable wall, ``min_feature`` wide and tall: the optimizer asked next
+  to nothing of it, and keeping the thickness of its block (the uniform
+  start leaves traces at ``h_max``) made the bowl's 2 mm tall traces 2.5
+  times the material of the smallest wall.
 
 Units: mm.
 """

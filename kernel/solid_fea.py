@@ -418,18 +418,13 @@ def _solve(matrix, right_hand_side: np.ndarray) -> np.ndarray:
             f"the stiffness matrix could not be factorized ({err}); check the mesh for flat tetrahedra"
         ) from err
     solution = factor.solve(right_hand_side)
-    _check_residual(matrix, solution, right_hand_side)
-    return solution
-
-
-def _check_residual(matrix, solution: np.ndarray, right_hand_side: np.ndarray) -> None:
-    """Raise GeometryError when ``|K u - f| / |f|`` is above :data:`RESIDUAL`."""
     residual = np.linalg.norm(matrix @ solution - right_hand_side) / np.linalg.norm(right_hand_side)
     if not np.isfinite(residual) or residual > RESIDUAL:
         raise GeometryError(
             f"the elastic solve left a relative residual of {residual:.3g} (more than {RESIDUAL:g}): "
             "the stiffness is near singular; check the mesh for flat tetrahedra"
         )
+    return solution
 
 
 def mean_thickness(vertices, faces) -> float:
@@ -734,11 +729,10 @@ def equal_volume_slab_tets(surface_vertices, surface_faces, volume: float, edge_
 
     The surface is split to about ``edge_length`` (:func:`subdivided_surface`)
     and thickened to ``volume``; the thickness is cut into
-    ``ceil(h / edge_length)`` layers. A plain shell is thinner than fTetWild's
-    envelope can follow once the ribs are light (0.04 mm for the bowl's
-    ribs: the envelope at edge 1 mm is 0.02 mm), and prisms keep its
-    thickness exactly, however thin, with one element through it, as
-    quadratic tetrahedra allow (see the module notes).
+    ``ceil(h / edge_length)`` layers. fTetWild keeps a surface only to its
+    envelope (0.02 mm at edge 1 mm, a tenth of the bowl's 0.23 mm plain
+    shell); prisms keep the thickness exactly, however thin, with one
+    element through it, as quadratic tetrahedra allow (see the module notes).
 
     Returns
     -------
