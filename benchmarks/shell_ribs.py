@@ -20,7 +20,8 @@ Part 2, ``c_eq / c`` (:func:`kernel.rib_fea.compliance_comparison`): the
 reinforced solid (the mesh form, its ribs raised to the printer's
 ``--min-feature``, tet-meshed by fTetWild) and a constant-thickness shell of
 the same volume on the same surface (prisms cut into tetrahedra), solved by
-scikit-fem with quadratic tetrahedra under the same supports and loads. Printed: both
+scikit-fem with quadratic tetrahedra under the same supports and loads.
+Printed: both
 compliances ``c = f.u``, ``c_eq / c`` beside Table 3.2 (shelf 7.25, spoon
 18.6, bowl 4.44, leaf 1.11, vase 1.95), the DOF counts and times. Targets:
 at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
@@ -32,8 +33,9 @@ load, so ``--placement auto`` centres them, :mod:`kernel.rib_placement`) and
 ``--load-scale`` makes the optimizer's ribs larger against the min feature's
 walls. The bowl's 10 N asks for 132 mm^3 of ribs, below what a printer
 makes: at 0.8 mm walls its solid is 2,342 mm^3 and the comparison measures
-the walls, not the design (0.87, with the plain shell meshed by fTetWild). Table 3.2's bowl holds 4,084 mm^3 of ribs
-(its load is not given); 200 times ours asks for 3,918 mm^3, whose solid
+the walls, not the design (0.87, with the plain shell meshed by fTetWild).
+Table 3.2's bowl holds 4,084 mm^3 of ribs (its load is not given); 200
+times ours asks for 3,918 mm^3, whose solid
 (6,667 mm^3) is 411k tetrahedra and 2.06M DOF at edge 1.25 mm (fTetWild 23
 minutes), past SuperLU's memory here. A coarser edge is no way out: on the
 shelf, edge 2.5 mm already overstates c_eq / c by a third (6.03 against

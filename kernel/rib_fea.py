@@ -6,12 +6,12 @@ the same volume on the same surface (thickened on the ribs' side), both
 solved by scikit-fem under the same supports and loads. The reinforced solid
 is tet-meshed by fTetWild (:func:`kernel.solid_fea.linear_elastic_compliance`);
 the plain shell is meshed directly, as prisms on its surface cut into
-tetrahedra (:func:`kernel.solid_fea.equal_volume_slab_tets`), which keep its
-thickness exactly: fTetWild's envelope at edge 1 mm (0.02 mm) is a tenth of
-the bowl's 0.23 mm plain shell. On the shelf the two meshes of the plain
-shell gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports: every
-finite-element node within ``radius`` of the supported part of the surface is held (:func:`supported_region`: the
-triangles whose corners are all supported, the edges whose ends are, and
+tetrahedra (:func:`kernel.solid_fea.plain_shell_compliance`), which keep
+its thickness exactly: fTetWild's envelope at edge 1 mm (0.02 mm) is a
+tenth of the bowl's 0.23 mm plain shell. On the shelf the two meshes of the
+plain shell gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports:
+every finite-element node within ``radius`` of the supported part of the
+surface is held (:func:`supported_region`: the triangles whose corners are all supported, the edges whose ends are, and
 the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
 that the slab's and the ribs' nodes there are both caught). Holding only
 the nodes near the supported *vertices* made spots that depend on the
@@ -41,8 +41,7 @@ Units: mm, N, MPa; compliance in N mm.
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -50,7 +49,7 @@ from scipy.spatial import cKDTree
 from kernel.rib_mesh import rib_solid_mesh
 from kernel.shape_distance import point_triangle_distance
 from kernel.shell_problem import ShellProblem
-from kernel.solid_fea import FeaResult, equal_volume_slab_tets, linear_elastic_compliance, solve_compliance
+from kernel.solid_fea import FeaResult, linear_elastic_compliance, plain_shell_compliance
 
 POISSON_RATIO = 0.35
 """PLA's, about (the thesis gives none)."""
@@ -116,12 +115,8 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
                   youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
                   load_radius=edge_length)
     ribs = linear_elastic_compliance(solid.vertices, solid.faces, edge_length=edge_length, **common)
-    started = time.perf_counter()
-    slab_vertices, slab_tets = equal_volume_slab_tets(problem.vertices, problem.faces, solid.volume, edge_length,
-                                                      side="front")
-    meshed = time.perf_counter() - started
-    plain = solve_compliance(slab_vertices, slab_tets, **common)
-    plain = replace(plain, edge_length=edge_length, seconds={**plain.seconds, "mesh": meshed})
+    plain = plain_shell_compliance(problem.vertices, problem.faces, volume=solid.volume, edge_length=edge_length,
+                                   side="front", **common)
     return ComplianceComparison(ribs, plain, solid.volume)
 
 

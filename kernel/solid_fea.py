@@ -746,3 +746,18 @@ def equal_volume_slab_tets(surface_vertices, surface_faces, volume: float, edge_
     front, back = slab_vertices[: len(vertices)], slab_vertices[len(vertices):]
     thickness = float(np.linalg.norm(front - back, axis=1).mean())
     return slab_tets(front, back, faces, max(1, math.ceil(thickness / edge_length)))
+
+
+def plain_shell_compliance(surface_vertices, surface_faces, *, volume: float, edge_length: float,
+                           side: str = "both", **solve) -> FeaResult:
+    """The equal-volume plain shell meshed as prisms (:func:`equal_volume_slab_tets`) and solved.
+
+    ``solve`` holds :func:`solve_compliance`'s keywords (supports, loads,
+    material, ...). The result records ``edge_length`` and the meshing time,
+    as :func:`linear_elastic_compliance` does for fTetWild's meshes.
+    """
+    started = time.perf_counter()
+    tet_vertices, tets = equal_volume_slab_tets(surface_vertices, surface_faces, volume, edge_length, side)
+    meshed = time.perf_counter() - started
+    result = solve_compliance(tet_vertices, tets, **solve)
+    return FeaResult(**{**result.__dict__, "edge_length": edge_length, "seconds": {**result.seconds, "mesh": meshed}})

@@ -17,12 +17,12 @@ from kernel.solid_fea import (  # noqa: E402
     equal_volume_slab_tets,
     linear_elastic_compliance,
     mean_thickness,
+    plain_shell_compliance,
     slab_tets,
     solve_compliance,
     subdivided_surface,
 )
-from kernel.tet_mesh import boundary_of  # noqa: E402
-from kernel.tet_mesh import tetrahedralize  # noqa: E402
+from kernel.tet_mesh import boundary_of, tetrahedralize  # noqa: E402
 from tet_grids import box_cast  # noqa: E402
 
 LENGTH, WIDTH, HEIGHT = 100.0, 10.0, 10.0
@@ -350,18 +350,17 @@ def test_beam_meshed_as_prisms_bends_like_euler_bernoulli():
     assert result.compliance / FORCE == pytest.approx(euler_bernoulli, rel=0.02)
 
 
-def test_slab_tets_of_a_strip_hold_the_volume_and_bend_between_beam_and_plate():
+def test_plain_shell_of_a_strip_holds_the_volume_and_bends_between_beam_and_plate():
     """The strip of the beam-and-plate test, meshed as prisms: the same closed-form bounds."""
     length, width, thickness = 40.0, 10.0, 1.0
-    vertices, tets = equal_volume_slab_tets(*grid_plate(length, width, 8, 2), length * width * thickness, 1.0)
-    corners = vertices[tets]
-    assert (np.abs(np.linalg.det(corners[:, 1:] - corners[:, :1])).sum() / 6.0
-            == pytest.approx(length * width * thickness, rel=1e-9))
-    result = solve_compliance(
-        vertices, tets, fixed=lambda points: points[:, 0] < 0.01,
+    result = plain_shell_compliance(
+        *grid_plate(length, width, 8, 2), volume=length * width * thickness, edge_length=1.0,
+        fixed=lambda points: points[:, 0] < 0.01,
         loads=(np.array([[length, width / 2.0, 0.0]]), np.array([[0.0, 0.0, -1.0]])),
         youngs_modulus=YOUNGS_MODULUS, poisson_ratio=POISSON_RATIO, load_radius=0.5,
     )
+    assert result.volume == pytest.approx(length * width * thickness, rel=1e-9)
+    assert result.edge_length == 1.0 and result.seconds["mesh"] > 0
     beam = length**3 / (3.0 * YOUNGS_MODULUS * width * thickness**3 / 12.0)
     assert beam * (1.0 - POISSON_RATIO**2) < -result.load_displacements[0, 2] < 1.02 * beam
 
