@@ -60,6 +60,7 @@ from kernel.rib_mesh import fuse, rib_pieces
 from kernel.rib_placement import PLACEMENTS, rib_placement, tension_share
 from kernel.rib_streams import rib_streams
 from kernel.shell_reinforce import reinforce
+from kernel.solid_fea import SOLVERS
 
 SAMPLES = {"shelf": shell_samples.shelf, "cantilever": shell_samples.cantilever_plate,
            "cantilever_across": partial(shell_samples.cantilever_plate, in_plane=False),
@@ -115,14 +116,14 @@ def construction(name: str) -> None:
           f"(target 1 %: {'met' if agreement <= 0.01 else 'NOT met'})")
 
 
-def fea(name: str, edge_length: float, min_feature: float, load_scale: float, placement: str) -> None:
+def fea(name: str, edge_length: float, min_feature: float, load_scale: float, placement: str, solver: str) -> None:
     """Solve one sample (its loads times ``load_scale``) and its equal-volume plain shell; print c_eq / c."""
     problem = SAMPLES[name]()
     problem = replace(problem, loads=load_scale * problem.loads)
     start = time.perf_counter()
     result = reinforce(problem)
     comparison = compliance_comparison(problem, result.network, result.design, edge_length=edge_length,
-                                       min_feature=min_feature, placement=placement)
+                                       min_feature=min_feature, placement=placement, solver=solver)
     placed = rib_placement(result.design, problem.shell_thickness, placement)
     ours, plain, ratio = comparison.ribs, comparison.plain, comparison.ratio
     target = 3.0 if name == "shelf" else 1.0
@@ -152,6 +153,9 @@ def main() -> None:
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
     parser.add_argument("--placement", choices=PLACEMENTS, default="auto",
                         help="where the ribs of the FEA solid sit across the shell (default auto, kernel.rib_placement)")
+    parser.add_argument("--solver", choices=SOLVERS, default="superlu",
+                        help="direct solver (default superlu); cholmod needs the fea-large extra and solves the bowl "
+                        "at --load-scale 200")
     arguments = parser.parse_args()
     if not arguments.fea_only:
         print("construction (the same pieces fused batched and one by one):")
@@ -160,9 +164,9 @@ def main() -> None:
     if arguments.no_fea:
         return
     print(f"c_eq / c by scikit-fem P2 tetrahedra (ours meshed by fTetWild, the plain shell as prisms), "
-          f"edge {arguments.edge:g} mm:")
+          f"edge {arguments.edge:g} mm, solved by {arguments.solver}:")
     for name in arguments.fea:
-        fea(name, arguments.edge, arguments.min_feature, arguments.load_scale, arguments.placement)
+        fea(name, arguments.edge, arguments.min_feature, arguments.load_scale, arguments.placement, arguments.solver)
 
 
 if __name__ == "__main__":

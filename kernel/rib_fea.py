@@ -81,7 +81,7 @@ class ComplianceComparison:
 
 def compliance_comparison(problem: ShellProblem, network, design, *, edge_length: float,
                           min_feature: float = 0.0, placement: str = "auto",
-                          poisson_ratio: float = POISSON_RATIO) -> ComplianceComparison:
+                          poisson_ratio: float = POISSON_RATIO, solver: str = "superlu") -> ComplianceComparison:
     """Solve the reinforced shell and its equal-volume plain shell under the problem's supports and loads.
 
     Parameters
@@ -96,6 +96,9 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
     placement : str, default "auto"
         Where the ribs sit across the shell (:mod:`kernel.rib_placement`).
     poisson_ratio : float
+    solver : {"superlu", "cholmod"}, default "superlu"
+        The direct solver (:data:`kernel.solid_fea.SOLVERS`); "cholmod" (the
+        ``fea-large`` extra) for the millions of DOF of a large sample.
 
     Returns
     -------
@@ -113,7 +116,7 @@ def compliance_comparison(problem: ShellProblem, network, design, *, edge_length
     common = dict(fixed=held_near(supported_region(problem), 0.5 * edge_length + problem.shell_thickness),
                   loads=(design.beams.vertices[loaded], design.forces[loaded]),
                   youngs_modulus=problem.material.youngs_modulus, poisson_ratio=poisson_ratio,
-                  load_radius=edge_length)
+                  load_radius=edge_length, solver=solver)
     ribs = linear_elastic_compliance(solid.vertices, solid.faces, edge_length=edge_length, **common)
     plain = plain_shell_compliance(problem.vertices, problem.faces, volume=solid.volume, edge_length=edge_length,
                                    side="front", **common)

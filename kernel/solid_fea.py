@@ -47,6 +47,12 @@ Choices, with what was measured on this 2-core machine:
   preconditioned by it had not converged after 1,500 iterations (2 minutes),
   and 35 minutes did not solve the bowl's 2M; quadratic tetrahedra on thin
   walls are hard for it, so it is not a dependency.
+  Past that size, ``solver="cholmod"`` factors the lower triangle by
+  CHOLMOD's supernodal Cholesky with a METIS ordering, through cholespy
+  (the opt-in ``fea-large`` extra): the bowl's 2.06M DOF at Table 3.2's
+  volume in 10 minutes and 21 GB, residual 3e-10. It is never a default:
+  CHOLMOD's Supernodal module, which the wheel links, is GPL-2+, so whoever
+  distributes fabkernel with the extra distributes a GPL work.
 * The plain shell (:func:`equal_volume_slab_tets`): its surface split to the
   edge length, thickened, and each triangle's prism cut into three
   tetrahedra, conforming across neighbours; exact in thickness and volume,
@@ -81,7 +87,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, tril
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
@@ -109,6 +115,10 @@ SLAB_VOLUME = 1e-12
 
 SLAB_SIDES = {"both": 0.5, "front": 1.0, "back": 0.0}
 """Fraction of the thickness that lies on the normals' side of the surface."""
+
+SOLVERS = ("superlu", "cholmod")
+"""The direct solvers of the condensed system (see the module notes): scipy's
+SuperLU, the default, and CHOLMOD, which needs the ``fea-large`` extra."""
 
 _STAGES = 3
 
@@ -272,6 +282,7 @@ def solve_compliance(
     poisson_ratio: float,
     order: int = 2,
     load_radius: float | None = None,
+    solver: str = "superlu",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Compliance of a tetrahedral mesh under point loads, by scikit-fem.
@@ -297,6 +308,9 @@ def solve_compliance(
     load_radius : float, mm, optional
         Radius of the patch each force is spread on; default the mean edge
         length of the boundary triangles.
+    solver : {"superlu", "cholmod"}, default "superlu"
+        The direct solver (:data:`SOLVERS`); "cholmod" needs the
+        ``fea-large`` extra and handles millions of DOF.
     progress : callable, optional
         ``progress(done, total, message)``.
 
@@ -314,6 +328,8 @@ def solve_compliance(
     GeometryError
         Flat tetrahedra, or the factorization failed or left a large
         residual (near-degenerate tetrahedra).
+    ImportError
+        ``solver="cholmod"`` without cholespy installed.
     """
     skfem, lame_parameters, linear_elasticity = _skfem()
     tet_vertices = np.asarray(tet_vertices, dtype=np.float64)
@@ -325,6 +341,8 @@ def solve_compliance(
     require(int(tets.min()) >= 0 and int(tets.max()) < len(tet_vertices), "tets", (int(tets.min()), int(tets.max())),
             f"must index the {len(tet_vertices)} vertices")
     require(order in (1, 2), "order", order, "must be 1 (linear) or 2 (quadratic)")
+    require(solver in SOLVERS, "solver", solver, f"must be one of {', '.join(SOLVERS)}")
+    factorize = _FACTORIZERS[solver]()  # an ImportError now, not after the assembly
     youngs_modulus, poisson_ratio = _checked_material(youngs_modulus, poisson_ratio)
     points, forces = _checked_loads(loads)
     used, compact = np.unique(tets, return_inverse=True)  # a vertex in no tetrahedron has no stiffness
@@ -373,9 +391,11 @@ def solve_compliance(
     assembled = time.perf_counter()
     fixed_dofs = node_dofs[held].ravel()
     free = np.setdiff1d(np.arange(basis.N), fixed_dofs)
-    report(2, f"solving for {len(free)} free DOF")
+    report(2, f"solving for {len(free)} free DOF ({solver})")
+    lower = tril(stiffness[free][:, free], format="csc")
+    del stiffness  # the factorization needs the room
     displacement = np.zeros(basis.N)
-    displacement[free] = _solve(stiffness[free][:, free].tocsc(), nodal_loads[free])
+    displacement[free] = _solve(lower, nodal_loads[free], factorize)
     solved = time.perf_counter()
 
     load_displacements = np.zeros((len(points), 3))
@@ -407,24 +427,68 @@ def _tet_volumes(vertices: np.ndarray, tets: np.ndarray) -> np.ndarray:
     return np.abs(np.linalg.det(corners[:, 1:] - corners[:, :1])) / 6.0
 
 
-def _solve(matrix, right_hand_side: np.ndarray) -> np.ndarray:
-    """Solve the symmetric positive definite system by SuperLU with a symmetric ordering."""
-    from scipy.sparse.linalg import splu  # noqa: PLC0415
+def _solve(lower, right_hand_side: np.ndarray, factorize) -> np.ndarray:
+    """Solve the symmetric positive definite system given by its lower triangle (CSC); check the residual.
 
+    ``factorize(lower)`` returns ``solve(b) -> x`` (:data:`_FACTORIZERS`).
+    """
     try:
-        factor = splu(matrix, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
-    except RuntimeError as err:  # "Factor is exactly singular"
+        solution = factorize(lower)(right_hand_side)
+    except (RuntimeError, ValueError) as err:  # "Factor is exactly singular", "not positive definite"
         raise GeometryError(
             f"the stiffness matrix could not be factorized ({err}); check the mesh for flat tetrahedra"
         ) from err
-    solution = factor.solve(right_hand_side)
-    residual = np.linalg.norm(matrix @ solution - right_hand_side) / np.linalg.norm(right_hand_side)
+    residual = np.linalg.norm(_symmetric_product(lower, solution) - right_hand_side) / np.linalg.norm(right_hand_side)
     if not np.isfinite(residual) or residual > RESIDUAL:
         raise GeometryError(
             f"the elastic solve left a relative residual of {residual:.3g} (more than {RESIDUAL:g}): "
             "the stiffness is near singular; check the mesh for flat tetrahedra"
         )
     return solution
+
+
+def _symmetric_product(lower, vector: np.ndarray) -> np.ndarray:
+    """``A x`` for the symmetric ``A`` whose lower triangle (diagonal included) is ``lower``."""
+    return lower @ vector + lower.T @ vector - lower.diagonal() * vector
+
+
+def _superlu():
+    """SuperLU with a symmetric minimum degree ordering and diagonal pivots, on the whole matrix."""
+    from scipy.sparse.linalg import splu  # noqa: PLC0415
+
+    def factorize(lower):
+        whole = (lower + tril(lower, k=-1, format="csc").T).tocsc()
+        return splu(whole, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                    options={"SymmetricMode": True}).solve
+
+    return factorize
+
+
+def _cholmod():
+    """CHOLMOD's supernodal Cholesky (METIS ordering) through cholespy, on the lower triangle."""
+    try:
+        from cholespy import CholeskySolverD, MatrixType  # noqa: PLC0415
+    except ImportError as err:
+        raise ImportError(
+            "solver='cholmod' needs cholespy: pip install 'fabkernel[fea-large]' (GPL-2+, see kernel.solid_fea)"
+        ) from err
+
+    def factorize(lower):
+        require(lower.nnz < 2**31, "matrix", lower.nnz, "has too many nonzeros for CHOLMOD's 32-bit indices")
+        factor = CholeskySolverD(lower.shape[0], lower.indptr.astype(np.int32), lower.indices.astype(np.int32),
+                                 lower.data, MatrixType.CSC)
+
+        def solve(right_hand_side):
+            solution = np.zeros_like(right_hand_side)
+            factor.solve(np.ascontiguousarray(right_hand_side), solution)
+            return solution
+
+        return solve
+
+    return factorize
+
+
+_FACTORIZERS = {"superlu": _superlu, "cholmod": _cholmod}
 
 
 def mean_thickness(vertices, faces) -> float:
@@ -454,6 +518,7 @@ def linear_elastic_compliance(
     edge_length: float | None = None,
     order: int = 2,
     load_radius: float | None = None,
+    solver: str = "superlu",
     progress: Progress | None = None,
 ) -> FeaResult:
     """Tetrahedralize a closed solid with fTetWild and solve it by scikit-fem.
@@ -478,6 +543,8 @@ def linear_elastic_compliance(
     load_radius : float, mm, optional
         Default the edge length. Pass the same value for solids that are
         compared (a patch of fixed size converges under refinement).
+    solver : {"superlu", "cholmod"}, default "superlu"
+        See :func:`solve_compliance`.
     progress : callable, optional
         ``progress(done, total, message)``, done counting 0..4.
 
@@ -529,6 +596,7 @@ def linear_elastic_compliance(
         poisson_ratio=poisson_ratio,
         order=order,
         load_radius=load_radius,
+        solver=solver,
         progress=None if progress is None else (lambda done, _, message: report(done + 1, message)),
     )
     return FeaResult(

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
+import sys
+
 import numpy as np
 import pytest
 import trimesh
@@ -68,8 +71,14 @@ def _solve(mesh, forces=((0.0, 0.0, -FORCE),), points=TIP, **overrides):
     return solve_compliance(mesh.vertices, mesh.tets, **{**arguments, **overrides})
 
 
-def test_cantilever_tip_deflection_matches_timoshenko(fine_beam):
-    result = _solve(fine_beam)
+CHOLMOD = pytest.param("cholmod", marks=pytest.mark.skipif(
+    importlib.util.find_spec("cholespy") is None, reason="solver='cholmod' needs the fea-large extra (cholespy)"))
+"""CI installs only the test extra, so it skips the CHOLMOD cases."""
+
+
+@pytest.mark.parametrize("solver", ["superlu", CHOLMOD])
+def test_cantilever_tip_deflection_matches_timoshenko(fine_beam, solver):
+    result = _solve(fine_beam, solver=solver)
     euler_bernoulli = FORCE * LENGTH**3 / (3.0 * YOUNGS_MODULUS * SECOND_MOMENT)
     timoshenko = euler_bernoulli + FORCE * LENGTH / (SHEAR_COEFFICIENT * SHEAR_MODULUS * AREA)
     deflection = -result.load_displacements[0, 2]
@@ -252,7 +261,23 @@ def test_a_free_piece_is_refused(coarse_beam):
                          poisson_ratio=POISSON_RATIO, load_radius=4.0)
 
 
+@pytest.mark.parametrize("solver", [CHOLMOD])
+def test_cholmod_and_superlu_give_the_same_displacements(coarse_beam, solver):
+    # Both factor the same condensed system exactly; the residual check allows 1e-6.
+    superlu, cholmod = _solve(coarse_beam), _solve(coarse_beam, solver=solver)
+    assert cholmod.compliance == pytest.approx(superlu.compliance, rel=1e-9)
+    scale = np.abs(superlu.load_displacements).max()
+    np.testing.assert_allclose(cholmod.load_displacements, superlu.load_displacements, rtol=0, atol=1e-9 * scale)
+
+
+def test_cholmod_without_its_extra_says_how_to_install_it(coarse_beam, monkeypatch):
+    monkeypatch.setitem(sys.modules, "cholespy", None)  # makes `import cholespy` raise ImportError
+    with pytest.raises(ImportError, match=r"fabkernel\[fea-large\]"):
+        _solve(coarse_beam, solver="cholmod")
+
+
 @pytest.mark.parametrize("overrides, message", [
+    ({"solver": "umfpack"}, "solver"),
     ({"youngs_modulus": 0.0}, "youngs_modulus"),
     ({"poisson_ratio": 0.5}, "poisson_ratio"),
     ({"order": 3}, "order"),
