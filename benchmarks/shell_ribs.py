@@ -37,12 +37,18 @@ the walls, not the design (0.87, with the plain shell meshed by fTetWild).
 Table 3.2's bowl holds 4,084 mm^3 of ribs (its load is not given); 200
 times ours asks for 3,918 mm^3, whose solid
 (6,667 mm^3) is 411k tetrahedra and 2.06M DOF at edge 1.25 mm (fTetWild 23
-minutes), past SuperLU's memory here. A coarser edge is no way out: on the
-shelf, edge 2.5 mm already overstates c_eq / c by a third (6.03 against
-4.56 at 1 mm).
+minutes), past SuperLU's memory here; ``--solver cholmod`` (the opt-in
+``fea-large`` extra, :mod:`kernel.solid_fea`) solves it: c_eq / c = 1.19
+(ours 4,571 N mm, plain 5,433 N mm; 38 minutes, of which fTetWild 26 and
+the ribs' factorization 6; peak 20.7 GB of the machine's 23):
+
+    .venv/bin/python benchmarks/shell_ribs.py --fea-only --fea bowl --edge 1.25 --load-scale 200 --solver cholmod
+
+A coarser edge is no way out: on the shelf, edge 2.5 mm already overstates
+c_eq / c by a third (6.03 against 4.56 at 1 mm).
 
     .venv/bin/python benchmarks/shell_ribs.py [--fea shelf bowl cantilever cantilever_across] [--edge MM]
-        [--min-feature MM] [--load-scale K] [--placement auto|standing|centered]
+        [--min-feature MM] [--load-scale K] [--placement auto|standing|centered] [--solver superlu|cholmod]
     .venv/bin/python benchmarks/shell_ribs.py --no-fea | --fea-only
 """
 

@@ -50,7 +50,8 @@ Choices, with what was measured on this 2-core machine:
   Past that size, ``solver="cholmod"`` factors the lower triangle by
   CHOLMOD's supernodal Cholesky with a METIS ordering, through cholespy
   (the opt-in ``fea-large`` extra): the bowl's 2.06M DOF at Table 3.2's
-  volume in 10 minutes and 21 GB, residual 3e-10. It is never a default:
+  volume in 6 minutes (after 3.5 minutes of assembly), the benchmark's
+  peak memory 20.7 GB; the full stiffness is freed first. It is never a default:
   CHOLMOD's Supernodal module, which the wheel links, is GPL-2+, so whoever
   distributes fabkernel with the extra distributes a GPL work.
 * The plain shell (:func:`equal_volume_slab_tets`): its surface split to the
