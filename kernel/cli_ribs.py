@@ -164,6 +164,12 @@ def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
     written, report = write_reinforcement(result, outputs, arguments.min_feature, arguments.placement)
     print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell, {report['placement']}; largest stress "
           f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
+    if arguments.min_feature > 0:
+        added = report["added_by_min_feature_mm3"]
+        print(f"the {arguments.min_feature:g} mm minimum wall adds {added:.4g} mm^3 to the optimized ribs")
+        if added > design.volume:
+            print("note: the printable walls outweigh the optimized ribs, so a plain shell of the same weight may "
+                  "be stiffer (benchmarks/shell_ribs.py compares the two)")
     if design.overloaded:
         print(f"warning: {design.overloaded} blocks stay over the allowed stress: their cells are full at the "
               "largest thickness; raise --max-thickness or lower the load")

@@ -90,4 +90,7 @@ def ribs_report(result, solids: dict | None = None) -> dict:
     }
     for kind, solid in (solids or {}).items():
         report[f"{kind}_volume_mm3"] = float(solid.volume)
+    if solids:
+        solid = solids.get("mesh", solids.get("brep"))
+        report["added_by_min_feature_mm3"] = float(solid.volume) - report["shell_volume_mm3"] - design.volume
     return report

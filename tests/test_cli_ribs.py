@@ -43,16 +43,21 @@ def test_ribs_writes_solids_pictures_and_a_report(shelf_file, capsys):
     assert report["min_feature_mm"] == 0.4
     assert solid.volume == pytest.approx(report["mesh_volume_mm3"], rel=1e-9)
     assert solid.volume > 1.05 * (report["rib_volume_mm3"] + report["shell_volume_mm3"])
+    added = report["added_by_min_feature_mm3"]
+    assert added == pytest.approx(solid.volume - report["rib_volume_mm3"] - report["shell_volume_mm3"], rel=1e-9)
+    assert f"the 0.4 mm minimum wall adds {added:.4g} mm^3" in printed
+    assert ("outweigh the optimized ribs" in printed) == (added > report["rib_volume_mm3"])
     assert report["placement"] == "standing"  # the shelf's ribs work in bending
     assert solid.bounds[0][2] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_centered_ribs_reach_beyond_the_back_face(shelf_file):
+def test_centered_ribs_reach_beyond_the_back_face(shelf_file, capsys):
     out = shelf_file.parent / "centered"
     out.mkdir()
     status = main(["ribs", str(shelf_file), *SHELF_SUPPORTS, "--load", "area:0.0066,0,0,-1", *SHELF_SIZES,
                    "--placement", "centered", "--min-feature", "0", "-o", str(out / "shelf_ribs.3mf")])
     assert status == 0
+    assert "minimum wall" not in capsys.readouterr().out
     report = json.loads((out / "shelf_ribs_report.json").read_text())
     solid = trimesh.load(out / "shelf_ribs.3mf", force="mesh", process=False)
     assert report["placement"] == "centered" and solid.is_watertight
