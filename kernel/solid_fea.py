@@ -48,7 +48,8 @@ Choices, with what was measured on this 2-core machine:
   and 35 minutes did not solve the bowl's 2M; quadratic tetrahedra on thin
   walls are hard for it, so it is not a dependency.
   Past that size, ``solver="cholmod"`` factors the lower triangle by
-  CHOLMOD's supernodal Cholesky with a METIS ordering, through cholespy
+  CHOLMOD's supernodal Cholesky (its own choice of fill-reducing ordering;
+  the wheel bundles METIS), through cholespy
   (the opt-in ``fea-large`` extra): the bowl's 2.06M DOF at Table 3.2's
   volume in 6 minutes (after 3.5 minutes of assembly), the benchmark's
   peak memory 20.7 GB; the full stiffness is freed first. It is never a default:
@@ -466,7 +467,7 @@ def _superlu():
 
 
 def _cholmod():
-    """CHOLMOD's supernodal Cholesky (METIS ordering) through cholespy, on the lower triangle."""
+    """CHOLMOD's supernodal Cholesky through cholespy, on the lower triangle."""
     try:
         from cholespy import CholeskySolverD, MatrixType  # noqa: PLC0415
     except ImportError as err:

@@ -71,9 +71,10 @@ def _solve(mesh, forces=((0.0, 0.0, -FORCE),), points=TIP, **overrides):
     return solve_compliance(mesh.vertices, mesh.tets, **{**arguments, **overrides})
 
 
-CHOLMOD = pytest.param("cholmod", marks=pytest.mark.skipif(
-    importlib.util.find_spec("cholespy") is None, reason="solver='cholmod' needs the fea-large extra (cholespy)"))
+needs_cholespy = pytest.mark.skipif(importlib.util.find_spec("cholespy") is None,
+                                    reason="solver='cholmod' needs the fea-large extra (cholespy)")
 """CI installs only the test extra, so it skips the CHOLMOD cases."""
+CHOLMOD = pytest.param("cholmod", marks=needs_cholespy)
 
 
 @pytest.mark.parametrize("solver", ["superlu", CHOLMOD])
@@ -261,10 +262,10 @@ def test_a_free_piece_is_refused(coarse_beam):
                          poisson_ratio=POISSON_RATIO, load_radius=4.0)
 
 
-@pytest.mark.parametrize("solver", [CHOLMOD])
-def test_cholmod_and_superlu_give_the_same_displacements(coarse_beam, solver):
+@needs_cholespy
+def test_cholmod_and_superlu_give_the_same_displacements(coarse_beam):
     # Both factor the same condensed system exactly; the residual check allows 1e-6.
-    superlu, cholmod = _solve(coarse_beam), _solve(coarse_beam, solver=solver)
+    superlu, cholmod = _solve(coarse_beam), _solve(coarse_beam, solver="cholmod")
     assert cholmod.compliance == pytest.approx(superlu.compliance, rel=1e-9)
     scale = np.abs(superlu.load_displacements).max()
     np.testing.assert_allclose(cholmod.load_displacements, superlu.load_displacements, rtol=0, atol=1e-9 * scale)
