@@ -33,6 +33,9 @@ from scipy.sparse import coo_matrix, csc_matrix
 from scipy.sparse.linalg import splu
 
 from kernel.quaternions import write_matrix
+from kernel.tbb_order import prefer_bundled_tbb
+
+prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.tbb_order
 
 TET_EDGES = np.array([(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
 """The six edges (p, q) of a tetrahedron, by corner."""

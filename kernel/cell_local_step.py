@@ -74,6 +74,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from kernel.tbb_order import prefer_bundled_tbb
+
+prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.tbb_order
+
 FEASIBILITY_SLACK = 1e-12
 """Slack on ``sum y <= 1`` and on the thickness bounds (relative). Filled
 candidates solve (3.18) in closed form, so they miss it by rounding only

@@ -21,6 +21,9 @@ import numpy as np
 from numba import njit, prange
 
 from kernel.raster import barycentric, bounds, signed_area
+from kernel.tbb_order import prefer_bundled_tbb
+
+prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.tbb_order
 
 DEFAULT_RESOLUTION = 256
 """Pixels along the larger side of the projection (the seed's 256 x 256 buffer)."""

@@ -53,7 +53,10 @@ import numpy as np
 from numba import njit, prange
 
 from kernel.parting import DEFAULT_RESOLUTION, DirectionTester, face_normals
+from kernel.tbb_order import prefer_bundled_tbb
 from kernel.tolerances import TOLERANCES
+
+prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.tbb_order
 
 Progress = Callable[[int, int, str], None]
 

@@ -13,6 +13,9 @@ import numpy as np
 from numba import njit, prange
 
 from kernel.quaternions import quaternion_of, write_matrix
+from kernel.tbb_order import prefer_bundled_tbb
+
+prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.tbb_order
 
 
 def face_neighbours(tets: np.ndarray) -> np.ndarray:

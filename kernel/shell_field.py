@@ -57,6 +57,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import coo_matrix, csc_matrix, csr_matrix, hstack, identity, vstack
 
+from kernel.optional import import_optional
+from kernel.tbb_order import prefer_bundled_tbb
+
 DEGENERATE_AREA = 1e-12
 """A face whose area is below this share of the squared mean edge length is
 degenerate: its gradient (1 / area) would swamp the cone program. Three
@@ -442,7 +445,7 @@ def solver_settings():
     tube, whose KKT factor fills more, 36-41 s against 17-26 s. Pass
     ``settings`` with ``direct_solve_method = "faer"`` for tube-like shells.
     """
-    import clarabel
+    clarabel = import_optional("clarabel")  # the ribs extra
 
     settings = clarabel.DefaultSettings()
     settings.verbose = False
@@ -480,7 +483,7 @@ def _cone_program(surface_operator: csr_matrix, load: np.ndarray):
     ``surface_operator @ u - s = 0``; each (a, b, c) lies in the two cones
     (1 - a, b, c) and (1 + a, b, c).
     """
-    import clarabel
+    clarabel = import_optional("clarabel")  # the ribs extra
 
     strain_rows, displacement_count = surface_operator.shape
     groups = strain_rows // 3
@@ -561,7 +564,7 @@ def optimize_strain_field(vertices, faces, fixed, forces, thickness, strain_boun
     load = forces.reshape(-1)[free_columns]
     load_scale = float(np.linalg.norm(forces[free], axis=1).sum())
     if load_scale > 0:  # otherwise every load is zero or sits on a support: nothing moves
-        import clarabel
+        clarabel = import_optional("clarabel")  # the ribs extra
 
         length = float(np.linalg.norm(vertices[used].max(axis=0) - vertices[used].min(axis=0)))
         half = 0.5 * thickness
@@ -694,7 +697,8 @@ def complete_cross_field(vertices, faces, directions, salient) -> np.ndarray:
     (m, 3) float
         A unit tangent vector per face, one representative of its cross.
     """
-    import lagrange
+    prefer_bundled_tbb()  # before lagrange loads its TBB: see kernel.tbb_order
+    lagrange = import_optional("lagrange")  # the ribs extra
 
     vertices, faces = _validate_mesh(vertices, faces)
     normals, frames, _ = face_frames(vertices, faces)

@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 from kernel.arap import tet_volumes
 from kernel.booleans import GeometryError
 from kernel.mesh_io import check_mesh
+from kernel.optional import import_optional
 from kernel.parameters import require
 from kernel.shape_distance import bounding_box_diagonal, hausdorff_distance, point_triangle_distance
 
@@ -203,10 +204,7 @@ def _checked_input(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _run_ftetwild(vertices, faces, edge_length, envelope, diagonal, simplify, threads) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        import pytetwild  # noqa: PLC0415 - imports pyvista and VTK, about a second
-    except ImportError as err:
-        raise ImportError("tetrahedral meshing needs pytetwild and pyvista: pip install pytetwild pyvista") from err
+    pytetwild = import_optional("pytetwild")  # the deform extra; imports pyvista and VTK, about a second
     # fTetWild writes debug meshes (__tracked_surface.stl, __cutting.stl) into the
     # working directory: run it in a temporary one, so the user's stays clean.
     previous = os.getcwd()
@@ -401,7 +399,8 @@ def tetrahedralize(
         that is not closed, manifold and outward, or (for a closed input)
         a volume further from the input's than the envelope allows.
     ImportError
-        pytetwild or pyvista is not installed.
+        pytetwild or pyvista is not installed (a MissingExtraError naming
+        the ``deform`` extra).
     """
     vertices, faces = _checked_input(vertices, faces)
     used, compact_faces = np.unique(faces, return_inverse=True)

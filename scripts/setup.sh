@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Set up everything fabkernel needs, on Debian 12 (run as root, or with sudo on PATH):
 #   - Debian packages: python3-venv (when venv can't bootstrap pip) and openscad;
-#   - .venv: fabkernel in editable mode with the test extra;
-#   - .venv-cadquery (only with --cadquery): the cadquery extra, for the interop test.
+#   - .venv: fabkernel in editable mode with the test extra and all the capability extras
+#     (all = deform + ribs: fTetWild with pyvista, Clarabel and adobe-lagrange);
+#   - .venv-cadquery (only with --cadquery): the cadquery extra, for the interop test (joints
+#     only: it needs none of the capability extras).
 # Safe to run again: each environment is reinstalled only when pyproject.toml changed.
 set -euo pipefail
 
@@ -41,6 +43,6 @@ make_env() {
     echo "$wanted" > "$stamp"
 }
 
-make_env .venv test
+make_env .venv test,all
 [[ "$WITH_CADQUERY" == 1 ]] && make_env .venv-cadquery "test,cadquery"
 exit 0
