@@ -1,5 +1,6 @@
 # fabkernel workbench, Gui side: runs when the FreeCAD GUI starts.
-# Registers the FabKernel workbench; its commands load when it is first activated.
+# Registers the FabKernel workbench; its commands load when it is first activated, each on its own:
+# a command whose Python packages are missing says which and how to install them.
 # FreeCAD runs this file with exec() and no __file__: names defined here are not
 # visible inside the methods, so each method imports what it needs.
 # SPDX-License-Identifier: LGPL-2.1-or-later
@@ -26,17 +27,10 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
 
     def Initialize(self):
         import FreeCADGui
-        from fabkernel_freecad import environment
+        from fabkernel_freecad import command_registry_gui, environment, resources
 
-        environment.check_kernel()  # before the Gui modules, which import the kernel: says how to install it
-        from fabkernel_freecad import castability_gui, castable_gui, commands_gui, joint_gui, mold_box_gui, shell_ribs_gui
-
-        joint_gui.register_commands()
-        commands_gui.register_commands()
-        castability_gui.register_commands()
-        mold_box_gui.register_commands()
-        castable_gui.register_commands()
-        shell_ribs_gui.register_commands()
+        environment.check_kernel()  # the kernel itself must be there; a missing package only disables its commands
+        command_registry_gui.register_commands()
         commands = [
             "FabKernel_Hinge",
             "FabKernel_BallSocket",
@@ -57,8 +51,8 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
         ]
         self.appendToolbar("FabKernel", commands)
         self.appendMenu("FabKernel", commands)
-        FreeCADGui.addIcon("preferences-fabkernel", joint_gui.icon_path("FabKernel"))
-        FreeCADGui.addPreferencePage(joint_gui.resource_path("ui", "preferences.ui"), "FabKernel")
+        FreeCADGui.addIcon("preferences-fabkernel", resources.icon_path("FabKernel"))
+        FreeCADGui.addPreferencePage(resources.resource_path("ui", "preferences.ui"), "FabKernel")
 
     def GetClassName(self):
         return "Gui::PythonWorkbench"

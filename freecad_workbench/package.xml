@@ -1,36 +1,48 @@
 <?xml version="1.0" encoding="UTF-8" standalone="no" ?>
+<!-- Package metadata (https://wiki.freecad.org/Package_Metadata) of the workbench folder alone, for a
+     local install (scripts/install_freecad.sh links this folder into FreeCAD's Mod folder); the repository's
+     package.xml, which the Addon Manager reads, says the same with paths from the repository root.
+     Python dependencies carry pyproject.toml's bounds; optional="true" marks the extras (deform: pytetwild,
+     pyvista; ribs: clarabel, adobe-lagrange). The Addon Manager installs only allow-listed packages:
+     the others must be installed with pip (see the README's FreeCAD section). -->
 <package format="1" xmlns="https://wiki.freecad.org/Package_Metadata">
   <name>FabKernel</name>
-  <description>Print-in-place joints (hinge, ball-and-socket, slider) as parametric features, joined to your parts with the printer's clearance; built by the fabkernel geometry kernel.</description>
+  <description>Print-in-place joints (hinge, ball-and-socket, slider) as parametric features, joined to your parts with the printer's clearance; castability analysis, castable deformation and two-piece molds; rib reinforcement of shells. Built by the fabkernel geometry kernel.</description>
   <version>0.1.0</version>
   <date>2026-12-14</date>
   <maintainer email="maintainers@users.noreply.fabkernel.example">fabkernel developers</maintainer>
-  <license>LGPL-2.1-or-later</license>
+  <license file="../LICENSE">LGPL-2.1-or-later</license>
+  <url type="repository" branch="main">https://github.com/fabkernel/fabkernel</url>
+  <url type="readme">https://github.com/fabkernel/fabkernel/raw/main/README.md</url>
+  <url type="bugtracker">https://github.com/fabkernel/fabkernel/issues</url>
   <icon>Resources/icons/FabKernel.svg</icon>
   <freecadmin>0.20.0</freecadmin>
   <pythonmin>3.11</pythonmin>
-  <depend type="python">build123d</depend>
-  <depend type="python">numpy</depend>
-  <depend type="python">scipy</depend>
-  <depend type="python">trimesh</depend>
-  <depend type="python">manifold3d</depend>
-  <depend type="python">networkx</depend>
-  <depend type="python">lxml</depend>
-  <depend type="python">numba</depend>
-  <depend type="python">pytetwild</depend>
-  <depend type="python">pyvista</depend>
-  <depend type="python">clarabel</depend>
-  <depend type="python">adobe-lagrange</depend>
+  <depend type="python" version_gte="0.12" version_lt="0.14">build123d</depend>
+  <depend type="python" version_gte="1.26">numpy</depend>
+  <depend type="python" version_gte="1.11">scipy</depend>
+  <depend type="python" version_gte="4.0">trimesh</depend>
+  <depend type="python" version_gte="3.0">manifold3d</depend>
+  <depend type="python" version_gte="3.0">networkx</depend>
+  <depend type="python" version_gte="5.0">lxml</depend>
+  <depend type="python" version_gte="0.61">numba</depend>
+  <depend type="python" optional="true" version_gte="0.4.2" version_lt="0.5">pytetwild</depend>
+  <depend type="python" optional="true" version_gte="0.48">pyvista</depend>
+  <depend type="python" optional="true" version_gte="0.11">clarabel</depend>
+  <depend type="python" optional="true" version_gte="6.49">adobe-lagrange</depend>
   <content>
     <workbench>
       <classname>FabKernelWorkbench</classname>
       <name>FabKernel</name>
       <subdirectory>./</subdirectory>
-      <description>Parametric print-in-place joints and their attachment to parts.</description>
+      <description>Print-in-place joints and their attachment to parts; castability, castable deformation and two-piece molds; rib reinforcement of shells.</description>
       <icon>Resources/icons/FabKernel.svg</icon>
       <tag>3D printing</tag>
       <tag>joints</tag>
       <tag>print-in-place</tag>
+      <tag>mold</tag>
+      <tag>casting</tag>
+      <tag>ribs</tag>
     </workbench>
   </content>
 </package>

@@ -25,8 +25,9 @@ import FreeCADGui
 from PySide import QtCore, QtGui
 
 from fabkernel_freecad import castability_analysis
-from fabkernel_freecad.commands_gui import report_error, wait_cursor
-from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.feedback_gui import report_error, wait_cursor
+from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel, single_selection
 from fabkernel_freecad.panel_widgets_gui import (
     AXES, OFFSET_RANGE, VECTOR_DECIMALS, compact_form, panel_form, push_button, quantity_box, results_box, vector_row,
@@ -489,4 +490,4 @@ class AnalyzeCastabilityCommand:
 
 def register_commands() -> None:
     """Register FabKernel_AnalyzeCastability with FreeCAD."""
-    FreeCADGui.addCommand(COMMAND_NAME, AnalyzeCastabilityCommand())
+    add_command(COMMAND_NAME, AnalyzeCastabilityCommand())

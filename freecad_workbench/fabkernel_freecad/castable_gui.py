@@ -52,9 +52,10 @@ from kernel.deform import DeformSettings
 
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_gui import TOLERANCE_RANGE
-from fabkernel_freecad.commands_gui import report_error
+from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.feedback_gui import report_error
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.mold_box_gui import initial_plane
 from fabkernel_freecad.panel_widgets_gui import (
     OFFSET_RANGE, LiveProgress, SceneNodes, chosen_plane, clear_results, compact_form, entry_list, mesh_node,
@@ -649,4 +650,4 @@ class MakeCastableCommand:
 
 def register_commands() -> None:
     """Register FabKernel_MakeCastable with FreeCAD."""
-    FreeCADGui.addCommand(COMMAND_NAME, MakeCastableCommand())
+    add_command(COMMAND_NAME, MakeCastableCommand())

@@ -12,41 +12,18 @@ No geometry here beyond reading the picked edge or vertex.
 
 from __future__ import annotations
 
-import contextlib
 import os
 
 import FreeCAD
 import FreeCADGui
 import Part
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
 from fabkernel_freecad import joined_parts, joint_features, print_export, split_bodies
-from fabkernel_freecad.joint_gui import JOINT_NOUNS, icon_path
-
-NO_DIALOGS_VARIABLE = "FABKERNEL_NO_DIALOGS"
-
-
-def dialogs_enabled() -> bool:
-    """False when ``$FABKERNEL_NO_DIALOGS`` is "1": errors then go to the report view only."""
-    return os.environ.get(NO_DIALOGS_VARIABLE) != "1"
-
-
-def report_error(title: str, error: Exception) -> None:
-    """Show ``error`` in the report view and, when dialogs are enabled, in a message box."""
-    FreeCAD.Console.PrintError(f"{title}: {error}\n")
-    if dialogs_enabled():
-        QtGui.QMessageBox.warning(FreeCADGui.getMainWindow(), title, str(error))
-
-
-@contextlib.contextmanager
-def wait_cursor():
-    """Show the wait cursor while the block runs."""
-    QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
-    try:
-        yield
-    finally:
-        QtGui.QApplication.restoreOverrideCursor()
-
+from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.feedback_gui import NO_DIALOGS_VARIABLE, dialogs_enabled, report_error, wait_cursor  # noqa: F401 (names kept here)
+from fabkernel_freecad.joint_gui import JOINT_NOUNS
+from fabkernel_freecad.resources import icon_path
 
 def has_solid(obj) -> bool:
     """True if ``obj`` has a shape holding at least one solid."""
@@ -243,4 +220,4 @@ SELECTION_COMMANDS = {
 def register_commands() -> None:
     """Register the attach, split and export commands with FreeCAD."""
     for command_name, command in SELECTION_COMMANDS.items():
-        FreeCADGui.addCommand(command_name, command)
+        add_command(command_name, command)

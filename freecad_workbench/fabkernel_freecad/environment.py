@@ -10,8 +10,10 @@ The environment is, in order:
   2. the path written by ``scripts/install_freecad.sh`` in
      ``kernel_environment.txt`` beside this package;
   3. ``.venv`` of the checkout this workbench lives in.
-With none of them (an Addon Manager install on FreeCAD 1.x, whose
-dependencies the Addon Manager installs), only the checkout is added.
+With none of them (an Addon Manager install, which clones the whole
+repository), only the checkout is added, and the packages are those of
+FreeCAD's own Python: the Addon Manager installs only the allow-listed ones,
+so commands whose packages are missing say so (:mod:`.capabilities`).
 """
 
 from __future__ import annotations
@@ -82,9 +84,13 @@ def preload_bundled_tbb(found: Path) -> None:
 
 
 def check_kernel() -> None:
-    """Import the kernel once, or raise ImportError saying how to install it."""
+    """Import the kernel package (none of its dependencies), or raise ImportError saying how to install it.
+
+    Packages the kernel's capabilities need are checked per command
+    (:mod:`fabkernel_freecad.capabilities`): one that is missing disables
+    only the commands that need it.
+    """
     try:
-        import build123d  # noqa: F401
-        import kernel.joints  # noqa: F401
+        import kernel.optional  # noqa: F401
     except ImportError as err:
         raise ImportError(f"fabkernel: the kernel is not importable in FreeCAD ({err}); {INSTALL_HINT}") from err

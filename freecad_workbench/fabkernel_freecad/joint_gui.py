@@ -14,7 +14,6 @@ No geometry here: shapes come from the App side.
 
 from __future__ import annotations
 
-import os
 import re
 
 import FreeCAD
@@ -22,10 +21,11 @@ import FreeCADGui
 from PySide import QtGui
 
 from fabkernel_freecad import joint_features
+from fabkernel_freecad.command_registry_gui import add_command
 from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel
 from fabkernel_freecad.panel_widgets_gui import compact_form, panel_form, quantity_box, selectable
+from fabkernel_freecad.resources import RESOURCES_DIR, icon_path, resource_path  # noqa: F401 (names kept here)
 
-RESOURCES_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Resources")
 JOINT_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
 JOINT_NOUNS = {"hinge": "hinge", "ball_socket": "ball and socket", "slider": "slider"}
 
@@ -37,16 +37,6 @@ QUANTITY_RANGES = {"mm": (0.0, 1.0e5), "deg": (-360.0, 360.0)}
 """Widget range (minimum, maximum) per unit, mm or degrees; the kernel checks the rest."""
 SINGLE_STEPS = {"mm": 1.0, "deg": 5.0, "Clearance": 0.05}
 """Spin-box step per unit, and for the clearance (printers need 0.2-0.4 mm), mm or degrees."""
-
-
-def resource_path(*parts: str) -> str:
-    """Absolute path of a file under the workbench's ``Resources`` folder."""
-    return os.path.join(RESOURCES_DIR, *parts)
-
-
-def icon_path(name: str) -> str:
-    """Path of ``Resources/icons/<name>.svg``."""
-    return resource_path("icons", f"{name}.svg")
 
 
 def words(property_name: str) -> str:
@@ -291,4 +281,4 @@ CREATE_COMMANDS = {
 def register_commands() -> None:
     """Register FabKernel_Hinge, FabKernel_BallSocket and FabKernel_Slider with FreeCAD."""
     for command_name, command in CREATE_COMMANDS.items():
-        FreeCADGui.addCommand(command_name, command)
+        add_command(command_name, command)

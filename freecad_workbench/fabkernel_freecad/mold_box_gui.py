@@ -32,9 +32,10 @@ from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
 
 from fabkernel_freecad import castability_analysis, mold_box_feature
 from fabkernel_freecad.castability_gui import ProgressBar
-from fabkernel_freecad.commands_gui import report_error, wait_cursor
+from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.feedback_gui import report_error, wait_cursor
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.panel_widgets_gui import (
     SceneNodes, chosen_plane, clear_results, compact_form, mesh_node, panel_form, plane_box, push_button,
     quantity_box, results_box, show_status, status_label, vector_row,
@@ -393,4 +394,4 @@ class TwoPieceMoldCommand:
 
 def register_commands() -> None:
     """Register FabKernel_TwoPieceMold with FreeCAD."""
-    FreeCADGui.addCommand(COMMAND_NAME, TwoPieceMoldCommand())
+    add_command(COMMAND_NAME, TwoPieceMoldCommand())

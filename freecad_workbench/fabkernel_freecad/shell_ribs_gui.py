@@ -50,9 +50,10 @@ from kernel.rib_placement import PLACEMENTS
 
 from fabkernel_freecad import shell_ribs_feature
 from fabkernel_freecad.castability_gui import FaceColoursViewProvider
-from fabkernel_freecad.commands_gui import report_error
+from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.feedback_gui import report_error
 from fabkernel_freecad.editing_gui import EditableViewProvider, single_selection
-from fabkernel_freecad.joint_gui import icon_path
+from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.panel_widgets_gui import (
     VECTOR_RANGE, LiveProgress, SceneNodes, clear_results, compact_form, entry_list, face_set, panel_form,
     progress_bar, push_button, quantity_box, remove_selected, results_box, show_status, status_label, vector_row,
@@ -715,4 +716,4 @@ class ReinforceShellCommand:
 
 def register_commands() -> None:
     """Register FabKernel_ReinforceShell with FreeCAD."""
-    FreeCADGui.addCommand(COMMAND_NAME, ReinforceShellCommand())
+    add_command(COMMAND_NAME, ReinforceShellCommand())
