@@ -25,17 +25,44 @@ import build123d as bd
 from OCP.gp import gp_Dir, gp_Pnt
 
 from kernel.booleans import cut_solids, fuse_solids
+from kernel.limits import check_length
 from kernel.tolerances import TOLERANCES
 from kernel.parameters import (
     UNIT_ANGLE,
     UNIT_LENGTH,
+    ParameterError,
     check_number,
-    check_positive,
     parameter,
     require,
 )
 
 Vector3 = tuple[float, float, float]
+
+MAXIMUM_KNUCKLES = 50
+"""Knuckles of one hinge, n = ceil(L / 2r). Every knuckle is a solid in the
+fuses and cuts of both bodies, whose cost grows faster than n: 4 knuckles build
+in 0.4 s, 50 in about 7 s (16 s with rotation limits), and ``--length 100000``
+(10,000 knuckles) never ended. A longer hinge is several hinges."""
+
+MOTION_SLACK = 1e-9
+"""deg or mm: :meth:`JointResult.pose_b` accepts values this far past the motion's
+ends (rounding of a range end computed elsewhere)."""
+
+
+def _validated(part, lengths: tuple[str, ...], optional_lengths: tuple[str, ...] = (), numbers: tuple[str, ...] = ()) -> None:
+    """Check a joint's fields and store them as floats (NumPy scalars become floats).
+
+    ``lengths`` must be finite, > 0 and at most :data:`kernel.limits.MAXIMUM_PART_SIZE_MM`;
+    ``optional_lengths`` too unless None; ``numbers`` finite (None allowed).
+    """
+    for name in lengths + optional_lengths:
+        value = getattr(part, name)
+        if value is not None or name in lengths:
+            object.__setattr__(part, name, check_length(name, value))
+    for name in numbers:
+        value = getattr(part, name)
+        if value is not None:
+            object.__setattr__(part, name, check_number(name, value))
 
 
 class MotionKind(str, Enum):
@@ -86,7 +113,8 @@ class Motion:
         return UNIT_LENGTH if self.kind is MotionKind.PRISMATIC else UNIT_ANGLE
 
     def location(self, value: float) -> bd.Location:
-        """Rigid motion of part B for the motion parameter ``value``."""
+        """Rigid motion of part B for the motion parameter ``value`` (any finite number)."""
+        value = check_number("value", value)
         if self.kind is MotionKind.PRISMATIC:
             return bd.Location(tuple(value * component for component in self.axis))
         return bd.Location((0.0, 0.0, 0.0), self.axis, value)
@@ -119,8 +147,20 @@ class JointResult:
     keep_out_b: tuple[bd.Solid, ...]
 
     def pose_b(self, value: float) -> bd.Solid:
-        """Part B moved by ``value`` along the motion (degrees or mm)."""
-        return self.part_b.moved(self.motion.location(value))
+        """Part B moved by ``value`` along the motion (degrees or mm).
+
+        Raises
+        ------
+        ParameterError
+            ``value`` is not a finite number within ``motion.lower .. motion.upper``
+            (beyond them the bodies collide; ``motion.location`` moves anywhere).
+        """
+        number = check_number("value", value)
+        lower, upper = self.motion.lower, self.motion.upper
+        if not lower - MOTION_SLACK <= number <= upper + MOTION_SLACK:
+            raise ParameterError("value", value, f"must be within the {self.name} motion range [{lower:.6g}, {upper:.6g}] "
+                                 f"{self.motion.unit}: beyond it the bodies collide")
+        return self.part_b.moved(self.motion.location(number))
 
     def bodies(self) -> dict[str, bd.Solid]:
         """The two bodies by name, ``{"A": part_a, "B": part_b}``."""
@@ -213,13 +253,8 @@ class Hinge:
     leaf_thickness: float = parameter(3.0, UNIT_LENGTH, "t", "thickness of the leaf plates")
 
     def __post_init__(self) -> None:
-        for name in ("radius", "length", "clearance", "leaf_width", "leaf_thickness"):
-            check_positive(name, getattr(self, name))
-        for name in ("min_angle", "max_angle"):
-            if getattr(self, name) is not None:
-                check_number(name, getattr(self, name))
-        if self.notch_length is not None:
-            check_positive("notch_length", self.notch_length)
+        _validated(self, ("radius", "length", "clearance", "leaf_width", "leaf_thickness"), ("notch_length",),
+                   ("min_angle", "max_angle"))
         self._check_barrel()
         self._check_leaves()
         if self.is_limited:
@@ -246,6 +281,14 @@ class Hinge:
             self.length,
             f"too short for one knuckle per body: L must exceed 2 r = {2 * self.radius:.4g} mm "
             "so that n = ceil(L / 2r) >= 2",
+        )
+        require(
+            self.knuckle_count <= MAXIMUM_KNUCKLES,
+            "length",
+            self.length,
+            f"gives n = ceil(L / 2r) = {self.knuckle_count:,} knuckles, more than the {MAXIMUM_KNUCKLES} one hinge "
+            f"builds (kernel.joints.MAXIMUM_KNUCKLES); use a length <= {2 * self.radius * MAXIMUM_KNUCKLES:.4g} mm "
+            "for this radius, a larger radius, or several hinges",
         )
 
     def _check_leaves(self) -> None:
@@ -458,12 +501,9 @@ class BallSocket:
     base_height: float = parameter(3.0, UNIT_LENGTH, "", "height of the base block below the socket")
 
     def __post_init__(self) -> None:
-        for name in ("radius", "pin_length", "clearance", "base_height"):
-            check_positive(name, getattr(self, name))
-        if self.socket_thickness is not None:
-            check_positive("socket_thickness", self.socket_thickness)
-        check_number("min_angle", self.min_angle)
-        check_number("max_angle", self.max_angle)
+        _validated(self, ("radius", "pin_length", "clearance", "base_height"), ("socket_thickness",))
+        object.__setattr__(self, "min_angle", check_number("min_angle", self.min_angle))
+        object.__setattr__(self, "max_angle", check_number("max_angle", self.max_angle))
         self._check_sizes()
         self._check_angles()
 
@@ -489,19 +529,19 @@ class BallSocket:
         )
 
     def _check_angles(self) -> None:
+        """The tilt range: ordered, in the upper hemisphere, narrow enough to hold the
+        ball, and around the printed pose (tilt 0) by the clearance's margin."""
         lower, upper = float(self.min_angle), float(self.max_angle)
         require(upper > lower, "max_angle", upper, f"must be > min_angle = {lower:.4g} deg")
-        rest = self.rest_clearance
-        smaller = "max_angle" if upper < -lower else "min_angle"
+        steepest = 90.0 - self.pin_rim_angle
+        farther = "max_angle" if abs(upper) >= abs(lower) else "min_angle"
         require(
-            rest >= self.clearance - TOLERANCES.distance,
-            smaller,
-            getattr(self, smaller),
-            f"the printed pose (tilt 0) is only {rest:.4g} mm from the opening's rim; "
-            f"keep 0 inside the range so that it is >= c = {self.clearance:.4g} mm",
+            max(abs(lower), abs(upper)) < steepest,
+            farther,
+            getattr(self, farther),
+            f"each tilt must stay within +-{steepest:.4g} deg (90 deg less the pin's {self.pin_rim_angle:.3g} deg at "
+            "the rim) so the opening stays in the socket's upper hemisphere",
         )
-        reach = max(abs(lower), abs(upper)) + self.pin_rim_angle
-        require(reach < 90.0, "max_angle", upper, f"the opening must stay in the upper hemisphere: tilt + {self.pin_rim_angle:.3g} deg < 90")
         widest = self.widest_captive_half_angle
         require(
             self.opening_half_angle < widest,
@@ -510,6 +550,25 @@ class BallSocket:
             f"range too wide: an opening of half-angle {self.opening_half_angle:.4g} deg releases the ball; "
             f"theta_1 - theta_0 must be < {2 * (widest - self.pin_rim_angle):.4g} deg",
         )
+        margin = self.rest_margin_angle
+        nearer = "max_angle" if upper < -lower else "min_angle"
+        require(
+            self.rest_clearance >= self.clearance - TOLERANCES.distance,
+            nearer,
+            getattr(self, nearer),
+            f"the printed pose (tilt 0) would be only {self.rest_clearance:.4g} mm from the opening's rim, less than "
+            f"c = {self.clearance:.4g} mm: min_angle must be <= -{margin:.4g} deg and max_angle >= {margin:.4g} deg",
+        )
+
+    @property
+    def rest_margin_angle(self) -> float:
+        """Smallest tilt (deg) between the printed pose and either end of the range.
+
+        The pin stays c from the rim at rest when r_S sin(delta + rim) - r_P >= c,
+        that is delta >= asin((c + r_P) / r_S) - rim.
+        """
+        share = min(1.0, (self.clearance + self.pin_radius) / self.socket_inner_radius)
+        return math.degrees(math.asin(share)) - self.pin_rim_angle
 
     @property
     def wall_thickness(self) -> float:
@@ -610,11 +669,8 @@ class Slider:
     plate_thickness: float = parameter(2.0, UNIT_LENGTH, "", "thickness of the plate that attaches the slider")
 
     def __post_init__(self) -> None:
-        for name in ("width", "height", "length", "slider_length", "clearance", "plate_thickness"):
-            check_positive(name, getattr(self, name))
-        if self.rail_thickness is not None:
-            check_positive("rail_thickness", self.rail_thickness)
-        check_number("initial_translation", self.initial_translation)
+        _validated(self, ("width", "height", "length", "slider_length", "clearance", "plate_thickness"), ("rail_thickness",),
+                   ("initial_translation",))
         self._check_section()
         self._check_travel()
 

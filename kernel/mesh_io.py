@@ -6,7 +6,11 @@ vertices merged by position (OBJ texture seams split them: Spot loads with
 ``000_4a6205648933b786`` Table C.2). A cast must be a closed, manifold,
 consistently and outward oriented surface without degenerate faces; each
 failure is a :class:`MeshError` that names the defect and counts it.
-Repair (orientation fix, small-hole fill) happens only when asked for.
+Repair (orientation fix, small-hole fill, overlapping closed parts joined)
+happens only when asked for, says what it changed, and never keeps a change
+that opens the mesh. A surface that passes through itself (two overlapping
+cubes as one mesh) bounds no solid: it is refused when the caller asks
+(``refuse_self_intersections``, what the CLI does before a mold or analysis).
 """
 
 from __future__ import annotations
@@ -115,15 +119,112 @@ def merged(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
 
 
 def repaired(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """A copy with degenerate faces dropped, small holes (one missing triangle or
-    quad, trimesh's ``fill_holes``) filled and faces turned consistently outward."""
-    fixed = mesh.copy()
-    fixed.update_faces(fixed.nondegenerate_faces())
-    fixed.remove_unreferenced_vertices()
-    trimesh.repair.fill_holes(fixed)
+    """A repaired copy of a mesh; ``metadata["repairs"]`` lists what changed, in words.
+
+    Degenerate faces are dropped, small holes (one missing triangle or quad,
+    trimesh's ``fill_holes``) filled and faces turned consistently outward.
+    A step that would leave more boundary or non-manifold edges than the mesh
+    had (dropping a sliver of a closed mesh opens it unless the hole fills) is
+    not kept, and the list says so.
+    """
+    before = check_mesh(mesh.vertices, mesh.faces)
+    fixed, changes = mesh.copy(), []
+    degenerate = int(np.count_nonzero(~fixed.nondegenerate_faces()))
+    if degenerate:
+        candidate = fixed.copy()
+        candidate.update_faces(candidate.nondegenerate_faces())
+        candidate.remove_unreferenced_vertices()
+        trimesh.repair.fill_holes(candidate)
+        after = check_mesh(candidate.vertices, candidate.faces)
+        if after.boundary_edges <= before.boundary_edges and after.nonmanifold_edges <= before.nonmanifold_edges:
+            fixed = candidate
+            changes.append(f"dropped {degenerate} degenerate faces")
+        else:
+            changes.append(f"kept {degenerate} degenerate faces: dropping them would open the mesh "
+                           f"({after.boundary_edges} boundary edges)")
+    holes = check_mesh(fixed.vertices, fixed.faces).boundary_edges
+    if holes:
+        candidate = fixed.copy()
+        trimesh.repair.fill_holes(candidate)
+        left = check_mesh(candidate.vertices, candidate.faces)
+        if left.boundary_edges < holes and left.nonmanifold_edges <= before.nonmanifold_edges:
+            fixed = candidate
+            changes.append(f"filled small holes: boundary edges {holes} -> {left.boundary_edges}")
+    oriented = check_mesh(fixed.vertices, fixed.faces)
     trimesh.repair.fix_winding(fixed)
     trimesh.repair.fix_inversion(fixed)
+    after = check_mesh(fixed.vertices, fixed.faces)
+    if after.misoriented_edges < oriented.misoriented_edges:
+        changes.append(f"made the winding consistent: misoriented edges {oriented.misoriented_edges} -> {after.misoriented_edges}")
+    elif oriented.volume <= 0 < after.volume:
+        changes.append(f"turned the faces outward: volume {oriented.volume:.6g} -> {after.volume:.6g} mm^3")
+    fixed.metadata["repairs"] = changes
     return fixed
+
+
+def joined_parts(mesh: trimesh.Trimesh, name: str = "mesh") -> trimesh.Trimesh:
+    """The union of a mesh's connected parts, each of them closed and outward
+    (two overlapping cubes become one solid), with ``metadata["repairs"]`` saying so.
+
+    Raises
+    ------
+    MeshError
+        The mesh is one part (a surface that crosses itself can't be joined),
+        a part is not a closed outward solid, or the union fails.
+    """
+    from kernel.manifold_mesh import to_arrays, to_manifold, union
+
+    parts = mesh.split(only_watertight=False)
+    if len(parts) < 2:
+        raise MeshError(f"{name}: one connected surface passes through itself; repair joins only overlapping "
+                        "closed parts, so fix the fold in a mesh editor (MeshLab: Select Self Intersecting Faces)")
+    for index, part in enumerate(parts):
+        problems = check_mesh(part.vertices, part.faces).problems()
+        if problems:
+            raise MeshError(f"{name}: part {index} of {len(parts)} is {'; '.join(problems)}: only closed outward "
+                            "parts can be joined")
+    try:
+        solid = union([to_manifold(part.vertices, part.faces, f"{name} part {index}") for index, part in enumerate(parts)])
+    except ValueError as err:  # GeometryError is a RuntimeError; to_manifold raises ValueError on bad input
+        raise MeshError(f"{name}: the parts can't be joined ({err})") from err
+    vertices, faces = to_arrays(solid)
+    joined = trimesh.Trimesh(vertices, faces, process=False)
+    before = float(sum(part.volume for part in parts))
+    joined.metadata["repairs"] = list(mesh.metadata.get("repairs", [])) + [
+        f"joined {len(parts)} overlapping closed parts into one solid (manifold3d union): volume {before:.6g} -> "
+        f"{joined.volume:.6g} mm^3, {len(mesh.faces)} -> {len(faces)} faces"]
+    return joined
+
+
+def check_self_intersections(mesh: trimesh.Trimesh, name: str = "mesh", repair: bool = False,
+                             repair_option: str = "repair=True") -> trimesh.Trimesh:
+    """``mesh`` if no two faces cross, else (with ``repair``) its parts joined, else :class:`MeshError`.
+
+    The message counts the crossing face pairs and contains "self-intersect";
+    ``repair_option`` is how the caller spells the repair (``"--repair"`` on
+    the command line). Costs about 0.1 s on a 23,000-face mesh.
+    """
+    from kernel.self_intersection import self_intersections
+
+    crossings = self_intersections(mesh.vertices, mesh.faces)
+    if not len(crossings):
+        return mesh
+    first = crossings[0].tolist()
+    described = (f"{name}: the surface self-intersects: {len(crossings)} pairs of faces cross (the first: faces "
+                 f"{first[0]} and {first[1]}), so it bounds no solid and volumes and molds of it are wrong")
+    if not repair:
+        parts = len(mesh.split(only_watertight=False))
+        hint = (f"; {repair_option} joins its {parts} overlapping parts into one solid" if parts > 1 else
+                "; fix the fold in a mesh editor (MeshLab: Select Self Intersecting Faces) or join its parts by a union")
+        raise MeshError(described + hint)
+    try:
+        joined = joined_parts(mesh, name)
+    except MeshError as err:
+        raise MeshError(f"{described}; {repair_option} can't fix it: {err}") from err
+    left = self_intersections(joined.vertices, joined.faces)
+    if len(left):
+        raise MeshError(f"{described}; joining its parts left {len(left)} crossing pairs")
+    return joined
 
 
 def read_surface(path: str | Path) -> trimesh.Trimesh:
@@ -144,7 +245,8 @@ def read_surface(path: str | Path) -> trimesh.Trimesh:
     return merged(vertices, np.asarray(loaded.faces, dtype=np.int64))
 
 
-def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
+def read_mesh(path: str | Path, repair: bool = False, *, refuse_self_intersections: bool = False,
+              repair_option: str = "repair=True") -> trimesh.Trimesh:
     """Read a cast from ``path``: merged by position, validated (repaired if asked).
 
     Parameters
@@ -153,7 +255,13 @@ def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
         OBJ, STL, PLY, OFF or 3MF file, in mm.
     repair : bool, default False
         Drop degenerate faces, fill small holes and fix the orientation
-        before validating. Without it a defective mesh is refused.
+        before validating (and, with ``refuse_self_intersections``, join
+        overlapping closed parts). Without it a defective mesh is refused.
+        ``metadata["repairs"]`` lists what changed.
+    refuse_self_intersections : bool, default False
+        Also refuse a surface whose faces cross (:func:`check_self_intersections`).
+    repair_option : str, default ``"repair=True"``
+        How the caller spells the repair, for the hints (the CLI: ``"--repair"``).
 
     Returns
     -------
@@ -164,7 +272,8 @@ def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
     ------
     MeshError
         Missing, empty, unreadable or unknown file; non-finite coordinates;
-        or a defect, named and counted (e.g. "not closed: 12 boundary edges").
+        a defect, named and counted (e.g. "not closed: 12 boundary edges");
+        or crossing faces ("self-intersects").
     """
     path = Path(path)
     mesh = read_surface(path)
@@ -172,6 +281,12 @@ def read_mesh(path: str | Path, repair: bool = False) -> trimesh.Trimesh:
         mesh = repaired(mesh)
     problems = check_mesh(mesh.vertices, mesh.faces).problems()
     if problems:
-        hint = "" if repair else " (repair=True / --repair fixes orientation and small holes)"
+        if repair:
+            done = "; ".join(mesh.metadata.get("repairs", [])) or "nothing it can fix"
+            hint = f" ({repair_option} changed: {done})"
+        else:
+            hint = f" ({repair_option} fixes orientation and small holes)"
         raise MeshError(f"{path.name}: " + "; ".join(problems) + hint)
+    if refuse_self_intersections:
+        mesh = check_self_intersections(mesh, path.name, repair, repair_option)
     return mesh

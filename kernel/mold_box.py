@@ -30,6 +30,7 @@ release because both d1 and -d2 lie within their taper of the normal.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from functools import cached_property
 from dataclasses import dataclass, field, fields, replace
@@ -42,7 +43,17 @@ from kernel.booleans import GeometryError
 from kernel.castability import CastState, castability_energy, face_geometry, violating_area, violating_faces
 from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
 from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_cutters, channel_frustum, drafted_channel
-from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, check_positive, parameter, require
+from kernel.limits import (
+    MAXIMUM_CAVITIES,
+    MAXIMUM_FEATURE_COUNT,
+    MAXIMUM_POLYGON_SIDES,
+    MAXIMUM_WALL_MM,
+    check_count,
+    check_length,
+    check_mold_faces,
+    check_part_size,
+)
+from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, parameter, require
 from kernel.parting_line import MoldFrame, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 from kernel.tolerances import TOLERANCES
 
@@ -112,16 +123,29 @@ class MoldBox:
     key_sides: int = parameter(24, "", "", "polygon sides of keys")
 
     def __post_init__(self) -> None:
-        for item in fields(self):
+        for item in fields(self):  # store plain ints and floats (NumPy scalars count as numbers)
             value = getattr(self, item.name)
             if item.metadata["unit"] == "":
-                require(isinstance(value, int) and not isinstance(value, bool), item.name, value, "must be a whole number")
+                require(isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)), item.name, value, "must be a whole number")
                 require(value >= 0, item.name, value, "must be >= 0")
-            elif item.name != "shrinkage":
-                check_positive(item.name, value)
+                value = int(value)
+            elif item.name == "shrinkage":
+                value = check_number(item.name, value)
+            else:
+                value = check_length(item.name, value) if item.name != "wall" else check_length(
+                    "wall", value, MAXIMUM_WALL_MM, "MAXIMUM_WALL_MM", "the thickest mold wall")
+            object.__setattr__(self, item.name, value)
         require(self.columns >= 1 and self.rows >= 1, "cavities", (self.columns, self.rows), "needs at least 1 x 1")
-        require(self.channel_sides >= 8 and self.key_sides >= 6, "sides", (self.channel_sides, self.key_sides), "channels need >= 8, keys >= 6")
-        require(-50.0 < check_number("shrinkage", self.shrinkage) < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
+        require(self.columns * self.rows <= MAXIMUM_CAVITIES, "cavities", f"{self.columns}x{self.rows}",
+                f"columns x rows = {self.columns * self.rows:,} cavities, more than the {MAXIMUM_CAVITIES} of one mold "
+                "(kernel.limits.MAXIMUM_CAVITIES); mold fewer at a time (e.g. 8x8)")
+        for name in ("keys", "vents", "slits"):
+            check_count(name, getattr(self, name), MAXIMUM_FEATURE_COUNT,
+                        advice="kernel.limits.MAXIMUM_FEATURE_COUNT: a few of each open and register a mold")
+        for name, fewest in (("channel_sides", 8), ("key_sides", 6)):
+            check_count(name, getattr(self, name), MAXIMUM_POLYGON_SIDES, fewest,
+                        advice=f"kernel.limits.MAXIMUM_POLYGON_SIDES: {MAXIMUM_POLYGON_SIDES} sides are within 0.001 mm of a 10 mm circle")
+        require(-50.0 < self.shrinkage < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
         require(self.spout_outer_radius >= self.spout_radius, "spout_outer_radius", self.spout_outer_radius, f"must be >= spout_radius = {self.spout_radius}")
         if self.slits:
             require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
@@ -486,8 +510,11 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     The same geometry for any state, castable or not: for benchmarks on
     meshes that are not castable as they are (Spot) and for callers that
     checked the state themselves. A mold built from a state that is not
-    castable does not open.
+    castable does not open. The part's size and the cavities' face count are
+    checked against :mod:`kernel.limits` first (``ParameterError``).
     """
+    check_part_size(state.vertices)
+    check_mold_faces(len(state.faces), box.columns * box.rows)
     steps = 6
     report = progress or (lambda done, total, message: None)
     report(0, steps, "layout")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -36,7 +37,15 @@ class ParameterError(ValueError):
         self.name = name
         self.value = value
         self.rule = rule
-        super().__init__(f"{name} = {value!r}: {rule}")
+        super().__init__(f"{name} = {_shown(value)}: {rule}")
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, shortened for huge integers (``10**400`` has 401 digits)."""
+    text = repr(value)
+    if isinstance(value, numbers.Integral) and len(text) > 24:
+        return f"{text[:6]}...({len(str(abs(int(value))))} digits)"
+    return text
 
 
 class ParameterTypeError(ParameterError, TypeError):
@@ -72,18 +81,24 @@ def parameter(
 def check_number(name: str, value: Any) -> float:
     """Return ``value`` as a float, or raise if it is not a finite number.
 
+    Any real number counts (``int``, ``float``, NumPy scalars: ``numbers.Real``).
+
     Raises
     ------
     ParameterTypeError
-        ``value`` is not an int or float (``bool`` and strings included).
+        ``value`` is not a real number (``bool``, ``numpy.bool_`` and strings included).
     ParameterError
-        ``value`` is NaN or infinite.
+        ``value`` is NaN, infinite, or an integer too large for a float (``10**400``).
     """
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ParameterTypeError(name, value, f"must be a number, not {type(value).__name__}")
-    if not math.isfinite(value):
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
         raise ParameterError(name, value, "must be a finite number")
-    return float(value)
+    return number
 
 
 def check_positive(name: str, value: Any) -> float:

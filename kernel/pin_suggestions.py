@@ -18,7 +18,21 @@ import manifold3d
 import numpy as np
 import trimesh
 
+from kernel.limits import check_count
 from kernel.manifold_mesh import to_manifold
+
+MAXIMUM_SUGGESTED_PINS = 32
+"""Most suggested pins. Seed 000 pins a handful of medial points (body, head,
+limbs); every pin is a constraint of each ARAP run, and the suggestions come
+from 600 probes whose balls must not overlap, so past a few dozen they are
+the same ball again, not more of the shape."""
+
+
+def check_suggestion_count(count, name: str = "count") -> int:
+    """``count`` as an int, or :class:`~kernel.parameters.ParameterError` naming
+    ``name`` unless it is a whole number in 0..:data:`MAXIMUM_SUGGESTED_PINS`."""
+    return check_count(name, count, MAXIMUM_SUGGESTED_PINS,
+                       advice="kernel.pin_suggestions.MAXIMUM_SUGGESTED_PINS: a handful of medial points hold a shape; add --pin for more")
 
 
 def ray_midpoint(solid: manifold3d.Manifold, origin, direction, reach: float) -> np.ndarray | None:
@@ -57,12 +71,14 @@ def suggested_pins(vertices: np.ndarray, faces: np.ndarray, count: int = 5, samp
     vertices : (n, 3) float, mm
     faces : (m, 3) int, outward
     count : int
-        Most suggestions.
+        Most suggestions, 0..:data:`MAXIMUM_SUGGESTED_PINS`.
     samples : int
         Surface samples whose inward rays probe the medial axis.
     seed : int
         Seed of the sampling.
     """
+    count = check_suggestion_count(count)
+    samples = check_count("samples", samples, 100_000, 1)
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     solid = to_manifold(vertices, faces, "cast")
     points, face_index = trimesh.sample.sample_surface(mesh, samples, seed=seed)

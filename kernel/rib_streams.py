@@ -95,12 +95,38 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from kernel.parameters import ParameterError, check_number
 from kernel.shell_cells import CellSettings
 
 PRINTABLE_WALL = 0.4
 """mm: the ``min_feature`` of the tools that write files (``fabkernel ribs``, the FreeCAD
 feature, the demo): one line of a 0.4 mm nozzle. The kernel's functions default to 0, the
 design as optimized, whose 5 um traces no printer makes."""
+
+MIN_FEATURE_CELL_SHARE = 0.25
+"""``min_feature`` is at most this share of the cell size H: the ribs around a cell
+are about H apart, and walls wider than H / 4 on both sides of two of them
+would close the cell (``--min-feature 100`` on 8 mm cells fused into a solid
+whose volume no longer matched its ribs)."""
+
+
+def check_min_feature(min_feature, max_thickness: float | None = None, cell_size: float | None = None) -> float:
+    """``min_feature`` (mm) as a float, or :class:`~kernel.parameters.ParameterError`
+    unless it is finite, >= 0, at most ``max_thickness`` (h_max: raising a rib past
+    the tallest rib the design allows) and at most :data:`MIN_FEATURE_CELL_SHARE`
+    of ``cell_size`` (H); either bound is skipped when None."""
+    value = check_number("min_feature", min_feature)
+    if value < 0:
+        raise ParameterError("min_feature", min_feature, "must be >= 0 mm (0 writes the design as optimized)")
+    if max_thickness is not None and value > max_thickness:
+        raise ParameterError("min_feature", min_feature, f"must be <= max_thickness = {max_thickness:g} mm: no wall may "
+                             "be taller than the tallest rib; lower min_feature or raise max_thickness")
+    if cell_size is not None and value > MIN_FEATURE_CELL_SHARE * cell_size:
+        raise ParameterError("min_feature", min_feature, f"must be <= {MIN_FEATURE_CELL_SHARE:g} cell_size = "
+                             f"{MIN_FEATURE_CELL_SHARE * cell_size:.4g} mm, or the walls of neighbouring ribs close "
+                             "the cells; lower min_feature or raise cell_size")
+    return value
+
 
 TRACE_SLACK = 0.1
 """A block is a trace when its width is at most ``min_width a (1 + TRACE_SLACK)``.
@@ -232,11 +258,11 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
     Raises
     ------
     ValueError
-        On a negative or non-finite ``min_feature`` or ``floor_share``, or a
+        On a negative or non-finite ``min_feature`` (or one above
+        :data:`MIN_FEATURE_CELL_SHARE` of the spacing) or ``floor_share``, or a
         design that was not made on this network (other triangles).
     """
-    if not (math.isfinite(min_feature) and min_feature >= 0):
-        raise ValueError(f"min_feature: {min_feature!r} mm, must be a finite length >= 0")
+    min_feature = check_min_feature(min_feature, cell_size=network.spacing or None)
     if not (math.isfinite(floor_share) and 0 <= floor_share < 1):
         raise ValueError(f"floor_share: {floor_share!r}, must be a share of the triangle height in [0, 1)")
     beams = design.beams

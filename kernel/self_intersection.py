@@ -4,9 +4,12 @@ A deformation can fold a surface through itself (a vertex pushed across a
 neighbouring sheet); the result is then no solid, and booleans on it (the
 mold's cavity) are meaningless. :func:`self_intersections` finds the pairs
 of faces that cross: two triangles with at most one shared corner cross
-when an edge of one passes through the inside of the other (the segment two
-crossing triangles share has its ends on such edges). Faces sharing an edge
-are not tested; coplanar overlaps are not reported.
+when the inside of an edge of one meets the other, its rim included (the
+segment two crossing triangles share has its ends on such edges; on two
+overlapping axis-aligned cubes those ends lie on the other face's diagonal,
+so a test of the open triangle alone misses them). An edge's own end
+touching a face is not crossing; faces sharing an edge are not tested;
+coplanar overlaps are not reported.
 
 Candidate pairs are the faces whose bounding boxes overlap, found by a
 sweep along x (sort and prune); the sweep and the edge-triangle tests are
@@ -19,39 +22,53 @@ import numpy as np
 from numba import njit
 
 RELATIVE_MARGIN = 1e-9
-"""Barycentric and segment margin: touching at a corner or an edge is not crossing."""
+"""Barycentric and segment margin: an edge meets a triangle whose closed rim it
+reaches within this (barycentric) share; an edge's ends within this share of
+its length are its own corners touching, not crossing."""
 
 
 @njit(cache=True)
-def _segment_crosses(p, q, a, b, c) -> bool:
-    """Whether the segment pq (3,) passes through the inside of triangle abc (Moller-Trumbore)."""
-    first, second = b - a, c - a
-    along = q - p
-    h = np.cross(along, second)
-    determinant = first @ h
-    scale = np.sqrt((first @ first) * (along @ along) * (second @ second))
+def _segment_crosses(corners, first, k, second) -> bool:
+    """Whether edge k -> k + 1 of face ``first`` passes through the inside of face
+    ``second`` (Moller-Trumbore on scalars: no temporary arrays in the sweep's loop)."""
+    p, q = corners[first, k], corners[first, (k + 1) % 3]
+    a, b, c = corners[second, 0], corners[second, 1], corners[second, 2]
+    e1x, e1y, e1z = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    e2x, e2y, e2z = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+    dx, dy, dz = q[0] - p[0], q[1] - p[1], q[2] - p[2]
+    hx, hy, hz = dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x
+    determinant = e1x * hx + e1y * hy + e1z * hz
+    scale = np.sqrt((e1x * e1x + e1y * e1y + e1z * e1z) * (dx * dx + dy * dy + dz * dz) * (e2x * e2x + e2y * e2y + e2z * e2z))
     if abs(determinant) <= 1e-12 * scale:
         return False  # parallel, or a degenerate triangle
     inverse = 1.0 / determinant
-    offset = p - a
-    u = inverse * (offset @ h)
-    if u <= RELATIVE_MARGIN or u >= 1.0 - RELATIVE_MARGIN:
+    ox, oy, oz = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+    u = inverse * (ox * hx + oy * hy + oz * hz)
+    if u < -RELATIVE_MARGIN or u > 1.0 + RELATIVE_MARGIN:
         return False
-    k = np.cross(offset, first)
-    v = inverse * (along @ k)
-    if v <= RELATIVE_MARGIN or u + v >= 1.0 - RELATIVE_MARGIN:
+    kx, ky, kz = oy * e1z - oz * e1y, oz * e1x - ox * e1z, ox * e1y - oy * e1x
+    v = inverse * (dx * kx + dy * ky + dz * kz)
+    if v < -RELATIVE_MARGIN or u + v > 1.0 + RELATIVE_MARGIN:
         return False
-    t = inverse * (second @ k)
+    t = inverse * (e2x * kx + e2y * ky + e2z * kz)
     return RELATIVE_MARGIN < t < 1.0 - RELATIVE_MARGIN
 
 
 @njit(cache=True)
-def _crossing(corners_1, corners_2) -> bool:
-    for k in range(3):
-        if _segment_crosses(corners_1[k], corners_1[(k + 1) % 3], corners_2[0], corners_2[1], corners_2[2]):
-            return True
-        if _segment_crosses(corners_2[k], corners_2[(k + 1) % 3], corners_1[0], corners_1[1], corners_1[2]):
-            return True
+def _is_corner(faces, face, vertex) -> bool:
+    return faces[face, 0] == vertex or faces[face, 1] == vertex or faces[face, 2] == vertex
+
+
+@njit(cache=True)
+def _crossing(corners, faces, first, second) -> bool:
+    """Whether an edge of either face meets the other; an edge from a shared corner
+    meets the other face only there (or lies in its plane), so it is skipped."""
+    for one, other in ((first, second), (second, first)):
+        for k in range(3):
+            if _is_corner(faces, other, faces[one, k]) or _is_corner(faces, other, faces[one, (k + 1) % 3]):
+                continue
+            if _segment_crosses(corners, one, k, other):
+                return True
     return False
 
 
@@ -90,7 +107,7 @@ def _crossing_pairs(vertices, faces) -> np.ndarray:
                 continue
             if low[second, 2] > high[first, 2] or low[first, 2] > high[second, 2]:
                 continue
-            if _shared_corners(faces[first], faces[second]) < 2 and _crossing(corners[first], corners[second]):
+            if _shared_corners(faces[first], faces[second]) < 2 and _crossing(corners, faces, first, second):
                 found.append((min(first, second), max(first, second)))
     pairs = np.empty((len(found), 2), dtype=np.int64)
     for index in range(len(found)):

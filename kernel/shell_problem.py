@@ -16,14 +16,24 @@ Units: mm, N, MPa (N/mm^2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import networkx
 import numpy as np
 import trimesh
 
+from kernel.limits import check_part_size
+from kernel.parameters import ParameterError, check_positive
+
 STANDARD_GRAVITY = 9.80665
 """m/s^2, which is N/kg."""
+
+MAXIMUM_RIB_CELLS = 20_000
+"""Cells of the network, estimated as the shell's area over H^2. The samples of
+:mod:`kernel.shell_samples` have about a hundred; the streamline tracer
+reserves samples and the cell optimization variables in proportion to the
+count, and ``--cell-size 1e-3`` on a plate asked for 4 TiB."""
 
 
 @dataclass(frozen=True)
@@ -102,16 +112,26 @@ class ShellProblem:
         object.__setattr__(self, "vertices", vertices)
         object.__setattr__(self, "faces", faces.astype(np.int64))
         _check_edge_manifold(self.faces)
+        _check_open(self.faces)
+        check_part_size(self.vertices, "shell size", None, "scale the mesh to mm first")
         self._check_thicknesses()
         self._check_supports_and_loads()
+        self._check_cell_size()
+
+    def _check_cell_size(self):
         size = shell_size(self.vertices)
-        if not np.isfinite(self.cell_size) or self.cell_size <= 0:
-            raise ValueError(f"cell_size must be a positive length in mm, got {self.cell_size!r}")
-        if self.cell_size >= size:
-            raise ValueError(
-                f"cell_size {self.cell_size:g} mm is not smaller than the shell ({size:.4g} mm, its largest "
-                "extent): no cell would fit; choose a cell size of a few per cent of the shell"
-            )
+        cell_size = check_positive("cell_size", self.cell_size)
+        object.__setattr__(self, "cell_size", cell_size)
+        if cell_size >= size:
+            raise ParameterError("cell_size", self.cell_size, f"is not smaller than the shell ({size:.4g} mm, its largest "
+                                 "extent): no cell would fit; choose a cell size of a few per cent of the shell")
+        area = float(trimesh.Trimesh(self.vertices, self.faces, process=False).area)
+        cells = area / cell_size**2
+        if cells > MAXIMUM_RIB_CELLS:
+            smallest = math.sqrt(area / MAXIMUM_RIB_CELLS)
+            raise ParameterError("cell_size", self.cell_size, f"gives about {cells:.3g} cells on {area:.4g} mm^2 of shell, "
+                                 f"more than {MAXIMUM_RIB_CELLS:,} (kernel.shell_problem.MAXIMUM_RIB_CELLS); use a cell "
+                                 f"size of at least {smallest:.3g} mm")
 
     def _check_thicknesses(self):
         if not np.isfinite(self.shell_thickness) or self.shell_thickness < 0:
@@ -147,6 +167,19 @@ class ShellProblem:
 def shell_size(vertices: np.ndarray) -> float:
     """The largest extent of the axis-aligned bounding box, mm."""
     return float(np.ptp(np.asarray(vertices, dtype=float), axis=0).max())
+
+
+def _check_open(faces: np.ndarray) -> None:
+    """Raise ValueError for a closed surface: the cell network needs a boundary."""
+    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    if not (counts == 1).any():
+        raise ValueError(
+            "the shell is closed (no boundary edge): the rib layout of thesis 003 ch. 3 needs an open surface with a "
+            "boundary, such as a plate, a shelf, a bowl or a tray, fixed by supports and loaded; its cell network "
+            "can't decompose a closed surface. Cut the part open (remove the faces of its open side or of a "
+            "mounting face) and support the cut's rim"
+        )
 
 
 def _check_edge_manifold(faces: np.ndarray) -> None:
@@ -218,6 +251,12 @@ def gravity_load(vertices: np.ndarray, faces: np.ndarray, density: float, thickn
     -------
     (n, 3) float, N
     """
+    density, thickness = float(density), float(thickness)
+    if not (math.isfinite(density) and density >= 0):
+        raise ParameterError("density", density, "must be a finite mass per volume >= 0 kg/m^3 (PLA: 1240); "
+                             "a load that pulls up is a point or area load along +z")
+    if not (math.isfinite(thickness) and thickness >= 0):
+        raise ParameterError("thickness", thickness, "must be a finite layer thickness >= 0 mm")
     weight_per_area = density * 1e-9 * thickness * STANDARD_GRAVITY  # N/mm^2
     return area_load(vertices, faces, weight_per_area, down)
 

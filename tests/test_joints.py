@@ -232,6 +232,11 @@ LIMITED_HINGES = [
 ]
 
 
+def _beyond(result, value: float) -> bd.Solid:
+    """Part B moved past the motion's range (``pose_b`` refuses it: the bodies collide there)."""
+    return result.part_b.moved(result.motion.location(value))
+
+
 @pytest.mark.parametrize("hinge", LIMITED_HINGES, ids=lambda hinge: f"r{hinge.radius}-{hinge.min_angle}..{hinge.max_angle}")
 def test_hinge_turns_freely_inside_its_limits_and_stops_two_degrees_beyond(hinge):
     result = hinge.build()
@@ -239,8 +244,8 @@ def test_hinge_turns_freely_inside_its_limits_and_stops_two_degrees_beyond(hinge
     assert (result.motion.kind, result.motion.lower, result.motion.upper) == (MotionKind.REVOLUTE, lower, upper)
     for angle in _inside(lower, upper):
         assert not interferes(result.part_a, result.pose_b(angle)), f"interference at {angle:.2f} deg"
-    assert interferes(result.part_a, result.pose_b(upper + 2))
-    assert interferes(result.part_a, result.pose_b(lower - 2))
+    assert interferes(result.part_a, _beyond(result, upper + 2))
+    assert interferes(result.part_a, _beyond(result, lower - 2))
 
 
 def test_free_hinge_is_stopped_by_its_leaves():
@@ -250,8 +255,8 @@ def test_free_hinge_is_stopped_by_its_leaves():
     assert (result.motion.lower, result.motion.upper) == (-limit, limit)
     for angle in _inside(-limit, limit):
         assert not interferes(result.part_a, result.pose_b(angle))
-    assert interferes(result.part_a, result.pose_b(limit + 2))
-    assert interferes(result.part_a, result.pose_b(-limit - 2))
+    assert interferes(result.part_a, _beyond(result, limit + 2))
+    assert interferes(result.part_a, _beyond(result, -limit - 2))
 
 
 BALLS = [BallSocket(), BallSocket(radius=8, clearance=0.4, min_angle=-10, max_angle=45, pin_length=20)]
@@ -262,8 +267,8 @@ def test_ball_tilts_freely_inside_its_cone(ball):
     result = ball.build()
     for angle in _inside(ball.min_angle, ball.max_angle, 10):
         assert not interferes(result.part_a, result.pose_b(angle)), f"interference at tilt {angle:.2f}"
-    assert interferes(result.part_a, result.pose_b(ball.max_angle + 2))
-    assert interferes(result.part_a, result.pose_b(ball.min_angle - 2))
+    assert interferes(result.part_a, _beyond(result, ball.max_angle + 2))
+    assert interferes(result.part_a, _beyond(result, ball.min_angle - 2))
     # Other planes: tilt the pin about the cone's own axis at 90% of the free angle.
     free = 0.9 * (ball.opening_half_angle - ball.pin_rim_angle)
     cone_tilt = bd.Location((0, 0, 0), (0, 1, 0), ball.opening_axis_angle)
@@ -297,8 +302,8 @@ def test_slider_travels_between_its_end_walls_and_is_captured(slider):
     for shift in _inside(lower, upper, 10):
         assert not interferes(result.part_a, result.pose_b(shift))
     gap = 2 * slider.clearance
-    assert interferes(result.part_a, result.pose_b(upper + gap))
-    assert interferes(result.part_a, result.pose_b(lower - gap))
+    assert interferes(result.part_a, _beyond(result, upper + gap))
+    assert interferes(result.part_a, _beyond(result, lower - gap))
     for vector in ((0, gap, 0), (0, -gap, 0), (0, 0, gap), (0, 0, -gap)):
         assert interferes(result.part_a, result.part_b.moved(bd.Location(vector))), f"not captured along {vector}"
 
@@ -337,6 +342,17 @@ BAD_INPUT = [
     (Slider, dict(initial_translation=0.0), "initial_translation", "must be within"),
     (Slider, dict(width=math.nan), "width", "finite"),
     (Slider, dict(slider_length="ten"), "slider_length", "must be a number"),
+    # limits on the work (kernel.limits, kernel.joints.MAXIMUM_KNUCKLES) and huge or odd numbers
+    (Hinge, dict(length=100000), "length", "must be <= 1000 mm"),
+    (Hinge, dict(length=600), "length", "knuckles, more than the 50"),
+    (Hinge, dict(radius=10**400), "radius", "finite"),
+    (Hinge, dict(radius=2000.0), "radius", "MAXIMUM_PART_SIZE_MM"),
+    (Hinge, dict(radius=np.bool_(True)), "radius", "must be a number"),
+    (Hinge, dict(min_angle=-math.inf), "min_angle", "finite"),
+    (BallSocket, dict(min_angle=-180, max_angle=180), "max_angle", "each tilt must stay within"),
+    (BallSocket, dict(min_angle=-100, max_angle=20), "min_angle", "upper hemisphere"),
+    (BallSocket, dict(radius=10**400), "radius", "finite"),
+    (Slider, dict(length=1e9), "length", "MAXIMUM_PART_SIZE_MM"),
 ]
 
 
@@ -348,3 +364,45 @@ def test_bad_input_names_the_parameter_and_the_rule(joint_type, values, name, ru
     assert caught.value.name == name
     assert rule in str(caught.value)
     assert str(caught.value).startswith(f"{name} = ")
+
+
+@pytest.mark.parametrize("joint_type, values", [
+    (Hinge, dict(radius=np.int64(5), length=np.float32(40.0), clearance=np.float64(0.3), min_angle=np.int32(-90), max_angle=90)),
+    (BallSocket, dict(radius=np.int64(5), min_angle=np.float32(-30.0))),
+    (Slider, dict(width=np.int64(12), initial_translation=np.int16(5))),
+])
+def test_numpy_scalars_are_numbers_and_stored_as_floats(joint_type, values):
+    joint, plain = joint_type(**values), joint_type(**{name: float(value) for name, value in values.items()})
+    assert joint == plain
+    assert all(type(getattr(joint, name)) is float for name in values)
+
+
+def test_the_ball_socket_range_rule_names_the_tilt_it_needs():
+    """The printed pose needs a margin on both sides: the message gives it, and the margin is the boundary."""
+    ball = BallSocket()
+    margin = ball.rest_margin_angle
+    assert 0 < margin < 30
+    with pytest.raises(ParameterError, match=f"min_angle must be <= -{margin:.4g} deg"):
+        BallSocket(min_angle=-0.9 * margin, max_angle=30)
+    assert BallSocket(min_angle=-1.01 * margin, max_angle=30).rest_clearance >= ball.clearance - TOLERANCES.distance
+
+
+@pytest.fixture(scope="module")
+def hinge_result():
+    return Hinge().build()
+
+
+@pytest.mark.parametrize("value, rule", [(math.nan, "finite"), (math.inf, "finite"), ("10", "must be a number"),
+                                         (1000.0, "motion range"), (-1000.0, "motion range")])
+def test_pose_b_refuses_nan_and_poses_outside_the_motion_range(hinge_result, value, rule):
+    with pytest.raises(ParameterError, match=rule) as caught:
+        hinge_result.pose_b(value)
+    assert caught.value.name == "value"
+
+
+def test_pose_b_takes_both_ends_of_the_range_and_numpy_values(hinge_result):
+    lower, upper = hinge_result.motion.lower, hinge_result.motion.upper
+    for value in (lower, upper, np.float64(upper / 2), np.int64(10)):
+        assert hinge_result.pose_b(value).is_valid
+    with pytest.raises(ParameterError, match="finite"):
+        hinge_result.motion.location(math.nan)

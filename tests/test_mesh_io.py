@@ -8,40 +8,36 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.mesh_io import MESH_SUFFIXES, MeshError, check_mesh, read_mesh
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-needs_meshes = pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
-
-# (file, merged vertices, faces) from ../shared/meshes/README.md
+# (file, merged vertices, faces) from ../shared/meshes/README.md; of spot and fish, the
+# low-resolution files shipped in tests/data (their texture seams split vertices, so merging is tested)
 CLOSED_MESHES = [
-    ("fish/fish.obj", 10786, 21568),
     ("fish/fish_low_resolution.obj", 945, 1886),
     ("goathead/goathead.obj", 2763, 5522),
     ("hand/hand_closed.obj", 7993, 15982),
     ("koala/koala_low_resolution.obj", 3560, 7116),
     ("penguin/penguin.obj", 3362, 6720),
     ("sphere/sphere.obj", 642, 1280),
-    ("spot/spot.obj", 11533, 23062),
     ("spot/spot_low_resolution.obj", 829, 1654),
     ("torus/torus.obj", 2304, 4608),
     ("wingnut/wingnut.obj", 3047, 6090),
 ]
 
 
-@needs_meshes
 @pytest.mark.parametrize("name, vertex_count, face_count", CLOSED_MESHES, ids=[name for name, _, _ in CLOSED_MESHES])
 def test_real_meshes_merge_to_the_published_counts_and_validate(name, vertex_count, face_count):
-    mesh = read_mesh(MESHES / name)
+    mesh = read_mesh(shared_mesh_path(*name.split("/")))
     assert (len(mesh.vertices), len(mesh.faces)) == (vertex_count, face_count)
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     assert mesh.euler_number == (0 if "torus" in name else 2)
 
 
-@needs_meshes
 def test_open_hand_is_refused_with_its_boundary_edge_count():
+    path = shared_mesh_path("hand", "hand_lowres.obj")
     with pytest.raises(MeshError, match=r"hand_lowres.obj: not closed: \d+ boundary edges"):
-        read_mesh(MESHES / "hand" / "hand_lowres.obj")
+        read_mesh(path)
 
 
 def _write(mesh: trimesh.Trimesh, path: Path) -> Path:
@@ -128,3 +124,66 @@ def test_degenerate_faces_are_counted():
     vertices = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]], dtype=float)
     check = check_mesh(vertices, np.array([[0, 1, 2], [0, 1, 3], [0, 0, 3]]))
     assert check.degenerate_faces == 2
+
+
+# --- self-intersections, and repairs that say what they changed
+
+
+def _two_cubes(tmp_path, shift=(10.0, 10.0, 10.0)) -> Path:
+    first, second = trimesh.creation.box(extents=(20, 20, 20)), trimesh.creation.box(extents=(20, 20, 20))
+    second.apply_translation(shift)
+    return _write(trimesh.util.concatenate([first, second]), tmp_path / "two_cubes.stl")
+
+
+def test_self_intersecting_mesh_is_refused_only_when_asked(tmp_path):
+    path = _two_cubes(tmp_path)
+    assert read_mesh(path).volume == pytest.approx(16000.0)  # the overlap counted twice: why it must be refused
+    with pytest.raises(MeshError, match=r"self-intersects: \d+ pairs of faces cross.*--repair joins its 2 overlapping parts"):
+        read_mesh(path, refuse_self_intersections=True, repair_option="--repair")
+    with pytest.raises(MeshError, match="repair=True joins"):
+        read_mesh(path, refuse_self_intersections=True)
+
+
+def test_repair_joins_overlapping_closed_parts_and_says_so(tmp_path):
+    mesh = read_mesh(_two_cubes(tmp_path), repair=True, refuse_self_intersections=True)
+    assert mesh.volume == pytest.approx(2 * 8000.0 - 1000.0)
+    assert mesh.is_watertight and len(mesh.split(only_watertight=False)) == 1
+    assert any("joined 2 overlapping closed parts" in change and "16000 -> 15000" in change for change in mesh.metadata["repairs"])
+
+
+def test_one_surface_folded_through_itself_is_refused_even_with_repair(tmp_path):
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    top = int(np.argmax(sphere.vertices[:, 2]))
+    sphere.vertices[top] = (0.7, 0.3, -15.0)  # through the bottom
+    path = _write(sphere, tmp_path / "folded.stl")
+    with pytest.raises(MeshError, match="self-intersects.*can't fix it: .*one connected surface"):
+        read_mesh(path, repair=True, refuse_self_intersections=True, repair_option="--repair")
+
+
+def test_the_repair_hint_names_the_callers_option(tmp_path):
+    box = trimesh.creation.box()
+    box.invert()
+    path = _write(box, tmp_path / "inverted.stl")
+    with pytest.raises(MeshError, match=r"\(--repair fixes orientation") as caught:
+        read_mesh(path, repair_option="--repair")
+    assert "repair=True" not in str(caught.value)
+    repaired = read_mesh(path, repair=True)
+    assert repaired.metadata["repairs"] == ["turned the faces outward: volume -1 -> 1 mm^3"]
+
+
+def test_repair_keeps_a_sliver_whose_removal_would_open_a_closed_mesh(tmp_path):
+    """A closed mesh with a zero-area face whose hole fill_holes can't close: repair keeps it and says so."""
+    from kernel.mesh_io import repaired
+
+    box = trimesh.creation.box(extents=(10, 10, 10)).subdivide()
+    corners = box.vertices[box.faces[0]]
+    # A needle face: move one corner onto the middle of the opposite edge (zero area, still closed).
+    box.vertices[box.faces[0][0]] = 0.5 * (corners[1] + corners[2])
+    mesh = trimesh.Trimesh(box.vertices, box.faces, process=False)
+    before = check_mesh(mesh.vertices, mesh.faces)
+    assert before.boundary_edges == 0 and before.degenerate_faces >= 1
+    fixed = repaired(mesh)
+    after = check_mesh(fixed.vertices, fixed.faces)
+    assert after.boundary_edges == 0  # repair never opens a closed mesh
+    changes = " ".join(fixed.metadata["repairs"])
+    assert ("kept" in changes and "would open the mesh" in changes) or "dropped" in changes

@@ -18,13 +18,13 @@ Each mold built here goes through :func:`assert_sound_mold`:
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import manifold3d
 import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.castability import CastState
 from kernel.castability_search import best_state
 from kernel.demolding import demolding_trace, mold_demolding
@@ -34,9 +34,6 @@ from kernel.mesh_io import check_mesh, merged, read_mesh
 from kernel.mold_box import MoldBox, NotCastableError, build_mold
 from kernel.parameters import ParameterError
 from kernel.tolerances import TOLERANCES
-
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-needs_shared = pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
 
 
 def _state(vertices, faces, plane) -> CastState:
@@ -164,10 +161,10 @@ def test_sphere_mold_is_sound():
     assert mold.block_size == pytest.approx([40.0 + 2 * mold.box.wall] * 3)
 
 
-@needs_shared
 def test_torus_cut_through_its_equatorial_plane_is_sound():
-    mesh = read_mesh(MESHES / "torus" / "torus.obj")
-    vertices = mesh.vertices * 20.0  # the file is in units of 20 mm
+    # ../shared/meshes' torus.obj (CC BY, not shipped), built here at its size and face count
+    mesh = trimesh.creation.torus(major_radius=1.0, minor_radius=0.25, major_sections=48, minor_sections=48)
+    vertices = mesh.vertices * 20.0  # in units of 20 mm, as the file
     axis = np.argmin(np.ptp(vertices, axis=0))  # the torus lies flat across its shortest extent
     plane = (*np.eye(3)[axis], float(vertices[:, axis].mean()))
     mold = build_mold(_state(vertices, mesh.faces, plane))
@@ -255,10 +252,9 @@ def test_directions_leaning_past_the_key_taper_are_refused():
     assert_sound_mold(build_mold(state, MoldBox(keys=0, wall=12.0), up=(1.0, 0.0, 0.0)))
 
 
-@needs_shared
-@pytest.mark.parametrize("path", ["spot/spot.obj", "fish/fish.obj"])
+@pytest.mark.parametrize("path", ["spot/spot_low_resolution.obj", "fish/fish_low_resolution.obj"])
 def test_shared_meshes_get_a_mold_when_castable_and_a_refusal_otherwise(path):
-    mesh = read_mesh(MESHES / path)
+    mesh = read_mesh(shared_mesh_path(*path.split("/")))
     result = best_state(mesh.vertices * 50.0, mesh.faces)  # the files are in units of about 50 mm
     if result.violating.any():
         with pytest.raises(NotCastableError) as raised:
@@ -287,3 +283,57 @@ def test_casts_with_faces_in_the_plane_get_sound_molds(shape, plane_offset):
     mold = build_mold(CastState(vertices, faces, (0, 0, 1), plane_offset, (0, 0, 1), (0, 0, -1)))
     assert_sound_mold(mold)
     assert mold.cavities[0].volume() == pytest.approx(solid.volume(), rel=1e-12)
+
+
+# --- limits on the work (kernel.limits), checked before any boolean
+
+
+@pytest.mark.parametrize(
+    "changes, name, words",
+    [
+        ({"wall": 1e9}, "wall", "MAXIMUM_WALL_MM"),
+        ({"spout_radius": 1e9, "spout_outer_radius": 1e9}, "spout_radius", "MAXIMUM_PART_SIZE_MM"),
+        ({"columns": 100, "rows": 100}, "cavities", "10,000 cavities"),
+        ({"columns": 65}, "cavities", "MAXIMUM_CAVITIES"),
+        ({"channel_sides": 1_000_000}, "channel_sides", "8..256"),
+        ({"channel_sides": 6}, "channel_sides", "8..256"),
+        ({"key_sides": 4}, "key_sides", "6..256"),
+        ({"keys": 1000}, "keys", "0..64"),
+        ({"vents": 65}, "vents", "0..64"),
+        ({"wall": 10**400}, "wall", "finite"),
+        ({"keys": True}, "keys", "whole number"),
+        ({"shrinkage": float("nan")}, "shrinkage", "finite"),
+    ],
+)
+def test_parameters_beyond_the_limits_are_refused(changes, name, words):
+    with pytest.raises(ParameterError, match=words) as raised:
+        MoldBox(**changes)
+    assert raised.value.name == name
+
+
+def test_numpy_scalars_are_accepted_and_stored_as_plain_numbers():
+    box = MoldBox(keys=np.int64(3), wall=np.float32(8.0), columns=np.int32(2))
+    assert box == MoldBox(keys=3, wall=8.0, columns=2)
+    assert type(box.keys) is int and type(box.wall) is float
+
+
+def _cube_state(size: float, subdivisions: int = 0) -> CastState:
+    cube = trimesh.creation.box(extents=(size, size, size))
+    for _ in range(subdivisions):
+        cube = cube.subdivide()
+    return CastState(cube.vertices, cube.faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))
+
+
+def test_a_part_beyond_the_size_limit_builds_nothing():
+    steps = []
+    with pytest.raises(ParameterError, match="MAXIMUM_PART_SIZE_MM"):
+        build_mold(_cube_state(1e6), progress=lambda done, total, message: steps.append(message))
+    assert steps == []  # refused before the first stage
+
+
+def test_cavities_beyond_the_face_limit_build_nothing():
+    state = _cube_state(20.0, subdivisions=5)  # 12 * 4^5 = 12,288 faces
+    steps = []
+    with pytest.raises(ParameterError, match="decimate") as raised:
+        build_mold(state, MoldBox(columns=8, rows=8), progress=lambda done, total, message: steps.append(message))
+    assert raised.value.name == "faces" and steps == []

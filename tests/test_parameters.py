@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from kernel.parameters import ParameterError, ParameterTypeError, check_number, check_positive, require
@@ -38,3 +39,21 @@ def test_require_reports_the_rule():
     with pytest.raises(ParameterError) as caught:
         require(False, "width", 2.0, "must exceed the slot")
     assert (caught.value.name, caught.value.value, caught.value.rule) == ("width", 2.0, "must exceed the slot")
+
+
+@pytest.mark.parametrize("value", [np.int64(5), np.int32(5), np.float32(5.0), np.float64(5.0), np.uint8(5)])
+def test_numpy_scalars_are_numbers(value):
+    assert check_positive("radius", value) == 5.0
+
+
+@pytest.mark.parametrize("value", [np.bool_(True), np.array([5.0]), complex(5, 0)])
+def test_numpy_booleans_arrays_and_complex_are_not(value):
+    with pytest.raises(ParameterTypeError):
+        check_number("radius", value)
+
+
+@pytest.mark.parametrize("value", [10**400, -(10**400)])
+def test_integers_beyond_any_float_are_refused_by_rule_not_overflow(value):
+    with pytest.raises(ParameterError, match="finite") as caught:
+        check_number("radius", value)
+    assert "401 digits" in str(caught.value) and len(str(caught.value)) < 80

@@ -5,6 +5,7 @@ from __future__ import annotations
 import manifold3d
 import numpy as np
 import pytest
+import trimesh
 
 from kernel.figurine import figurine
 from kernel.manifold_mesh import to_manifold
@@ -29,3 +30,16 @@ def test_suggested_pins_lie_inside_the_thick_parts():
         assert (probe ^ solid).volume() == pytest.approx(probe.volume(), rel=1e-9)  # inside
     body_centre = np.array([0.0, 0.0, 0.0])
     assert np.linalg.norm(pins[0][:2] - body_centre[:2]) < 15.0  # the largest ball is in the body
+
+
+@pytest.mark.parametrize("count, words", [(-1, "0..32"), (100_000, "0..32"), (2.5, "whole number"), (True, "whole number")])
+def test_suggestion_counts_outside_the_limit_are_refused(count, words):
+    from kernel.parameters import ParameterError
+    from kernel.pin_suggestions import check_suggestion_count
+
+    with pytest.raises(ParameterError, match=words) as caught:
+        check_suggestion_count(count, "suggest_pins")
+    assert caught.value.name == "suggest_pins"
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    with pytest.raises(ParameterError, match=words):
+        suggested_pins(sphere.vertices, sphere.faces, count=count)

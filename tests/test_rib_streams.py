@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
 
 from kernel import shell_samples
-from kernel.rib_streams import TRACE_SLACK, RibStream, rib_streams, section_at
+from kernel.parameters import ParameterError
+from kernel.rib_streams import MIN_FEATURE_CELL_SHARE, TRACE_SLACK, RibStream, check_min_feature, rib_streams, section_at
 from kernel.shell_cells import CellSettings
 from kernel.shell_reinforce import reinforce
 
@@ -260,3 +262,27 @@ def test_rib_stream_validates_its_arrays(changes, message):
     with pytest.raises(ValueError, match=message):
         _two_point_rib(**changes)
     assert _two_point_rib().segment_count == 1
+
+
+@pytest.mark.parametrize("value, max_thickness, cell_size, words", [
+    (100.0, 4.0, 8.0, "max_thickness = 4 mm"),
+    (3.0, 4.0, 8.0, "cell_size = 2 mm"),
+    (-0.1, 4.0, 8.0, ">= 0"),
+    (math.nan, 4.0, 8.0, "finite"),
+    ("0.4", None, None, "must be a number"),
+])
+def test_min_feature_beyond_h_max_or_the_cells_is_refused(value, max_thickness, cell_size, words):
+    with pytest.raises(ParameterError, match=words) as caught:
+        check_min_feature(value, max_thickness, cell_size)
+    assert caught.value.name == "min_feature"
+
+
+@pytest.mark.parametrize("value", [0.0, 0.4, 2.0, np.float32(1.0)])
+def test_min_feature_within_h_max_and_a_quarter_cell_passes(value):
+    assert check_min_feature(value, 4.0, 8.0) == pytest.approx(float(value))
+
+
+def test_rib_streams_refuses_a_min_feature_that_closes_the_cells(sample):
+    network, design = sample
+    with pytest.raises(ParameterError, match="close"):
+        rib_streams(network, design, min_feature=MIN_FEATURE_CELL_SHARE * network.spacing * 1.01)

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import trimesh
 
 from kernel import shell_samples
+from kernel.parameters import ParameterError
 from kernel.shell_problem import (
+    MAXIMUM_RIB_CELLS,
     Material,
     ShellProblem,
     area_load,
@@ -134,3 +138,55 @@ def test_loads_on_supports_are_carried_by_them():
     problem = _problem(loads=loads)
     assert np.all(problem.free_loads[problem.supports] == 0)
     assert np.all(problem.free_loads[np.setdiff1d(np.arange(len(vertices)), problem.supports)] == 1)
+
+
+# --- what a shell needs, and limits on the work
+
+
+def test_a_closed_surface_is_refused_naming_what_a_shell_needs():
+    box = trimesh.creation.box(extents=(80.0, 60.0, 40.0)).subdivide_to_size(10.0)
+    with pytest.raises(ValueError, match="the shell is closed .*needs an open surface with a boundary"):
+        ShellProblem(box.vertices, box.faces, 0.5, 4.0, np.arange(3), np.zeros((len(box.vertices), 3)), 8.0)
+
+
+def _plate(length: float = 80.0, cells: int = 8):
+    grid = np.linspace(0.0, length, cells + 1)
+    vertices = np.array([(x, y, 0.0) for x in grid for y in grid])
+    faces = []
+    for i in range(cells):
+        for j in range(cells):
+            a = i * (cells + 1) + j
+            faces += [(a, a + cells + 1, a + 1), (a + 1, a + cells + 1, a + cells + 2)]
+    return vertices, np.array(faces)
+
+
+@pytest.mark.parametrize("cell_size, words", [(1e-3, "cells on"), (0.5, "more than 20,000"), (math.nan, "finite"),
+                                              (0.0, "> 0"), (80.0, "not smaller than the shell")])
+def test_cell_sizes_far_below_or_above_the_part_are_refused(cell_size, words):
+    vertices, faces = _plate()
+    with pytest.raises(ParameterError, match=words) as caught:
+        ShellProblem(vertices, faces, 0.5, 4.0, np.arange(3), np.zeros_like(vertices), cell_size)
+    assert caught.value.name == "cell_size"
+
+
+def test_the_cell_limit_is_the_area_over_the_square_of_h():
+    vertices, faces = _plate()
+    smallest = math.sqrt(80.0 * 80.0 / MAXIMUM_RIB_CELLS)
+    ShellProblem(vertices, faces, 0.5, 4.0, np.arange(3), np.zeros_like(vertices), smallest * 1.01)
+    with pytest.raises(ParameterError, match=f"at least {smallest:.3g} mm"):
+        ShellProblem(vertices, faces, 0.5, 4.0, np.arange(3), np.zeros_like(vertices), smallest * 0.99)
+
+
+def test_a_part_at_a_kilometre_is_refused_before_its_cells_are_counted():
+    vertices, faces = _plate()
+    with pytest.raises(ParameterError, match="MAXIMUM_PART_SIZE_MM"):
+        ShellProblem(vertices * 1e5, faces, 0.5, 4.0, np.arange(3), np.zeros_like(vertices), 8.0)
+
+
+@pytest.mark.parametrize("density, thickness, name", [(-1000.0, 1.0, "density"), (math.inf, 1.0, "density"),
+                                                      (1240.0, -1.0, "thickness"), (math.nan, 1.0, "density")])
+def test_gravity_refuses_negative_or_non_finite_density_and_thickness(density, thickness, name):
+    vertices, faces = _plate()
+    with pytest.raises(ParameterError) as caught:
+        gravity_load(vertices, faces, density, thickness)
+    assert caught.value.name == name and f"{name} = " in str(caught.value)

@@ -1,0 +1,88 @@
+"""Limits on the work a request may ask for: each refusal names the parameter, the value and the limit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from kernel.limits import (
+    MAXIMUM_MOLD_FACES,
+    MAXIMUM_PART_SIZE_MM,
+    MINIMUM_PART_SIZE_MM,
+    check_count,
+    check_length,
+    check_mold_faces,
+    check_part_size,
+    part_size,
+)
+from kernel.parameters import ParameterError
+
+
+@pytest.mark.parametrize("value, expected", [(0, 0), (7, 7), (np.int64(7), 7), (np.uint16(64), 64)])
+def test_counts_in_range_come_back_as_ints(value, expected):
+    count = check_count("keys", value, 64)
+    assert count == expected and type(count) is int
+
+
+@pytest.mark.parametrize("value, rule", [(-1, "0..64"), (65, "0..64"), (10**400, "0..64"), (2.0, "whole number"),
+                                         (True, "whole number"), (np.bool_(False), "whole number"), ("3", "whole number")])
+def test_counts_out_of_range_or_not_whole_are_refused(value, rule):
+    with pytest.raises(ParameterError, match=rule) as caught:
+        check_count("keys", value, 64, advice="use fewer")
+    assert caught.value.name == "keys"
+
+
+def test_count_advice_follows_the_range():
+    with pytest.raises(ParameterError, match=r"keys = 100: must be a whole number in 1\.\.64; use fewer"):
+        check_count("keys", 100, 64, 1, advice="use fewer")
+
+
+@pytest.mark.parametrize("value", [1e-3, 5, MAXIMUM_PART_SIZE_MM, np.float32(2.5)])
+def test_lengths_within_the_part_limit_are_accepted(value):
+    assert check_length("radius", value) == pytest.approx(float(value))
+
+
+@pytest.mark.parametrize("value, rule", [(MAXIMUM_PART_SIZE_MM * 1.001, "MAXIMUM_PART_SIZE_MM"), (10**400, "finite"),
+                                         (math.inf, "finite"), (0.0, "> 0"), (-1.0, "> 0")])
+def test_lengths_beyond_the_limit_or_not_positive_are_refused(value, rule):
+    with pytest.raises(ParameterError, match=rule) as caught:
+        check_length("radius", value)
+    assert caught.value.name == "radius"
+
+
+def test_a_length_limit_names_its_own_constant():
+    with pytest.raises(ParameterError, match=r"wall = 300: must be <= 200 mm \(kernel.limits.MAXIMUM_WALL_MM"):
+        check_length("wall", 300, 200.0, "MAXIMUM_WALL_MM", "the thickest mold wall")
+
+
+def _cube(size: float) -> np.ndarray:
+    return size * np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+
+
+@pytest.mark.parametrize("size", [MINIMUM_PART_SIZE_MM, 20.0, MAXIMUM_PART_SIZE_MM])
+def test_parts_between_the_limits_pass_with_their_size(size):
+    assert check_part_size(_cube(size)) == pytest.approx(size) == part_size(_cube(size))
+
+
+@pytest.mark.parametrize("size, words", [(2 * MAXIMUM_PART_SIZE_MM, "beyond the largest part"),
+                                         (1e6, "beyond the largest part"), (MINIMUM_PART_SIZE_MM / 2, "below the smallest"),
+                                         (0.0, "below the smallest"), (math.nan, "beyond the largest part")])
+def test_parts_outside_the_limits_are_refused_naming_the_caller_parameter(size, words):
+    with pytest.raises(ParameterError, match=words) as caught:
+        check_part_size(_cube(size), "scale", 1e9, "use --scale")
+    assert caught.value.name == "scale" and caught.value.value == 1e9
+    assert str(caught.value).endswith("use --scale")
+
+
+@pytest.mark.parametrize("faces, cavities", [(MAXIMUM_MOLD_FACES, 1), (MAXIMUM_MOLD_FACES // 4, 4), (1, 64)])
+def test_mold_face_counts_up_to_the_limit_pass(faces, cavities):
+    check_mold_faces(faces, cavities)
+
+
+@pytest.mark.parametrize("faces, cavities", [(MAXIMUM_MOLD_FACES + 1, 1), (1_310_720, 1), (MAXIMUM_MOLD_FACES // 4 + 1, 4)])
+def test_mold_face_counts_beyond_the_limit_advise_decimation(faces, cavities):
+    with pytest.raises(ParameterError, match="decimate the mesh to at most") as caught:
+        check_mold_faces(faces, cavities)
+    assert caught.value.name == "faces" and f"{MAXIMUM_MOLD_FACES // cavities:,} faces" in str(caught.value)
