@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.cast_analysis import analyze, candidate_directions
 from kernel.cli import main
-
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 
 
 def test_a_box_cut_at_half_height_is_castable_with_its_side_walls_at_zero_draft():
@@ -103,11 +102,10 @@ def test_bad_plane_is_refused(tmp_path, capsys):
     assert "plane = '0,0,1': must be 4 comma-separated finite numbers" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
 def test_spot_analysis_runs_on_the_real_mesh(tmp_path):
     from kernel.mesh_io import read_mesh
 
-    spot = read_mesh(MESHES / "spot" / "spot_low_resolution.obj")
+    spot = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
     _, report = analyze(spot.vertices, spot.faces, directions=np.eye(3))
     assert 0.0 <= report["violating_area_fraction"] < 0.5
     assert report["energy"] >= 0.0 and report["directions_tested"] == 3

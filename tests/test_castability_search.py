@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.castability import CastState, castability_energy
 from kernel.castability_search import optimal_directions, optimal_plane, sphere_directions
 from kernel.mesh_io import read_mesh
@@ -56,16 +55,30 @@ def test_optimal_plane_of_a_torus_is_its_equatorial_plane():
     assert optimal_directions(away).energy > 100 * result.energy  # a vertical cut can't compete
 
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-CLOSED_MESHES = sorted(str(path.relative_to(MESHES)) for path in MESHES.glob("*/*.obj") if path.name != "hand_lowres.obj") if MESHES.is_dir() else []
+# The closed meshes of ../shared/meshes (its README) at low resolution where there are two;
+# its sphere and torus are built in code, at their size (radius 1; radii 1 and 0.25).
+CLOSED_MESHES = [
+    "fish/fish_low_resolution.obj",
+    "goathead/goathead.obj",
+    "hand/hand_closed.obj",
+    "koala/koala_low_resolution.obj",
+    "penguin/penguin.obj",
+    "spot/spot_low_resolution.obj",
+    "wingnut/wingnut.obj",
+    "built sphere",
+    "built torus",
+]
+BUILT_MESHES = {
+    "built sphere": lambda: trimesh.creation.icosphere(subdivisions=3),
+    "built torus": lambda: trimesh.creation.torus(major_radius=1.0, minor_radius=0.25, major_sections=48, minor_sections=48),
+}
 
 
-@pytest.mark.skipif(not CLOSED_MESHES, reason="../shared/meshes is not beside the checkout")
 @pytest.mark.parametrize("name", CLOSED_MESHES)
 def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name):
     """On each closed shared mesh the search's energy is at most that of the three
     planes through the centroid normal to x, y and z with their optimal directions."""
-    mesh = read_mesh(MESHES / name)
+    mesh = BUILT_MESHES[name]() if name in BUILT_MESHES else read_mesh(shared_mesh_path(*name.split("/")))
     result = optimal_plane(mesh.vertices, mesh.faces, samples=16)
     assert np.isfinite(result.energy) and result.energy >= 0.0
     assert 0.0 <= result.violating_area_fraction <= 1.0

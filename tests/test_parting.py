@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.castability_search import sphere_directions
 from kernel.mesh_io import read_mesh
 from kernel.parting import DirectionTester, draft_angles, face_normals, insufficient_draft, is_castable, undercut_faces
-
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 
 
 def test_side_undercut_is_not_castable_vertically_but_is_horizontally(notched_cube):
@@ -95,10 +93,9 @@ def _castable_by_ray_crossings(vertices: np.ndarray, faces: np.ndarray, directio
     return bool(np.bincount(pixel, minlength=resolution * resolution).max() <= 2)
 
 
-@pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
-@pytest.mark.parametrize("name, castable_at_least", [("wingnut/wingnut.obj", 1), ("spot/spot.obj", 0)])
+@pytest.mark.parametrize("name, castable_at_least", [("wingnut/wingnut.obj", 1), ("spot/spot_low_resolution.obj", 0)])
 def test_fast_test_agrees_with_ray_crossings_on_1000_random_directions(name, castable_at_least):
-    mesh = read_mesh(MESHES / name)
+    mesh = read_mesh(shared_mesh_path(*name.split("/")))
     tester = DirectionTester(mesh.vertices, mesh.faces, resolution=256)
     directions = np.random.default_rng(2026).normal(size=(1000, 3))
     fast = tester.castable_directions(directions)

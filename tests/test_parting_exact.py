@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.mesh_io import read_mesh
 from kernel.parting import DirectionTester, face_normals
 from kernel.parting_exact import (
@@ -20,9 +19,6 @@ from kernel.parting_exact import (
     potentially_interacting_pairs,
     region_contains,
 )
-
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-needs_meshes = pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
 
 
 def _unit(vectors) -> np.ndarray:
@@ -185,8 +181,8 @@ def test_lemma_matches_a_pair_by_pair_check_and_never_keeps_faces_sharing_an_edg
 def _convex_parts() -> list:
     points = np.random.default_rng(0).normal(size=(200, 3)) * (3.0, 1.0, 2.0)
     parts = [pytest.param(trimesh.convex.convex_hull(points), id="random hull")]
-    if MESHES.is_dir():
-        parts.append(pytest.param(read_mesh(MESHES / "sphere" / "sphere.obj"), id="sphere.obj"))
+    # ../shared/meshes' sphere.obj (CC BY, not shipped) is this icosphere: 642 vertices, 1280 faces, radius 1
+    parts.append(pytest.param(trimesh.creation.icosphere(subdivisions=3), id="icosphere"))
     return parts
 
 
@@ -235,9 +231,8 @@ def test_linked_rings_have_no_castable_candidate(linked_rings):
 def _parts_to_sample() -> list:
     torus = trimesh.creation.torus(1.0, 0.5, 12, 8)  # castable near its axis
     parts = [pytest.param(torus, 1, id="low-poly torus")]
-    if MESHES.is_dir():
-        # 1654 faces, not castable in any sampled direction (test_parting); exact mode proves it.
-        parts.append(pytest.param(read_mesh(MESHES / "spot" / "spot_low_resolution.obj"), 0, id="spot_low_resolution.obj"))
+    # 1654 faces, not castable in any sampled direction (test_parting); exact mode proves it.
+    parts.append(pytest.param(read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj")), 0, id="spot_low_resolution.obj"))
     return parts
 
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.mesh_io import read_mesh
 from kernel.parameters import ParameterError
 from kernel.shape_distance import (
@@ -22,8 +21,6 @@ from kernel.shape_distance import (
     upsampled_points,
 )
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
-needs_meshes = pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
 ROUNDING = 1e-12
 
 
@@ -46,9 +43,7 @@ def _grid_square(cells: int) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.fixture(scope="module")
 def spot():
-    if not MESHES.is_dir():
-        pytest.skip("../shared/meshes is not beside the checkout")
-    mesh = read_mesh(MESHES / "spot" / "spot.obj")
+    mesh = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
     return np.asarray(mesh.vertices), np.asarray(mesh.faces)
 
 
@@ -205,7 +200,6 @@ def test_relative_hausdorff_divides_by_the_first_diagonal():
     assert relative_hausdorff(vertices, faces, 1.2 * vertices, faces) == pytest.approx(absolute / bounding_box_diagonal(vertices))
 
 
-@needs_meshes
 def test_spot_is_at_zero_from_itself_and_at_the_translation_from_a_shifted_copy(spot):
     vertices, faces = spot
     assert hausdorff_distance(vertices, faces, vertices, faces) == pytest.approx(0.0, abs=ROUNDING)

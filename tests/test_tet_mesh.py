@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import sys
 from itertools import permutations
-from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
 import kernel.tet_mesh as tet_mesh
+from conftest import shared_mesh_path
 from kernel.booleans import GeometryError
 from kernel.mesh_io import check_mesh, read_mesh
 from kernel.parameters import ParameterError
@@ -18,7 +18,6 @@ from kernel.shape_distance import bounding_box_diagonal, directed_hausdorff, sur
 from kernel.arap import tet_volumes
 from kernel.tet_mesh import EDGE_LENGTH_RATIO, ENVELOPE_RATIO, boundary_of, locate_points, tetrahedralize
 
-MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 SPHERE_RADIUS = 10.0
 CUBE_SIDE = 20.0
 
@@ -34,9 +33,7 @@ def _input(name: str) -> trimesh.Trimesh:
         return _sphere()
     if name == "torus":
         return trimesh.creation.torus(major_radius=10.0, minor_radius=4.0, major_sections=32, minor_sections=16)
-    if not MESHES.is_dir():
-        pytest.skip("../shared/meshes is not beside the checkout")
-    return read_mesh(MESHES / "spot" / "spot_low_resolution.obj")
+    return read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
 
 
 NAMES = ["cube", "sphere", "torus", "spot"]
