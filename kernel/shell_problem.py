@@ -35,6 +35,13 @@ MAXIMUM_RIB_CELLS = 20_000
 reserves samples and the cell optimization variables in proportion to the
 count, and ``--cell-size 1e-3`` on a plate asked for 4 TiB."""
 
+MAXIMUM_CREASE_DEGREES = 30.0
+"""degrees: the largest turn of the surface normal across one edge. The cell
+network and both solids grow the shell along averaged vertex normals, which
+thins it to cos(turn / 2) of h_s at a crease (3.4 % at 30 degrees, 29 % at a
+tray's 90-degree fold, where the network's triangles also cut the corner);
+the thesis's shells are smooth (the samples turn by at most 5 degrees)."""
+
 
 @dataclass(frozen=True)
 class Material:
@@ -113,6 +120,7 @@ class ShellProblem:
         object.__setattr__(self, "faces", faces.astype(np.int64))
         _check_edge_manifold(self.faces)
         _check_open(self.faces)
+        _check_smooth(self.vertices, self.faces)
         check_part_size(self.vertices, "shell size", None, "scale the mesh to mm first")
         self._check_thicknesses()
         self._check_supports_and_loads()
@@ -176,9 +184,23 @@ def _check_open(faces: np.ndarray) -> None:
     if not (counts == 1).any():
         raise ValueError(
             "the shell is closed (no boundary edge): the rib layout of thesis 003 ch. 3 needs an open surface with a "
-            "boundary, such as a plate, a shelf, a bowl or a tray, fixed by supports and loaded; its cell network "
+            "boundary, such as a plate, a shelf or a bowl, fixed by supports and loaded; its cell network "
             "can't decompose a closed surface. Cut the part open (remove the faces of its open side or of a "
             "mounting face) and support the cut's rim"
+        )
+
+
+def _check_smooth(vertices: np.ndarray, faces: np.ndarray) -> None:
+    """Raise ValueError where the normal turns by more than :data:`MAXIMUM_CREASE_DEGREES` across an edge."""
+    surface = trimesh.Trimesh(vertices, faces, process=False)
+    turns = np.degrees(surface.face_adjacency_angles)
+    creased = int(np.count_nonzero(turns > MAXIMUM_CREASE_DEGREES))
+    if creased:
+        raise ValueError(
+            f"the shell turns by up to {turns.max():.0f} degrees across {creased} edges (creases), more than "
+            f"{MAXIMUM_CREASE_DEGREES:g} (kernel.shell_problem.MAXIMUM_CREASE_DEGREES): the rib layout needs a smooth "
+            "shell, and at a crease the shell would be built thinner than its thickness. Round the creases (a fillet "
+            "radius of a cell size or more, finely meshed), or reinforce each smooth face of the part on its own"
         )
 
 

@@ -149,6 +149,25 @@ def test_a_closed_surface_is_refused_naming_what_a_shell_needs():
         ShellProblem(box.vertices, box.faces, 0.5, 4.0, np.arange(3), np.zeros((len(box.vertices), 3)), 8.0)
 
 
+@pytest.mark.parametrize("fold_degrees, refused", [(90.0, True), (45.0, True), (20.0, False)])
+def test_a_shell_folded_past_the_crease_limit_is_refused(fold_degrees, refused):
+    """A plate folded along x = 40 by ``fold_degrees``: its normals turn by that much across the fold's edges."""
+    vertices, faces = grid_plate(80, 40, 4, 4)
+    beyond = vertices[:, 0] > 40.0
+    angle = np.radians(fold_degrees)
+    run = vertices[beyond, 0] - 40.0
+    vertices[beyond, 0] = 40.0 + run * np.cos(angle)
+    vertices[beyond, 2] = run * np.sin(angle)
+    turns = np.degrees(trimesh.Trimesh(vertices, faces, process=False).face_adjacency_angles)
+    assert turns.max() == pytest.approx(fold_degrees, abs=1e-6)
+    arguments = (vertices, faces, 0.5, 4.0, np.flatnonzero(vertices[:, 0] == 0), np.zeros_like(vertices), 8.0)
+    if refused:
+        with pytest.raises(ValueError, match=rf"turns by up to {fold_degrees:.0f} degrees .*MAXIMUM_CREASE_DEGREES.*Round the creases"):
+            ShellProblem(*arguments)
+    else:
+        assert ShellProblem(*arguments).cell_size == 8.0
+
+
 def _plate(length: float = 80.0, cells: int = 8):
     grid = np.linspace(0.0, length, cells + 1)
     vertices = np.array([(x, y, 0.0) for x in grid for y in grid])
