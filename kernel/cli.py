@@ -10,8 +10,13 @@
         --load area:0.0066,0,0,-1 --max-thickness 4 --cell-size 8 -o shelf_ribs.step -o shelf_ribs.stl
     fabkernel demo -o demo_out
 
-Bad parameters print the rule they break and exit with status 2 before
-anything is written; kernel or export failures exit with status 1.
+Every rule (parameters, input files, output files: see
+:mod:`kernel.cli_paths`) is checked before any work: a broken one prints the
+rule and exits with status 2, nothing written. Kernel or export failures and
+running out of memory exit with 1, Ctrl-C with 130, never with a traceback
+and never leaving a partial file. ``--force`` replaces existing outputs,
+``--quiet`` prints only errors, ``--json`` prints the report to stdout
+(:mod:`kernel.cli_progress`).
 """
 
 from __future__ import annotations
@@ -33,20 +38,27 @@ from kernel.castability_search import best_state
 from kernel.castable_job import deform_to_castable, write_displacement_picture
 from kernel.cli_ribs import add_ribs_parser
 from kernel.deform import DeformSettings
-from kernel.demo import format_mold, format_ribs, format_table, run_demo, run_mold_demo, run_ribs_demo
+from kernel.cli_paths import check_inputs, check_outputs, referenced_files
+from kernel.cli_progress import Reporter
+from kernel.demo import demo_files, format_mold, format_ribs, format_table, run_demo, run_mold_demo, run_ribs_demo
 from kernel.demolding import mold_demolding
-from kernel.export import atomic_write
-from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, write_joint
+from kernel.export import all_or_none, atomic_write
+from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, joint_files, write_joint
 from kernel.joints import JOINT_TYPES
 from kernel.mesh_io import MESH_SUFFIXES, read_mesh
 from kernel.mold_box import MoldBox, build_mold
-from kernel.mold_output import mold_report, write_mold
+from kernel.mold_output import mold_files, mold_report, write_mold
 from kernel.parameters import field_info
 from kernel.pin_suggestions import suggested_pins
 from kernel.scad import OpenScadError
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
+EXIT_INTERRUPTED = 130
+"""128 + SIGINT, what shells report for a command ended by Ctrl-C."""
+
+REPORT_SUFFIX = ".json"
+"""The suffix of every JSON report (``analyze -o``)."""
 
 JOINT_COMMANDS = {"hinge": "hinge", "ball-socket": "ball_socket", "slider": "slider"}
 """Command-line joint names and the joint names of :data:`kernel.joints.JOINT_TYPES`."""
@@ -68,10 +80,20 @@ def _number(field_name: str):
     return parse
 
 
-def _add_joint_parser(subparsers, command: str, joint_name: str) -> None:
+def _common_options() -> argparse.ArgumentParser:
+    """The options every command takes (a parent parser)."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--force", action="store_true", help="replace output files that exist (never an input)")
+    common.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    common.add_argument("--json", action="store_true",
+                        help="print the report as JSON to stdout, the only thing printed there (progress stays on stderr)")
+    return common
+
+
+def _add_joint_parser(subparsers, command: str, joint_name: str, common: argparse.ArgumentParser) -> None:
     joint_type = JOINT_TYPES[joint_name]
     summary = (joint_type.__doc__ or "").strip().splitlines()[0]
-    parser = subparsers.add_parser(command, help=summary, description=summary)
+    parser = subparsers.add_parser(command, help=summary, description=summary, parents=[common])
     for name, default, meta in field_info(joint_type):
         unit = f", {meta['unit']}" if meta["unit"] else ""
         shown = "unset" if default is None else default
@@ -110,10 +132,11 @@ def _numbers(count: int, name: str):
     return parse
 
 
-def _add_analyze_parser(commands) -> None:
-    analyze = commands.add_parser("analyze", help="castability of a mesh for a two-piece mold (JSON report)")
+def _add_analyze_parser(commands, common: argparse.ArgumentParser) -> None:
+    analyze = commands.add_parser("analyze", help="castability of a mesh for a two-piece mold (JSON report)", parents=[common])
     analyze.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
-    analyze.add_argument("-o", "--output", type=Path, help="report file (default: <mesh stem>_analysis.json here)")
+    analyze.add_argument("-o", "--output", type=Path, help="report file, .json; the pictures <stem>_removability.png and "
+                         "<stem>_gauss_sphere.png go beside it (default: <mesh stem>_analysis.json here)")
     analyze.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
     analyze.add_argument("--direction", type=_numbers(3, "direction"), action="append", help="x,y,z to test for castability; repeat; default: principal axes, the largest faces' normals and 64 sampled directions")
     analyze.add_argument("--tolerance", type=_number("tolerance"), default=0.0, help="tau of the removability condition N.d >= tau (default: 0)")
@@ -152,8 +175,11 @@ def _read_marks(path: Path, faces: int):
     """Importance marks per face from a file of face indices (one per line; a repeated index marks it again)."""
     try:
         indices = [int(line) for line in path.read_text().split()]
-    except (OSError, ValueError) as err:
-        raise ValueError(f"weight faces {path}: must be a file of face indices, one per line ({err})") from None
+    except OSError as err:
+        raise ValueError(f"weight faces {path}: can't be read ({err.strerror}); it must be a file of face indices, one per line") from None
+    except (ValueError, UnicodeDecodeError) as err:
+        bad = str(err).split(": ")[-1] if isinstance(err, ValueError) else "binary data"
+        raise ValueError(f"weight faces {path}: {bad} is not a whole number; it must be a file of face indices, one per line") from None
     if indices and (min(indices) < 0 or max(indices) >= faces):
         raise ValueError(f"weight faces {path}: indices must be in 0..{faces - 1}")
     return np.bincount(np.array(indices, dtype=np.int64), minlength=faces)
@@ -165,12 +191,32 @@ def _add_scale_argument(parser) -> None:
 
 
 def _read_input(arguments: argparse.Namespace) -> trimesh.Trimesh:
-    """The input mesh, repaired if asked, scaled to mm (``--scale``)."""
+    """The input mesh, repaired if asked, scaled to mm (``--scale``), and checked
+    before any kernel stage: the part's size, a mold's face count and proof step
+    (:mod:`kernel.limits`, :func:`kernel.demolding.check_proof_step`), and crossing faces."""
+    from kernel.demolding import check_proof_step
+    from kernel.limits import check_mold_faces, check_part_size
+    from kernel.mesh_io import check_self_intersections
+    from kernel.pin_suggestions import check_suggestion_count
+
     if not (math.isfinite(arguments.scale) and arguments.scale > 0):
         raise ValueError(f"scale = {arguments.scale}: must be a positive number")
-    mesh = read_mesh(arguments.mesh, repair=arguments.repair)
+    if getattr(arguments, "suggest_pins", 0):
+        check_suggestion_count(arguments.suggest_pins, "suggest_pins")
+    mesh = read_mesh(arguments.mesh, repair=arguments.repair, repair_option="--repair")
     if arguments.scale != 1.0:
-        mesh = trimesh.Trimesh(mesh.vertices * arguments.scale, mesh.faces, process=False)
+        mesh = trimesh.Trimesh(mesh.vertices * arguments.scale, mesh.faces, process=False, metadata=mesh.metadata)
+    check_part_size(mesh.vertices, "scale", arguments.scale,
+                    "the mesh must be in mm: use --scale (25.4 for inches, 1000 for metres, 0.001 for micrometres)")
+    if hasattr(arguments, "proof_step"):  # mold
+        columns, rows = arguments.cavities
+        check_mold_faces(len(mesh.faces), columns * rows)
+        values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
+        diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
+        check_proof_step(arguments.proof_step, MoldBox(**values, columns=columns, rows=rows), diagonal)
+    mesh = check_self_intersections(mesh, arguments.mesh.name, arguments.repair, "--repair")
+    for change in mesh.metadata.get("repairs", []):
+        arguments.reporter.say(f"repair: {change}")
     return mesh
 
 
@@ -183,8 +229,9 @@ def _add_deform_arguments(parser) -> None:
     parser.add_argument("--deform-tolerance", type=_number("deform_tolerance"), default=DeformSettings().tolerance, help=f"tau of the post-processing (default: {DeformSettings().tolerance})")
 
 
-def _add_castable_parser(commands) -> None:
-    castable = commands.add_parser("castable", help="deform a closed mesh until a two-piece mold can cast it (seed 000)")
+def _add_castable_parser(commands, common: argparse.ArgumentParser) -> None:
+    castable = commands.add_parser("castable", help="deform a closed mesh until a two-piece mold can cast it (seed 000)",
+                                   parents=[common])
     castable.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
     castable.add_argument("-o", "--output", type=Path, help="deformed mesh, format by suffix (default: <mesh stem>_castable.obj)")
     castable.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
@@ -194,8 +241,8 @@ def _add_castable_parser(commands) -> None:
     castable.set_defaults(handler=_run_castable)
 
 
-def _add_mold_parser(commands) -> None:
-    mold = commands.add_parser("mold", help="two-piece mold box of a castable mesh (STL, 3MF, JSON report)")
+def _add_mold_parser(commands, common: argparse.ArgumentParser) -> None:
+    mold = commands.add_parser("mold", help="two-piece mold box of a castable mesh (STL, 3MF, JSON report)", parents=[common])
     mold.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
     mold.add_argument("-o", "--output", type=Path, help="output folder, created if missing (default: <mesh stem>_mold)")
     mold.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
@@ -221,16 +268,18 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``fabkernel``."""
     parser = argparse.ArgumentParser(prog="fabkernel", description="Turns shapes into things that can be made.")
     parser.add_argument("--version", action="version", version=f"fabkernel {__version__}")
+    common = _common_options()
     commands = parser.add_subparsers(dest="command", required=True)
     joint = commands.add_parser("joint", help="build a print-in-place joint and write it")
     joints = joint.add_subparsers(dest="joint", required=True)
     for command, joint_name in JOINT_COMMANDS.items():
-        _add_joint_parser(joints, command, joint_name)
-    _add_analyze_parser(commands)
-    _add_mold_parser(commands)
-    _add_castable_parser(commands)
-    add_ribs_parser(commands, _number, _report_progress)
-    demo = commands.add_parser("demo", help="write every joint in every format, the sample figurine's mold and the optimized shelf, and print their figures")
+        _add_joint_parser(joints, command, joint_name, common)
+    _add_analyze_parser(commands, common)
+    _add_mold_parser(commands, common)
+    _add_castable_parser(commands, common)
+    add_ribs_parser(commands, _number, common)
+    demo = commands.add_parser("demo", help="write every joint in every format, the sample figurine's mold and the optimized shelf, "
+                               "and print their figures", parents=[common])
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
     demo.set_defaults(handler=_run_demo)
     return parser
@@ -240,31 +289,68 @@ def _run_joint(arguments: argparse.Namespace) -> int:
     joint_type = JOINT_TYPES[arguments.joint_name]
     values = {name: getattr(arguments, name) for name, _, _ in field_info(joint_type)}
     joint = joint_type(**values)
-    check_output_paths(arguments.output)
+    check_output_paths(arguments.output, arguments.split)
+    _check_files(arguments, [file for path in arguments.output for file in joint_files(path, arguments.split)])
+    reporter = arguments.reporter
+    reporter.progress(0, 2, f"building the {arguments.joint}")
     result = joint.build()
-    for path in arguments.output:
-        for written in write_joint(path, arguments.joint_name, joint, result, split_stl=arguments.split):
-            print(written)
+    reporter.progress(1, 2, "writing")
+    with all_or_none() as written:
+        for path in arguments.output:
+            write_joint(path, arguments.joint_name, joint, result, split_stl=arguments.split)
+    reporter.progress(2, 2, "done")
+    for path in written:
+        reporter.say(str(path))
+    reporter.result(_joint_report(arguments.joint_name, joint, result, written))
     return 0
+
+
+def _joint_report(joint_name: str, joint, result, written: list[Path]) -> dict:
+    """What ``joint --json`` prints: the joint, its parameters, body volumes, motion and the files written."""
+    motion = result.motion
+    return {"joint": joint_name, "parameters": {name: getattr(joint, name) for name, _, _ in field_info(type(joint))},
+            "volumes_mm3": {name: float(body.volume) for name, body in result.bodies().items()},
+            "motion": {"kind": motion.kind.value, "lower": motion.lower, "upper": motion.upper, "unit": motion.unit},
+            "files": [str(path) for path in written]}
+
+
+def _check_files(arguments: argparse.Namespace, outputs: list[Path], folders: list[Path] = ()) -> None:
+    """The inputs exist and the outputs may be written (:mod:`kernel.cli_paths`); ValueError otherwise."""
+    inputs = referenced_files(arguments)
+    check_inputs(inputs)
+    check_outputs(outputs, inputs, arguments.force, folders)
+
+
+def analysis_files(report: Path) -> list[Path]:
+    """The files ``analyze`` writes: the pictures of :func:`kernel.cast_analysis.write_pictures`, then the report."""
+    stem = report.with_suffix("")
+    return [stem.with_name(f"{stem.name}_{name}.png") for name in ("removability", "gauss_sphere")] + [report]
 
 
 def _run_analyze(arguments: argparse.Namespace) -> int:
     output = arguments.output or Path(f"{arguments.mesh.stem}_analysis.json")
-    if not output.parent.is_dir():
-        raise ValueError(f"output {output}: folder {output.parent} does not exist")
+    files = analysis_files(output)
+    _check_files(arguments, files)
+    if output.suffix.lower() != REPORT_SUFFIX:
+        raise ValueError(f"output {str(output)!r}: the report is JSON, so its name must end in {REPORT_SUFFIX}; "
+                         f"e.g. -o {output.with_suffix(REPORT_SUFFIX).name}")
     mesh = _read_input(arguments)
+    reporter = arguments.reporter
     result, report = analyze(
         mesh.vertices, mesh.faces, plane=arguments.plane, tolerance=arguments.tolerance,
-        directions=arguments.direction, progress=_report_progress, exact=arguments.exact,
+        directions=arguments.direction, progress=reporter.progress, exact=arguments.exact,
     )
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **report}
-    pictures = write_pictures(result.state, report, output.with_suffix(""))
-    atomic_write(output, lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
-    print(f"energy {report['energy']:.6g}, violating area {100 * report['violating_area_fraction']:.2f} %, "
-          f"minimum draft {report['minimum_draft_degrees']:.2f} deg, "
-          f"{len(report['castable_directions'])} of {report['directions_tested']} directions castable")
-    for path in (*pictures, output):
-        print(path)
+    reporter.progress(0, 1, "writing")
+    with all_or_none() as written:
+        write_pictures(result.state, report, output.with_suffix(""))
+        atomic_write(output, lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
+    reporter.say(f"energy {report['energy']:.6g}, violating area {100 * report['violating_area_fraction']:.2f} %, "
+                 f"minimum draft {report['minimum_draft_degrees']:.2f} deg, "
+                 f"{len(report['castable_directions'])} of {report['directions_tested']} directions castable")
+    for path in written:
+        reporter.say(str(path))
+    reporter.result(report)
     return 0
 
 
@@ -272,9 +358,9 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
     box = MoldBox(**values, columns=arguments.cavities[0], rows=arguments.cavities[1])
     output = arguments.output or Path(f"{arguments.mesh.stem}_mold")
-    if not output.parent.is_dir():
-        raise ValueError(f"output {output}: folder {output.parent} does not exist")
+    _check_files(arguments, mold_files(output, arguments.mesh.stem), folders=[output])
     mesh = _read_input(arguments)
+    reporter = arguments.reporter
     if arguments.deform:
         job = _deform(arguments, mesh)
         state = job.deformation.state
@@ -283,8 +369,10 @@ def _run_mold(arguments: argparse.Namespace) -> int:
                              f"{''.join('; ' + limitation for limitation in job.deformation.limitations)}); no mold written; "
                              "`fabkernel castable` writes its best result to look at")
     else:
-        state = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=_report_progress).state
-    mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=_report_progress)
+        reporter.progress(0, 1, "finding the cut plane")
+        state = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=reporter.progress).state
+    mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=reporter.progress)
+    reporter.progress(0, 1, "demolding proof")
     traces = mold_demolding(mold, arguments.proof_step)
     locked = [name for name, trace in traces.items() if not trace.clear]
     if locked:
@@ -293,13 +381,15 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **mold_report(mold, traces)}
     if arguments.deform:
         report["deformation"] = job.report()
+    reporter.progress(0, 1, "writing")
     written = write_mold(mold, output, arguments.mesh.stem, report)
     volumes = report["volumes_mm3"]
-    print(f"block {' x '.join(f'{size:.1f}' for size in report['block_size_mm'])} mm, halves {volumes['half_1']:.0f} + "
-          f"{volumes['half_2']:.0f} mm3, cavities {volumes['cavities']:.0f} mm3, minimum wall {report['minimum_wall_mm']:.2f} mm, "
-          f"{len(mold.keys)} keys, {len(mold.slits)} slits, {len(report['vents'])} vents; demolding proof clear")
+    reporter.say(f"block {' x '.join(f'{size:.1f}' for size in report['block_size_mm'])} mm, halves {volumes['half_1']:.0f} + "
+                 f"{volumes['half_2']:.0f} mm3, cavities {volumes['cavities']:.0f} mm3, minimum wall {report['minimum_wall_mm']:.2f} mm, "
+                 f"{len(mold.keys)} keys, {len(mold.slits)} slits, {len(report['vents'])} vents; demolding proof clear")
     for path in written:
-        print(path)
+        reporter.say(str(path))
+    reporter.result(report)
     return 0
 
 
@@ -310,63 +400,148 @@ def _deform(arguments: argparse.Namespace, mesh):
     pins = [list(point) for point in arguments.pin or []]
     if arguments.suggest_pins:
         pins += suggested_pins(mesh.vertices, mesh.faces, count=arguments.suggest_pins).tolist()
-    return deform_to_castable(mesh.vertices, mesh.faces, arguments.plane, pins, marks, settings, progress=_report_progress)
+    return deform_to_castable(mesh.vertices, mesh.faces, arguments.plane, pins, marks, settings, progress=arguments.reporter.progress)
+
+
+def castable_files(output: Path) -> list[Path]:
+    """The files ``castable`` writes: the deformed mesh, its displacement picture and its report."""
+    return [output, output.with_name(f"{output.stem}_displacement.png"), output.with_name(f"{output.stem}_castable.json")]
 
 
 def _run_castable(arguments: argparse.Namespace) -> int:
     output = arguments.output or Path(f"{arguments.mesh.stem}_castable.obj")
-    if not output.parent.is_dir():
-        raise ValueError(f"output {output}: folder {output.parent} does not exist")
+    _check_files(arguments, castable_files(output))
     if output.suffix.lower() not in MESH_SUFFIXES:
         raise ValueError(f"output {output}: unknown format {output.suffix!r}; use one of {', '.join(MESH_SUFFIXES)}")
     mesh = _read_input(arguments)
     job = _deform(arguments, mesh)
     state = job.deformation.state
-    written = [atomic_write(output, lambda temporary: trimesh.Trimesh(state.vertices, state.faces, process=False).export(temporary))]
     report = {"mesh": str(arguments.mesh), "output": str(output), **job.report()}
-    report_path = output.with_name(f"{output.stem}_castable.json")
-    written.append(write_displacement_picture(job, output.with_name(f"{output.stem}_displacement.png")))
-    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
+    reporter = arguments.reporter
+    reporter.progress(0, 1, "writing")
+    kind = output.suffix.lower()[1:]
+    with all_or_none() as written:
+        atomic_write(output, lambda temporary: trimesh.Trimesh(state.vertices, state.faces, process=False).export(temporary, file_type=kind))
+        write_displacement_picture(job, castable_files(output)[1])
+        atomic_write(castable_files(output)[2], lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
     verdict = "castable" if job.deformation.castable else "NOT castable (best result written)"
-    print(f"{verdict}: energy {job.deformation.energy:.3g} at tau {state.tolerance}, {job.deformation.runs} runs, "
-          f"Hausdorff {job.relative_hausdorff:.4f} of the diagonal, volume {100 * job.volume_change:+.2f} %")
+    reporter.say(f"{verdict}: energy {job.deformation.energy:.3g} at tau {state.tolerance}, {job.deformation.runs} runs, "
+                 f"Hausdorff {job.relative_hausdorff:.4f} of the diagonal, volume {100 * job.volume_change:+.2f} %")
     for limitation in job.deformation.limitations:
-        print(f"limitation: {limitation}")
+        reporter.say(f"limitation: {limitation}")
     for path in written:
-        print(path)
+        reporter.say(str(path))
+    reporter.result(report)
     return 0 if job.deformation.castable else EXIT_FAILURE
 
 
-def _report_progress(done: int, total: int, message: str) -> None:
-    width = 20
-    filled = width * done // max(total, 1)
-    print(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {message:<24}", end="", file=sys.stderr, flush=True)
-    if done == total:
-        print(file=sys.stderr)
-
-
 def _run_demo(arguments: argparse.Namespace) -> int:
-    rows = run_demo(arguments.output, progress=_report_progress)
-    mold = run_mold_demo(arguments.output, progress=_report_progress)
-    ribs = run_ribs_demo(arguments.output, progress=_report_progress)
-    print(f"wrote {sum(len(row.files) for row in rows) + len(mold.files) + len(ribs.files)} files to {arguments.output}")
-    print(format_table(rows))
-    print()
-    print(format_mold(mold))
-    print()
-    print(format_ribs(ribs))
+    _check_files(arguments, demo_files(arguments.output), folders=[arguments.output])
+    reporter = arguments.reporter
+    with all_or_none([arguments.output]) as written:
+        rows = run_demo(arguments.output, progress=reporter.progress)
+        mold = run_mold_demo(arguments.output, progress=reporter.progress)
+        ribs = run_ribs_demo(arguments.output, progress=reporter.progress)
+    reporter.say(f"wrote {len(written)} files to {arguments.output}")
+    reporter.say(format_table(rows))
+    reporter.say("")
+    reporter.say(format_mold(mold))
+    reporter.say("")
+    reporter.say(format_ribs(ribs))
+    reporter.result({"joints": [_plain(row) for row in rows], "mold": _plain(mold), "ribs": _plain(ribs),
+                     "files": [str(path) for path in written]})
     return 0 if mold.demolding_clear and ribs.largest_stress_ratio <= 1 + 1e-6 else EXIT_FAILURE
 
 
+def _plain(figures) -> dict:
+    """A demo dataclass as JSON-ready values (paths as strings, the motion as a dict)."""
+    plain = {}
+    for name in figures.__dataclass_fields__:
+        value = getattr(figures, name)
+        if name == "files":
+            value = [str(path) for path in value]
+        elif name == "motion":
+            value = {"kind": value.kind.value, "lower": value.lower, "upper": value.upper, "unit": value.unit}
+        elif isinstance(value, tuple):
+            value = list(value)
+        plain[name] = value
+    return plain
+
+
+def value_options(parser: argparse.ArgumentParser) -> tuple[set[str], set[str]]:
+    """(long options that take a value, every long option) of ``parser`` and its sub-commands."""
+    takes_value, every = set(), set()
+    for action in parser._actions:  # argparse has no public walk of its options
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                more_values, more = value_options(sub)
+                takes_value |= more_values
+                every |= more
+            continue
+        names = {name for name in action.option_strings if name.startswith("--")}
+        every |= names
+        if action.nargs != 0:
+            takes_value |= names
+    return takes_value, every
+
+
+def _looks_like_number(text: str) -> bool:
+    """Whether ``text`` is a negative number (or numbers, comma-separated) rather than an option: -1e2, -inf, -.5, -1,0,0."""
+    first = text[1:].split(",")[0].lower()
+    return text.startswith("-") and (first[:1].isdigit() or first[:1] == "." or first in ("inf", "infinity", "nan"))
+
+
+def joined_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> list[str]:
+    """``argv`` with ``--option -1e2`` written ``--option=-1e2`` wherever the option takes a value.
+
+    argparse reads only ``-5`` and ``-.5`` as negative numbers, so ``--radius -inf``,
+    ``--min-angle -1e2`` or ``--pin -5,0,0`` would come out as a missing value
+    instead of reaching the rule that judges the number.
+    """
+    takes_value, every = value_options(parser)
+    joined, index = [], 0
+    while index < len(argv):
+        token = argv[index]
+        if token == "--":
+            joined += argv[index:]
+            break
+        candidates = {token} if token in every else {name for name in every if name.startswith(token)}
+        if (token.startswith("--") and "=" not in token and candidates and candidates <= takes_value
+                and index + 1 < len(argv) and _looks_like_number(argv[index + 1])):
+            joined.append(f"{token}={argv[index + 1]}")
+            index += 2
+            continue
+        joined.append(token)
+        index += 1
+    return joined
+
+
+MEMORY_ADVICE = ("ran out of memory; try a smaller input (fewer faces: decimate the mesh; check --scale) "
+                 "or coarser settings (a larger --cell-size, fewer cavities)")
+"""What ``fabkernel`` says when the work needs more memory than there is."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
-    parser = build_parser()
-    arguments = parser.parse_args(argv)
+    """Run the command line; return the exit status (0 done, 1 failed, 2 refused, 130 interrupted)."""
+    reporter = Reporter()
     try:
+        parser = build_parser()
+        arguments = parser.parse_args(joined_values(parser, sys.argv[1:] if argv is None else list(argv)))
+        reporter = arguments.reporter = Reporter(quiet=arguments.quiet, json_output=arguments.json)
         return arguments.handler(arguments)
-    except ValueError as err:  # ParameterError and unknown output formats
-        print(f"fabkernel: error: {err}", file=sys.stderr)
+    except KeyboardInterrupt:
+        reporter.error("interrupted", "")
+        return EXIT_INTERRUPTED
+    except MemoryError:
+        reporter.error("failed", MEMORY_ADVICE)
+        return EXIT_FAILURE
+    except ValueError as err:  # ParameterError, MeshError and the file rules
+        reporter.error("error", str(err))
         return EXIT_USAGE
     except (GeometryError, OpenScadError, OSError) as err:  # ExportError is an OSError
-        print(f"fabkernel: failed: {err}", file=sys.stderr)
+        reporter.error("failed", str(err))
+        return EXIT_FAILURE
+    except Exception as err:  # a kernel library (numpy, OCP, manifold) failed in a way not translated yet
+        text = " ".join(str(err).split())  # one line, whatever the library put in its message
+        reporter.error("failed", f"{type(err).__name__}: {text}" if text else type(err).__name__)
         return EXIT_FAILURE

@@ -28,8 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
+from kernel.cli_paths import check_inputs, check_outputs, referenced_files
 from kernel.mesh_io import MESH_SUFFIXES, read_surface
-from kernel.rib_output import SOLID_SUFFIXES, write_reinforcement
+from kernel.rib_output import SOLID_SUFFIXES, reinforcement_files, write_reinforcement
 from kernel.rib_placement import PLACEMENTS
 from kernel.rib_streams import PRINTABLE_WALL
 from kernel.shell_cells import CellSettings
@@ -44,9 +45,11 @@ from kernel.shell_problem import (
 )
 from kernel.shell_reinforce import reinforce
 
-def add_ribs_parser(commands, number, report_progress) -> None:
-    """Add ``ribs`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float."""
+def add_ribs_parser(commands, number, common: argparse.ArgumentParser) -> None:
+    """Add ``ribs`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float, ``common``
+    is the parent parser of the options every command takes (``--force``, ``--quiet``, ``--json``)."""
     ribs = commands.add_parser("ribs", help="reinforce a shell with stress-optimized ribs (STEP, STL, 3MF, pictures)",
+                               parents=[common],
                                description="Reinforce a shell with stress-optimized ribs (thesis 003 ch. 3): the solid "
                                "as STEP, STL or 3MF, the field, design and volume pictures and a JSON report.",
                                epilog=_selector_help(),
@@ -72,7 +75,7 @@ def add_ribs_parser(commands, number, report_progress) -> None:
                       "centered where they work mostly in tension (default: auto)")
     ribs.add_argument("--iterations", type=int, default=CellSettings().iterations,
                       help=f"local-global iterations at most (default: {CellSettings().iterations})")
-    ribs.set_defaults(handler=lambda arguments: run_ribs(arguments, report_progress))
+    ribs.set_defaults(handler=run_ribs)
 
 
 def _selector_help() -> str:
@@ -102,11 +105,29 @@ def parse_support(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndar
         values = _floats(rest, 7, "support plane")
         return vertices_near_plane(vertices, values[:3], values[3:6], values[6])
     if kind == "file":
-        indices = np.loadtxt(rest, dtype=np.int64, ndmin=1)
+        indices = _read_numbers(rest, "support file", "vertex indices (whole numbers), whitespace-separated", int)
         if indices.size and (indices.min() < 0 or indices.max() >= len(vertices)):
-            raise ValueError(f"support file {rest}: indices must be in 0..{len(vertices) - 1}")
-        return indices
+            raise ValueError(f"support file {rest}: indices must be in 0..{len(vertices) - 1}, the vertices of the mesh")
+        return indices.reshape(-1)
     raise ValueError(f"support {text!r}: use boundary, loop:x,y,z, plane:px,py,pz,nx,ny,nz,tol or file:PATH")
+
+
+def _read_numbers(path: str, what: str, expected: str, kind: type) -> np.ndarray:
+    """The numbers of the text file ``path``, one row per line; ValueError naming ``what`` and ``expected``."""
+    try:
+        rows = [[kind(item) for item in line.split()] for line in Path(path).read_text().splitlines() if line.strip()]
+    except OSError as err:
+        raise ValueError(f"{what} {path}: can't be read ({err.strerror}); it must hold {expected}") from None
+    except (ValueError, UnicodeDecodeError) as err:
+        bad = str(err).split(": ")[-1] if isinstance(err, ValueError) else "binary data"
+        raise ValueError(f"{what} {path}: {bad} is not a {'whole ' if kind is int else ''}number; it must hold {expected}") from None
+    if kind is float and not all(map(np.isfinite, (value for row in rows for value in row))):
+        raise ValueError(f"{what} {path}: holds NaN or infinite values; it must hold finite numbers, {expected}")
+    if kind is int:
+        return np.array([value for row in rows for value in row], dtype=np.int64)
+    if len({len(row) for row in rows}) > 1:
+        raise ValueError(f"{what} {path}: lines of different lengths; it must hold {expected}")
+    return np.array(rows, dtype=float).reshape(len(rows), -1) if rows else np.zeros((0, 3))
 
 
 def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -124,7 +145,9 @@ def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
         values = _floats(rest, 6, "load point")
         return point_load(vertices, values[:3], values[3:])
     if kind == "file":
-        forces = np.loadtxt(rest, dtype=float, ndmin=2)
+        forces = _read_numbers(rest, "load file", "one 'fx fy fz' line (N) per vertex", float)
+        if forces.ndim == 1 and forces.size == 3:
+            forces = forces.reshape(1, 3)
         if forces.shape != vertices.shape:
             raise ValueError(f"load file {rest}: needs one 'fx fy fz' line per vertex ({len(vertices)}), got {forces.shape}")
         return forces
@@ -132,47 +155,55 @@ def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
 
 
 def problem_from_arguments(arguments: argparse.Namespace) -> ShellProblem:
-    """The :class:`ShellProblem` the command line describes."""
+    """The :class:`ShellProblem` the command line describes, with ``--min-feature`` checked against it."""
+    from kernel.rib_streams import check_min_feature
+
     surface = read_surface(arguments.mesh)
     vertices, faces = np.asarray(surface.vertices), np.asarray(surface.faces)
     supports = np.unique(np.concatenate([parse_support(text, vertices, faces) for text in arguments.support]))
     loads = sum((parse_load(text, vertices, faces) for text in arguments.load or []), np.zeros_like(vertices))
     material = Material(arguments.youngs_modulus, arguments.allowed_stress)
-    return ShellProblem(vertices, faces, arguments.shell_thickness, arguments.max_thickness, supports, loads,
-                        arguments.cell_size, material, arguments.min_thickness)
+    problem = ShellProblem(vertices, faces, arguments.shell_thickness, arguments.max_thickness, supports, loads,
+                           arguments.cell_size, material, arguments.min_thickness)
+    check_min_feature(arguments.min_feature, problem.max_thickness, problem.cell_size)
+    return problem
 
 
 def _outputs(arguments: argparse.Namespace) -> list[Path]:
-    """The solids to write, checked before any work."""
+    """The solids to write, checked (with every other file written and read) before any work."""
     outputs = arguments.output or [Path(f"{arguments.mesh.stem}_ribs.step")]
     for path in outputs:
         if path.suffix.lower() not in SOLID_SUFFIXES:
             raise ValueError(f"output {path}: unknown format {path.suffix!r}; use one of {', '.join(SOLID_SUFFIXES)}")
-        if not path.parent.is_dir():
-            raise ValueError(f"output {path}: folder {path.parent} does not exist")
     if arguments.mesh.suffix.lower() not in MESH_SUFFIXES:
         raise ValueError(f"{arguments.mesh}: unknown format; use one of {', '.join(MESH_SUFFIXES)}")
+    inputs = referenced_files(arguments)
+    check_inputs(inputs)
+    check_outputs(reinforcement_files(outputs), inputs, arguments.force)
     return outputs
 
 
-def run_ribs(arguments: argparse.Namespace, report_progress) -> int:
-    """Run ``fabkernel ribs``; the exit status."""
+def run_ribs(arguments: argparse.Namespace) -> int:
+    """Run ``fabkernel ribs``; the exit status. ``arguments.reporter`` is the :class:`kernel.cli_progress.Reporter`."""
+    reporter = arguments.reporter
     outputs = _outputs(arguments)
     problem = problem_from_arguments(arguments)
-    result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=report_progress)
+    result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=reporter.progress)
     design = result.design
+    reporter.progress(0, 1, "writing")
     written, report = write_reinforcement(result, outputs, arguments.min_feature, arguments.placement)
-    print(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell, {report['placement']}; largest stress "
-          f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
+    reporter.say(f"ribs {design.volume:.6g} mm^3 on a {problem.shell_thickness:g} mm shell, {report['placement']}; largest stress "
+                 f"{design.max_stress_ratio:.4f} sigma_0; {report['network']['cells']} cells; {result.total_seconds:.1f} s")
     if arguments.min_feature > 0:
         added = report["added_by_min_feature_mm3"]
-        print(f"the {arguments.min_feature:g} mm minimum wall adds {added:.4g} mm^3 to the optimized ribs")
+        reporter.say(f"the {arguments.min_feature:g} mm minimum wall adds {added:.4g} mm^3 to the optimized ribs")
         if added > design.volume:
-            print("note: the printable walls outweigh the optimized ribs, so a plain shell of the same weight may "
-                  "be stiffer (benchmarks/shell_ribs.py compares the two)")
+            reporter.say("note: the printable walls outweigh the optimized ribs, so a plain shell of the same weight may "
+                         "be stiffer (benchmarks/shell_ribs.py compares the two)")
     if design.overloaded:
-        print(f"warning: {design.overloaded} blocks stay over the allowed stress: their cells are full at the "
-              "largest thickness; raise --max-thickness or lower the load")
+        reporter.say(f"warning: {design.overloaded} blocks stay over the allowed stress: their cells are full at the "
+                     "largest thickness; raise --max-thickness or lower the load")
     for path in written:
-        print(path)
+        reporter.say(str(path))
+    reporter.result(report)
     return 0

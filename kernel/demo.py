@@ -27,11 +27,11 @@ from kernel.clearance import minimum_distance
 from kernel.demolding import mold_demolding
 from kernel.export import atomic_write
 from kernel.figurine import figurine
-from kernel.joint_output import write_joint
+from kernel.joint_output import joint_files, write_joint
 from kernel.joints import BallSocket, Hinge, Motion, Slider
 from kernel.mold_box import MoldBox, build_mold
-from kernel.mold_output import mold_report, write_mold
-from kernel.rib_output import write_reinforcement
+from kernel.mold_output import mold_files, mold_report, write_mold
+from kernel.rib_output import reinforcement_files, write_reinforcement
 from kernel.shell_reinforce import reinforce
 from kernel.shell_samples import shelf
 
@@ -58,6 +58,23 @@ class DemoRow:
     files: tuple[Path, ...]
 
 
+JOINT_FORMATS = ((".step", False), (".brep", False), (".stl", False), (".stl", True), (".scad", False))
+"""The files of each demo joint: (suffix, one STL per body)."""
+
+MOLD_STEM = "figurine"
+RIBS_SOLIDS = tuple(f"shelf_ribs{suffix}" for suffix in (".step", ".stl", ".3mf"))
+"""The names of the demo's reinforced shelf solids."""
+
+
+def demo_files(out_dir: Path) -> list[Path]:
+    """Every file ``fabkernel demo`` writes into ``out_dir``: the joints', the mold's and the shelf's."""
+    out_dir = Path(out_dir)
+    joints = [file for name in DEMO_JOINTS for suffix, split in JOINT_FORMATS
+              for file in joint_files(out_dir / f"{name}{suffix}", split)]
+    mold = [out_dir / f"{MOLD_STEM}.stl", *mold_files(out_dir, MOLD_STEM)]
+    return [*joints, *mold, *reinforcement_files([out_dir / name for name in RIBS_SOLIDS])]
+
+
 def run_demo(out_dir: Path, progress: Progress | None = None) -> list[DemoRow]:
     """Build, measure and write every demo joint into ``out_dir`` (created if missing)."""
     out_dir = Path(out_dir)
@@ -67,13 +84,8 @@ def run_demo(out_dir: Path, progress: Progress | None = None) -> list[DemoRow]:
         if progress is not None:
             progress(index, len(DEMO_JOINTS), f"building {name}")
         result = joint.build()
-        files = [
-            *write_joint(out_dir / f"{name}.step", name, joint, result),
-            *write_joint(out_dir / f"{name}.brep", name, joint, result),
-            *write_joint(out_dir / f"{name}.stl", name, joint, result),
-            *write_joint(out_dir / f"{name}.stl", name, joint, result, split_stl=True),
-            *write_joint(out_dir / f"{name}.scad", name, joint, result),
-        ]
+        files = [file for suffix, split in JOINT_FORMATS
+                 for file in write_joint(out_dir / f"{name}{suffix}", name, joint, result, split_stl=split)]
         clearance = minimum_distance(result.part_a, result.part_b)
         rows.append(DemoRow(name, result.part_a.volume, result.part_b.volume, clearance, result.motion, tuple(files)))
     if progress is not None:
@@ -122,12 +134,13 @@ def run_mold_demo(out_dir: Path, progress: Progress | None = None) -> MoldDemo:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     vertices, faces = figurine()
-    cast_file = atomic_write(out_dir / "figurine.stl", lambda temporary: trimesh.Trimesh(vertices, faces).export(temporary))
+    cast_file = atomic_write(out_dir / f"{MOLD_STEM}.stl",
+                             lambda temporary: trimesh.Trimesh(vertices, faces).export(temporary, file_type="stl"))
     result = best_state(vertices, faces, progress=progress)
     mold = build_mold(result.state, DEMO_MOLD_BOX, progress=progress)
     traces = mold_demolding(mold)
     report = mold_report(mold, traces)
-    files = (cast_file, *write_mold(mold, out_dir, "figurine", report))
+    files = (cast_file, *write_mold(mold, out_dir, MOLD_STEM, report))
     volumes = report["volumes_mm3"]
     return MoldDemo(result.energy, tuple(report["block_size_mm"]), volumes["half_1"], volumes["half_2"], volumes["cavities"],
                     report["minimum_wall_mm"], all(trace.clear for trace in traces.values()), files)
@@ -162,7 +175,7 @@ def run_ribs_demo(out_dir: Path, progress: Progress | None = None) -> RibsDemo:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = reinforce(shelf(), progress=progress)
-    outputs = [out_dir / f"shelf_ribs{suffix}" for suffix in (".step", ".stl", ".3mf")]
+    outputs = [out_dir / name for name in RIBS_SOLIDS]
     files, report = write_reinforcement(result, outputs)
     return RibsDemo(report["rib_volume_mm3"], report["shell_volume_mm3"], report["brep_volume_mm3"],
                     report["mesh_volume_mm3"], report["min_feature_mm"], report["largest_stress_over_allowed"],

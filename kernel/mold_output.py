@@ -18,7 +18,7 @@ import trimesh
 from kernel.booleans import GeometryError
 from kernel.castability import castability_energy, face_geometry, violating_area
 from kernel.demolding import DemoldingTrace
-from kernel.export import atomic_write
+from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
 from kernel.mesh_io import check_mesh, merged
 from kernel.mold_box import Mold
@@ -126,21 +126,29 @@ def _picture(mold: Mold, path: Path) -> Path:
     return write_png(path, side_by_side(*views))
 
 
+def mold_files(out_dir: Path, stem: str) -> list[Path]:
+    """The files :func:`write_mold` writes into ``out_dir``, in the order it writes them."""
+    out_dir = Path(out_dir)
+    halves = [out_dir / f"{stem}_half_{half}{suffix}" for half in (1, 2) for suffix in MOLD_SUFFIXES]
+    return [*halves, out_dir / f"{stem}_mold.png", out_dir / f"{stem}_mold.json"]
+
+
 def write_mold(mold: Mold, out_dir: Path, stem: str, report: dict) -> list[Path]:
-    """Write ``<stem>_half_1.stl/.3mf``, ``<stem>_half_2.stl/.3mf``, ``<stem>_mold.json``
-    and ``<stem>_mold.png`` into ``out_dir`` (created if missing; its parent must
-    exist); returns the paths. Both halves are checked before anything is written."""
+    """Write ``<stem>_half_1.stl/.3mf``, ``<stem>_half_2.stl/.3mf``, ``<stem>_mold.png``
+    and ``<stem>_mold.json`` into ``out_dir`` (created if missing; its parent must
+    exist); returns the paths (:func:`mold_files`). Both halves are checked before
+    anything is written, and a failure or interrupt while writing leaves none of
+    the files (nor the folder, if this made it)."""
     out_dir = Path(out_dir)
     if not out_dir.parent.is_dir():
         raise ValueError(f"output folder {out_dir}: its parent {out_dir.parent} does not exist")
     meshes = {half: _posed_mesh(mold, half) for half in (1, 2)}
-    out_dir.mkdir(exist_ok=True)
-    written = []
-    for half, mesh in meshes.items():
-        for suffix in MOLD_SUFFIXES:
-            path = out_dir / f"{stem}_half_{half}{suffix}"
-            written.append(atomic_write(path, lambda temporary, mesh=mesh: mesh.export(temporary)))
-    written.append(_picture(mold, out_dir / f"{stem}_mold.png"))
-    report_path = out_dir / f"{stem}_mold.json"
-    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
-    return written
+    with all_or_none([out_dir]) as written:
+        for half, mesh in meshes.items():
+            for suffix in MOLD_SUFFIXES:
+                atomic_write(out_dir / f"{stem}_half_{half}{suffix}",
+                             lambda temporary, mesh=mesh, kind=suffix[1:]: mesh.export(temporary, file_type=kind))
+        _picture(mold, out_dir / f"{stem}_mold.png")
+        report_path = out_dir / f"{stem}_mold.json"
+        atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
+    return list(written)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import trimesh
 
-from kernel.export import atomic_write
+from kernel.export import all_or_none, atomic_write
 from kernel.rib_brep import rib_solid_brep, write_step
 from kernel.rib_mesh import rib_solid_mesh
 from kernel.rib_placement import rib_placement
@@ -21,6 +21,15 @@ from kernel.rib_streams import PRINTABLE_WALL
 from kernel.shell_plots import write_design_plots
 
 SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
+PICTURE_NAMES = ("design", "volume", "field")
+"""The pictures of :func:`kernel.shell_plots.write_design_plots`, as ``<first stem>_<name>.png``."""
+
+
+def reinforcement_files(outputs: list[Path]) -> list[Path]:
+    """Every file :func:`write_reinforcement` writes for ``outputs``: the solids, pictures and report."""
+    stem = Path(outputs[0]).with_suffix("")
+    pictures = [stem.parent / f"{stem.name}_{name}.png" for name in PICTURE_NAMES]
+    return [*map(Path, outputs), *pictures, stem.parent / f"{stem.name}_report.json"]
 
 
 def write_reinforcement(result, outputs: list[Path], min_feature: float = PRINTABLE_WALL,
@@ -39,26 +48,27 @@ def write_reinforcement(result, outputs: list[Path], min_feature: float = PRINTA
 
     Returns
     -------
-    The paths written, and the report (also written).
+    The paths written (:func:`reinforcement_files`), and the report (also
+    written). A failure or interrupt leaves none of the files.
     """
     problem = result.problem
     placement = rib_placement(result.design, problem.shell_thickness, placement)
     options = dict(min_feature=min_feature, placement=placement)
-    written, solids = [], {}
-    for path in outputs:
-        if path.suffix.lower() in (".step", ".stp"):
-            solids.setdefault("brep", rib_solid_brep(problem, result.network, result.design, **options))
-            written.append(write_step(solids["brep"], path))
-        else:
-            solids.setdefault("mesh", rib_solid_mesh(problem, result.network, result.design, **options))
-            written.append(_write_mesh(solids["mesh"], path))
-    stem = outputs[0].with_suffix("")
-    written += write_design_plots(stem.parent, stem.name, result.design, result.cross_field,
-                                  (problem.vertices, problem.faces))
-    report = ribs_report(result, solids) | {"placement": placement, "min_feature_mm": min_feature}
-    report_path = stem.parent / f"{stem.name}_report.json"
-    written.append(atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2))))
-    return written, report
+    solids = {}
+    with all_or_none() as written:
+        for path in outputs:
+            if path.suffix.lower() in (".step", ".stp"):
+                solids.setdefault("brep", rib_solid_brep(problem, result.network, result.design, **options))
+                write_step(solids["brep"], path)
+            else:
+                solids.setdefault("mesh", rib_solid_mesh(problem, result.network, result.design, **options))
+                _write_mesh(solids["mesh"], path)
+        stem = outputs[0].with_suffix("")
+        write_design_plots(stem.parent, stem.name, result.design, result.cross_field, (problem.vertices, problem.faces))
+        report = ribs_report(result, solids) | {"placement": placement, "min_feature_mm": min_feature}
+        report_path = stem.parent / f"{stem.name}_report.json"
+        atomic_write(report_path, lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
+    return list(written), report
 
 
 def _write_mesh(mesh, path: Path) -> Path:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from conftest import shared_mesh_path
 from kernel.cli import main
 from kernel.export import read_step_bodies
 from kernel.joints import Hinge
@@ -133,9 +134,6 @@ def test_module_and_console_script_run(tmp_path):
     assert ran.returncode == 0 and (tmp_path / "h.step").is_file()
 
 
-MESHES = ROOT.parent / "shared" / "meshes"
-
-
 @pytest.fixture(scope="module")
 def figurine_file(tmp_path_factory):
     from kernel.figurine import figurine
@@ -216,12 +214,12 @@ class _no_exit:
         return False
 
 
-@pytest.mark.skipif(not MESHES.is_dir(), reason="../shared/meshes is not beside the checkout")
-@pytest.mark.parametrize("mesh, message", [("hand/hand_lowres.obj", "not closed"), ("spot/spot.obj", "not castable")])
+@pytest.mark.parametrize("mesh, message", [("hand/hand_lowres.obj", "not closed"), ("spot/spot_low_resolution.obj", "not castable")])
 def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys, mesh, message):
     out = tmp_path / "never"
-    plane = ["--plane", "0,0,1,0"] if "spot" in mesh else []
-    assert main(["mold", str(MESHES / mesh), "-o", str(out), *plane]) == 2
+    # spot_low_resolution is 2.7 mm across: at --scale 30 the default proof step fits it (castability is scale-free)
+    plane = ["--plane", "0,0,1,0", "--scale", "30"] if "spot" in mesh else []
+    assert main(["mold", str(shared_mesh_path(*mesh.split("/"))), "-o", str(out), *plane]) == 2
     assert message in capsys.readouterr().err and not out.exists()
 
 
@@ -244,3 +242,35 @@ def test_analyze_exact_finds_the_castable_direction_of_a_notched_cube(tmp_path, 
     castable = np.array(report["castable_directions"])
     assert len(castable) > 0
     assert (np.abs(castable[:, 2]) < 0.999).all()  # never the vertical
+
+
+def test_an_existing_output_needs_force(tmp_path, capsys):
+    target = tmp_path / "slider.step"
+    target.write_text("an earlier run")
+    assert main(["joint", "slider", "-o", str(target)]) == 2
+    assert "exists; pass --force" in capsys.readouterr().err and target.read_text() == "an earlier run"
+    assert main(["joint", "slider", "-o", str(target), "--force"]) == 0
+    assert sorted(read_step_bodies(target)) == ["A", "B"]
+
+
+@pytest.mark.parametrize(
+    "argv, joined",
+    [
+        (["joint", "hinge", "--radius", "-inf"], ["joint", "hinge", "--radius=-inf"]),
+        (["joint", "hinge", "--min-angle", "-1e2", "--max-angle", "90"], ["joint", "hinge", "--min-angle=-1e2", "--max-angle", "90"]),
+        (["castable", "m.stl", "--pin", "-5,0,0"], ["castable", "m.stl", "--pin=-5,0,0"]),
+        (["joint", "hinge", "--min-ang", "-.5"], ["joint", "hinge", "--min-ang=-.5"]),  # an abbreviation argparse accepts
+        (["analyze", "m.stl", "--exact", "-o", "-r.json"], ["analyze", "m.stl", "--exact", "-o", "-r.json"]),  # not a number
+        (["joint", "hinge", "--split", "-1"], ["joint", "hinge", "--split", "-1"]),  # --split takes no value
+    ],
+)
+def test_negative_numbers_reach_the_option_they_follow(argv, joined):
+    from kernel.cli import build_parser, joined_values
+
+    assert joined_values(build_parser(), argv) == joined
+
+
+def test_a_negative_exponent_is_judged_by_the_rule_not_read_as_missing(tmp_path, capsys):
+    assert main(["joint", "hinge", "--min-angle", "-1e3", "-o", str(tmp_path / "h.step")]) == 2
+    assert "min_angle = -1000.0: must be >= -" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

@@ -6,7 +6,7 @@ import build123d as bd
 import pytest
 import trimesh
 
-from kernel.export import ExportError, atomic_write, read_step_bodies, write_bodies
+from kernel.export import TEMPORARY_SUFFIX, ExportError, all_or_none, atomic_write, read_step_bodies, write_bodies
 from kernel.joints import BallSocket, Hinge, Slider
 
 JOINTS = {
@@ -97,3 +97,40 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     finally:
         os.umask(mask)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_an_interrupted_writer_leaves_no_temporary(tmp_path):
+    def interrupted(path):
+        path.write_bytes(b"partial")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write(tmp_path / "part.stl", interrupted)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_temporaries_never_look_like_output(tmp_path):
+    seen = []
+    atomic_write(tmp_path / "part.stl", lambda temporary: seen.append(temporary) or temporary.write_text("x"))
+    assert seen[0].name.startswith(".part.stl.") and seen[0].name.endswith(TEMPORARY_SUFFIX)
+    assert seen[0].parent == tmp_path and not seen[0].exists()
+
+
+@pytest.mark.parametrize("failure", [RuntimeError("disk full"), KeyboardInterrupt()])
+def test_a_failed_group_leaves_none_of_its_files_nor_the_folder_it_made(tmp_path, failure):
+    folder = tmp_path / "out"
+    with pytest.raises(type(failure)):
+        with all_or_none([folder]):
+            atomic_write(folder / "half_1.stl", lambda temporary: temporary.write_text("one"))
+            with all_or_none():
+                atomic_write(folder / "half_2.stl", lambda temporary: temporary.write_text("two"))
+            raise failure
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_finished_group_keeps_its_files_in_order(tmp_path):
+    with all_or_none([tmp_path / "out"]) as written:
+        for name in ("b.json", "a.png"):
+            atomic_write(tmp_path / "out" / name, lambda temporary: temporary.write_text(name))
+    assert written == [tmp_path / "out" / "b.json", tmp_path / "out" / "a.png"]
+    assert sorted(path.name for path in (tmp_path / "out").iterdir()) == ["a.png", "b.json"]
