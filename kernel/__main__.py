@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from kernel.cli import main
+from kernel.command import main
 
 raise SystemExit(main())

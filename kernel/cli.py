@@ -39,6 +39,8 @@ from kernel.castable_job import deform_to_castable, write_displacement_picture
 from kernel.cli_ribs import add_ribs_parser
 from kernel.deform import DeformSettings
 from kernel.cli_paths import check_inputs, check_outputs, referenced_files
+from kernel.command import EXIT_INTERRUPTED
+from kernel.optional import require_extra
 from kernel.cli_progress import Reporter
 from kernel.demo import demo_files, format_mold, format_ribs, format_table, run_demo, run_mold_demo, run_ribs_demo
 from kernel.demolding import mold_demolding
@@ -54,8 +56,6 @@ from kernel.scad import OpenScadError
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
-EXIT_INTERRUPTED = 130
-"""128 + SIGINT, what shells report for a command ended by Ctrl-C."""
 
 REPORT_SUFFIX = ".json"
 """The suffix of every JSON report (``analyze -o``)."""
@@ -358,6 +358,8 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
     box = MoldBox(**values, columns=arguments.cavities[0], rows=arguments.cavities[1])
     output = arguments.output or Path(f"{arguments.mesh.stem}_mold")
+    if arguments.deform:
+        require_extra("deform")
     _check_files(arguments, mold_files(output, arguments.mesh.stem), folders=[output])
     mesh = _read_input(arguments)
     reporter = arguments.reporter
@@ -410,6 +412,7 @@ def castable_files(output: Path) -> list[Path]:
 
 def _run_castable(arguments: argparse.Namespace) -> int:
     output = arguments.output or Path(f"{arguments.mesh.stem}_castable.obj")
+    require_extra("deform")
     _check_files(arguments, castable_files(output))
     if output.suffix.lower() not in MESH_SUFFIXES:
         raise ValueError(f"output {output}: unknown format {output.suffix!r}; use one of {', '.join(MESH_SUFFIXES)}")
@@ -436,6 +439,7 @@ def _run_castable(arguments: argparse.Namespace) -> int:
 
 
 def _run_demo(arguments: argparse.Namespace) -> int:
+    require_extra("ribs")  # the demo's last part, the optimized shelf
     _check_files(arguments, demo_files(arguments.output), folders=[arguments.output])
     reporter = arguments.reporter
     with all_or_none([arguments.output]) as written:
@@ -538,6 +542,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as err:  # ParameterError, MeshError and the file rules
         reporter.error("error", str(err))
         return EXIT_USAGE
+    except ImportError as err:  # a missing extra (kernel.optional.MissingExtraError) names itself and its pip line
+        reporter.error("failed", str(err))
+        return EXIT_FAILURE
     except (GeometryError, OpenScadError, OSError) as err:  # ExportError is an OSError
         reporter.error("failed", str(err))
         return EXIT_FAILURE

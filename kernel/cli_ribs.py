@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from kernel.cli_paths import check_inputs, check_outputs, referenced_files
+from kernel.optional import require_extra
 from kernel.mesh_io import MESH_SUFFIXES, read_surface
 from kernel.rib_output import SOLID_SUFFIXES, reinforcement_files, write_reinforcement
 from kernel.rib_placement import PLACEMENTS
@@ -186,6 +187,7 @@ def _outputs(arguments: argparse.Namespace) -> list[Path]:
 def run_ribs(arguments: argparse.Namespace) -> int:
     """Run ``fabkernel ribs``; the exit status. ``arguments.reporter`` is the :class:`kernel.cli_progress.Reporter`."""
     reporter = arguments.reporter
+    require_extra("ribs")
     outputs = _outputs(arguments)
     problem = problem_from_arguments(arguments)
     result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=reporter.progress)

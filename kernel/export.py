@@ -13,6 +13,7 @@ file, or one file per body.
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -30,8 +31,14 @@ EXPORT_SUFFIXES = STEP_SUFFIXES + BREP_SUFFIXES + STL_SUFFIXES
 TEMPORARY_SUFFIX = ".fabkernel-partial"
 """Ending of every temporary file: never a format's suffix, so no reader or glob takes one for output."""
 
+PREVIOUS_SUFFIX = ".fabkernel-previous"
+"""Ending of the copy of a file that a grouped write replaced (``--force``), kept until the group finishes."""
+
 _GROUPS: list[list[Path]] = []
 """The open :func:`all_or_none` blocks, innermost last, each with the files renamed into place in it."""
+
+_PREVIOUS: dict[Path, Path] = {}
+"""The files that grouped writes replaced: target -> its earlier content, restored if the group fails."""
 
 
 class ExportError(OSError):
@@ -70,6 +77,8 @@ def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
         if write(temporary) is False or temporary.stat().st_size == 0:
             raise ExportError(f"exporting {path.name} failed: the writer produced nothing")
         os.chmod(temporary, 0o666 & ~_current_umask())  # mkstemp makes 0600; files get the usual mode
+        if _GROUPS and path.is_file() and path not in _PREVIOUS:
+            _PREVIOUS[path] = _kept_copy(path)
         os.replace(temporary, path)
         if _GROUPS:
             _GROUPS[-1].append(path)
@@ -88,8 +97,9 @@ def all_or_none(folders: Sequence[Path] = ()) -> Iterator[list[Path]]:
 
     Creates the missing ``folders`` (their parents must exist). If the block
     raises or is interrupted, every file :func:`atomic_write` renamed into
-    place inside it is removed, then the folders it created if empty, and
-    the exception goes on. Yields the list of files written so far.
+    place inside it is removed (or, where it replaced a file, that file is
+    put back), then the folders it created if empty, and the exception goes
+    on. Yields the list of files written so far.
     """
     created = []
     written: list[Path] = []
@@ -102,7 +112,7 @@ def all_or_none(folders: Sequence[Path] = ()) -> Iterator[list[Path]]:
         yield written
     except BaseException:
         for path in reversed(written):
-            path.unlink(missing_ok=True)
+            _restore(path)
         for folder in reversed(created):
             _remove_if_empty(folder)
         raise
@@ -110,6 +120,33 @@ def all_or_none(folders: Sequence[Path] = ()) -> Iterator[list[Path]]:
         del _GROUPS[next(index for index, group in enumerate(_GROUPS) if group is written)]
     if _GROUPS:
         _GROUPS[-1].extend(written)  # an enclosing block removes them too if it fails later
+    else:  # the outermost block finished: the replaced files are gone for good
+        for path in written:
+            previous = _PREVIOUS.pop(path, None)
+            if previous is not None:
+                previous.unlink(missing_ok=True)
+
+
+def _kept_copy(path: Path) -> Path:
+    """A hard link (or, where links fail, a copy) of ``path`` beside it, ending in :data:`PREVIOUS_SUFFIX`."""
+    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=PREVIOUS_SUFFIX, dir=path.parent)
+    os.close(handle)
+    kept = Path(name)
+    try:
+        kept.unlink()
+        os.link(path, kept)
+    except OSError:
+        shutil.copy2(path, kept)
+    return kept
+
+
+def _restore(path: Path) -> None:
+    """Undo a grouped write of ``path``: put back the file it replaced, or remove it."""
+    previous = _PREVIOUS.pop(path, None)
+    if previous is None:
+        path.unlink(missing_ok=True)
+    else:
+        os.replace(previous, path)
 
 
 def _remove_if_empty(folder: Path) -> None:
@@ -194,11 +231,13 @@ def write_bodies(path: Path, bodies: Mapping[str, bd.Shape], label: str, split_s
     Raises
     ------
     ValueError
-        The suffix is not one of :data:`EXPORT_SUFFIXES`.
+        ``bodies`` is empty, or the suffix is not one of :data:`EXPORT_SUFFIXES`.
     ExportError
         Writing failed; nothing was left at the target.
     """
     path = Path(path)
+    if not bodies:
+        raise ValueError(f"bodies = {{}}: nothing to write to {path.name}; pass at least one named body")
     suffix = path.suffix.lower()
     if suffix in STEP_SUFFIXES:
         return [write_step(path, bodies, label)]

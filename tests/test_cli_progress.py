@@ -13,6 +13,7 @@ import pty
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -140,3 +141,26 @@ def test_ctrl_c_on_a_running_mold_exits_130_and_leaves_nothing(tmp_path):
     assert "Traceback" not in first + rest + out_text
     assert rest.splitlines()[-1] == "fabkernel: interrupted"
     assert sorted(path.name for path in tmp_path.rglob("*")) == ["sphere.stl"]  # no partial, no temporary, no folder
+
+
+@needs_script
+@pytest.mark.parametrize("share", [0.1, 0.3, 0.5])  # of the import time measured just before: inside it
+def test_ctrl_c_while_the_command_line_is_still_importing_exits_130_without_a_traceback(tmp_path, share):
+    """kernel.command holds SIGINT through kernel.cli's imports (build123d, OCP, numba), where OCP turned it
+    into "ImportError: initialization failed" and another import swallowed it (the hinge was written)."""
+    probe = "import time; start = time.perf_counter(); import kernel.cli; print(time.perf_counter() - start)"
+    import_seconds = float(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout)
+    if import_seconds < 0.5:
+        pytest.skip(f"kernel.cli imports in {import_seconds:.2f} s here, too fast to interrupt inside")
+    process = subprocess.Popen([str(FABKERNEL), "joint", "hinge", "-o", "h.step"], cwd=tmp_path, stdin=subprocess.DEVNULL,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(share * import_seconds)
+        process.send_signal(signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=60)
+    finally:
+        process.kill()
+        process.wait()
+    assert process.returncode == 130, stderr
+    assert stderr.strip() == "fabkernel: interrupted"  # no traceback, no stage started
+    assert stdout == "" and list(tmp_path.iterdir()) == []

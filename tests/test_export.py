@@ -6,7 +6,7 @@ import build123d as bd
 import pytest
 import trimesh
 
-from kernel.export import TEMPORARY_SUFFIX, ExportError, all_or_none, atomic_write, read_step_bodies, write_bodies
+from kernel.export import PREVIOUS_SUFFIX, TEMPORARY_SUFFIX, ExportError, all_or_none, atomic_write, read_step_bodies, write_bodies
 from kernel.joints import BallSocket, Hinge, Slider
 
 JOINTS = {
@@ -134,3 +134,32 @@ def test_a_finished_group_keeps_its_files_in_order(tmp_path):
             atomic_write(tmp_path / "out" / name, lambda temporary: temporary.write_text(name))
     assert written == [tmp_path / "out" / "b.json", tmp_path / "out" / "a.png"]
     assert sorted(path.name for path in (tmp_path / "out").iterdir()) == ["a.png", "b.json"]
+
+
+@pytest.mark.parametrize("failure", [RuntimeError("disk full"), KeyboardInterrupt()])
+def test_a_failed_group_puts_back_the_files_it_replaced(tmp_path, failure):
+    """--force replaces files one by one: a later failure restores the earlier ones, byte for byte."""
+    (tmp_path / "report.json").write_text("the earlier report")
+    with pytest.raises(type(failure)):
+        with all_or_none():
+            atomic_write(tmp_path / "report.json", lambda temporary: temporary.write_text("the new report"))
+            atomic_write(tmp_path / "picture.png", lambda temporary: temporary.write_text("new"))
+            raise failure
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["report.json"]
+    assert (tmp_path / "report.json").read_text() == "the earlier report"
+
+
+def test_a_finished_group_drops_the_copies_of_the_files_it_replaced(tmp_path):
+    (tmp_path / "report.json").write_text("the earlier report")
+    with all_or_none():
+        atomic_write(tmp_path / "report.json", lambda temporary: temporary.write_text("the new report"))
+        assert any(path.name.endswith(PREVIOUS_SUFFIX) for path in tmp_path.iterdir())  # kept while the group runs
+    assert [path.name for path in tmp_path.iterdir()] == ["report.json"]
+    assert (tmp_path / "report.json").read_text() == "the new report"
+
+
+@pytest.mark.parametrize("name", ["empty.step", "empty.brep", "empty.stl"])
+def test_no_bodies_is_refused_before_a_file_is_made(tmp_path, name):
+    with pytest.raises(ValueError, match="bodies = {}: nothing to write"):
+        write_bodies(tmp_path / name, {}, "hinge")
+    assert list(tmp_path.iterdir()) == []

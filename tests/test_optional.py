@@ -162,9 +162,10 @@ def test_the_command_line_names_the_missing_extra_and_writes_nothing(tmp_path):
     argv = ["castable", str(box), "--plane", "0,0,1,0", "-o", str(output)]
     code = _hide(["pytetwild"]) + f"from kernel.cli import main\nsys.exit(main({argv!r}))\n"
     run = _run_python(code)
-    assert run.returncode in (1, 2), run.stderr
+    assert run.returncode == 1, run.stderr
     assert "pip install 'fabkernel[deform]'" in run.stderr
     assert "Traceback" not in run.stderr
+    assert run.stderr.strip().splitlines() == [run.stderr.strip()]  # refused up front: no stage line before it
     assert sorted(path.name for path in tmp_path.iterdir()) == ["box.stl"]
 
 
