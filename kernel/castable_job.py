@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 
 from kernel.castability_search import best_state
 from kernel.deform import Deformation, DeformSettings, TetrahedralCast, make_castable, refuse_linked_parts
+from kernel.limits import check_castable_faces
 from kernel.mesh_io import check_mesh
 from kernel.render import render_mesh, side_by_side, write_png
 from kernel.shape_distance import relative_hausdorff, surface_distance
@@ -117,12 +118,15 @@ def deform_to_castable(
 
     Raises
     ------
+    ParameterError
+        More faces than :data:`kernel.limits.MAXIMUM_CASTABLE_FACES`, before any work.
     ImpossibleCastError
         Linked parts: checked first, before the plane search and the tetrahedra.
     """
     vertices, faces = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
     if face_marks is not None and len(face_marks) != len(faces):
         raise ValueError(f"face marks: {len(face_marks)} given for {len(faces)} faces")
+    check_castable_faces(len(faces))
     refuse_linked_parts(vertices, faces)
     state = best_state(vertices, faces, plane, progress=progress).state
     tet_mesh = tetrahedralize(vertices, faces)

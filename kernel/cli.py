@@ -192,10 +192,11 @@ def _add_scale_argument(parser) -> None:
 
 def _read_input(arguments: argparse.Namespace) -> trimesh.Trimesh:
     """The input mesh, repaired if asked, scaled to mm (``--scale``), and checked
-    before any kernel stage: the part's size, a mold's face count and proof step
-    (:mod:`kernel.limits`, :func:`kernel.demolding.check_proof_step`), and crossing faces."""
+    before any kernel stage: the deformation's settings and face count, the part's
+    size, a mold's face count and proof step (:mod:`kernel.limits`,
+    :func:`kernel.demolding.check_proof_step`), and crossing faces."""
     from kernel.demolding import check_proof_step
-    from kernel.limits import check_mold_faces, check_part_size
+    from kernel.limits import check_castable_faces, check_mold_faces, check_part_size
     from kernel.mesh_io import check_self_intersections
     from kernel.pin_suggestions import check_suggestion_count
 
@@ -203,11 +204,15 @@ def _read_input(arguments: argparse.Namespace) -> trimesh.Trimesh:
         raise ValueError(f"scale = {arguments.scale}: must be a positive number")
     if getattr(arguments, "suggest_pins", 0):
         check_suggestion_count(arguments.suggest_pins, "suggest_pins")
+    if _deforms(arguments):
+        _deform_settings(arguments)
     mesh = read_mesh(arguments.mesh, repair=arguments.repair, repair_option="--repair")
     if arguments.scale != 1.0:
         mesh = trimesh.Trimesh(mesh.vertices * arguments.scale, mesh.faces, process=False, metadata=mesh.metadata)
     check_part_size(mesh.vertices, "scale", arguments.scale,
                     "the mesh must be in mm: use --scale (25.4 for inches, 1000 for metres, 0.001 for micrometres)")
+    if _deforms(arguments):
+        check_castable_faces(len(mesh.faces))
     if hasattr(arguments, "proof_step"):  # mold
         columns, rows = arguments.cavities
         check_mold_faces(len(mesh.faces), columns * rows)
@@ -395,9 +400,19 @@ def _run_mold(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _deform_settings(arguments: argparse.Namespace) -> DeformSettings:
+    """The deformation's settings from ``--max-runs``, ``--smoothing`` and ``--deform-tolerance`` (checked)."""
+    return DeformSettings(max_runs=arguments.max_runs, smoothing_strength=arguments.smoothing, tolerance=arguments.deform_tolerance)
+
+
+def _deforms(arguments: argparse.Namespace) -> bool:
+    """Whether the command deforms its input: ``castable``, or ``mold --deform``."""
+    return arguments.command == "castable" or getattr(arguments, "deform", False)
+
+
 def _deform(arguments: argparse.Namespace, mesh):
     """The castability deformation the arguments ask for (``castable`` and ``mold --deform``)."""
-    settings = DeformSettings(max_runs=arguments.max_runs, smoothing_strength=arguments.smoothing, tolerance=arguments.deform_tolerance)
+    settings = _deform_settings(arguments)
     marks = None if arguments.weight_faces is None else _read_marks(arguments.weight_faces, len(mesh.faces))
     pins = [list(point) for point in arguments.pin or []]
     if arguments.suggest_pins:

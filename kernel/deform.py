@@ -44,6 +44,7 @@ from kernel.arap import ARAPSolver, cotangent_weights
 from kernel.castability import CastState, castability_energy, energy_and_gradient, face_geometry, violating_faces
 from kernel.castability_search import optimal_directions
 from kernel.castable_limits import linked_parts, limitations as shape_limitations
+from kernel.limits import MAXIMUM_DEFORM_RUNS
 from kernel.parameters import ParameterError, require
 from kernel.plane_split import split_at_plane
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
@@ -108,6 +109,9 @@ class DeformSettings:
         for name in ("smoothing_iterations", "iterations_per_run", "max_runs", "stall_runs", "postprocess_iterations"):
             value = getattr(self, name)
             require(isinstance(value, int) and value >= 1, name, value, "must be a whole number >= 1")
+        require(self.max_runs <= MAXIMUM_DEFORM_RUNS, "max_runs", self.max_runs,
+                f"must be <= {MAXIMUM_DEFORM_RUNS:,} (kernel.limits.MAXIMUM_DEFORM_RUNS); a shape that is not castable "
+                "by then needs pins, face weights or another plane, not more runs")
 
 
 @dataclass(frozen=True)

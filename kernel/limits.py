@@ -36,6 +36,18 @@ The booleans of the halves meet every one of them: a 1.31M-face sphere ran
 4:47 at 7.3 GB (about 5.6 kB a face) and then failed in single precision;
 400,000 faces stay under about 2.3 GB. Decimate the mesh first."""
 
+MAXIMUM_CASTABLE_FACES = 200_000
+"""Faces of a cast to deform (``castable``, ``mold --deform``). fTetWild meshes
+its volume with several tetrahedra per surface face, and every elastoplastic
+run solves the ARAP system on them: half the mold's limit, since the
+tetrahedral mesh, not the surface, is what each run works on. Decimate first."""
+
+MAXIMUM_DEFORM_RUNS = 2_000
+"""Elastoplastic runs of one deformation (``--max-runs``; default 200). A run
+is 20 local-global iterations, about 0.4 s on Spot's tetrahedra here, so this
+is a quarter of an hour of runs at that size; past it a shape that has not
+become castable needs pins, weights or another plane, not more runs."""
+
 MAXIMUM_CAVITIES = 64
 """Cavities of one mold (columns x rows). Each adds a boolean of the cast's faces
 to both halves, channels and wall distance queries; 8 x 8 is more than a print
@@ -109,3 +121,11 @@ def check_mold_faces(face_count: int, cavities: int = 1) -> None:
                              "mold's booleans take (kernel.limits.MAXIMUM_MOLD_FACES); decimate the mesh to at most "
                              f"{MAXIMUM_MOLD_FACES // max(int(cavities), 1):,} faces (trimesh's "
                              "simplify_quadric_decimation, Blender's Decimate) or mold fewer cavities")
+
+
+def check_castable_faces(face_count: int) -> None:
+    """:class:`ParameterError` (named ``faces``) unless ``face_count`` <= :data:`MAXIMUM_CASTABLE_FACES`."""
+    if int(face_count) > MAXIMUM_CASTABLE_FACES:
+        raise ParameterError("faces", int(face_count), f"is more than the {MAXIMUM_CASTABLE_FACES:,} faces a deformation "
+                             "takes (kernel.limits.MAXIMUM_CASTABLE_FACES); decimate the mesh to at most "
+                             f"{MAXIMUM_CASTABLE_FACES:,} faces (trimesh's simplify_quadric_decimation, Blender's Decimate)")

@@ -162,6 +162,7 @@ CATALOGUE = [
     ("mold --proof-step 100", ["box.stl"], ["mold", "box.stl", "--proof-step", "100"], 2, ["proof_step"]),
     ("castable --suggest-pins -1", ["box.stl"], ["castable", "box.stl", "--suggest-pins", "-1"], 2, ["suggest_pins"]),
     ("castable --suggest-pins 100000", ["box.stl"], ["castable", "box.stl", "--suggest-pins", "100000"], 2, ["suggest_pins"]),
+    ("castable --max-runs 1000000", ["box.stl"], ["castable", "box.stl", "--max-runs", "1000000"], 2, ["max_runs", "MAXIMUM_DEFORM_RUNS"]),
     ("ribs negative gravity density", ["plate.stl"], ["ribs", "plate.stl", *RIBS, "--load", "gravity:-1240,2"], 2, ["density"]),
     ("ribs --cell-size 1e-3", ["plate.stl"], ["ribs", "plate.stl", *RIBS, "--cell-size", "1e-3"], 2, ["cell_size"]),
     ("mold --cavities 100x100", ["box.stl"], ["mold", "box.stl", "--cavities", "100x100"], 2, ["columns"]),

@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 from kernel.arap import tet_volumes
 from kernel.castability import CastState, castability_energy, violating_faces
 from kernel.deform import DeformSettings, ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
+from kernel.limits import MAXIMUM_DEFORM_RUNS
 from kernel.manifold_mesh import to_arrays, union
 from kernel.plane_split import split_at_plane
 from kernel.rotation_smoothing import face_neighbours, smooth_rotations
@@ -170,3 +171,6 @@ def test_bad_settings_name_the_rule():
         DeformSettings(smoothing_strength=2.0)
     with pytest.raises(ValueError, match="max_runs"):
         DeformSettings(max_runs=0)
+    assert DeformSettings(max_runs=MAXIMUM_DEFORM_RUNS).max_runs == MAXIMUM_DEFORM_RUNS
+    with pytest.raises(ValueError, match="max_runs = 2001: must be <= 2,000 .*MAXIMUM_DEFORM_RUNS"):
+        DeformSettings(max_runs=MAXIMUM_DEFORM_RUNS + 1)

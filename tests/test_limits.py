@@ -6,13 +6,16 @@ import math
 
 import numpy as np
 import pytest
+import trimesh
 
 from kernel.limits import (
     MAXIMUM_MOLD_FACES,
     MAXIMUM_PART_SIZE_MM,
+    MAXIMUM_CASTABLE_FACES,
     MINIMUM_PART_SIZE_MM,
     check_count,
     check_length,
+    check_castable_faces,
     check_mold_faces,
     check_part_size,
     part_size,
@@ -86,3 +89,20 @@ def test_mold_face_counts_beyond_the_limit_advise_decimation(faces, cavities):
     with pytest.raises(ParameterError, match="decimate the mesh to at most") as caught:
         check_mold_faces(faces, cavities)
     assert caught.value.name == "faces" and f"{MAXIMUM_MOLD_FACES // cavities:,} faces" in str(caught.value)
+
+
+def test_castable_face_counts_beyond_the_limit_advise_decimation():
+    check_castable_faces(MAXIMUM_CASTABLE_FACES)
+    with pytest.raises(ParameterError, match="decimate the mesh to at most 200,000 faces") as caught:
+        check_castable_faces(MAXIMUM_CASTABLE_FACES + 1)
+    assert caught.value.name == "faces"
+
+
+def test_a_deformation_beyond_the_face_limit_is_refused_before_any_stage():
+    from kernel.castable_job import deform_to_castable
+
+    grid = trimesh.creation.icosphere(subdivisions=7)  # 327,680 faces
+    stages = []
+    with pytest.raises(ParameterError, match="MAXIMUM_CASTABLE_FACES"):
+        deform_to_castable(grid.vertices * 20.0, grid.faces, progress=lambda *stage: stages.append(stage))
+    assert stages == []
