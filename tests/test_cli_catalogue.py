@@ -8,7 +8,8 @@ unchanged byte for byte, and no kernel stage started: piped stderr gets one
 ``fabkernel: <stage>`` line per stage, so a refusal before the work prints
 none (a counter, not a clock). Each row starts one process (3-6 s of
 imports), under a memory limit so a rule that is missing fails the row
-instead of the machine.
+instead of the machine; the selected rows run side by side
+(:data:`ROW_WORKERS` at a time) before their checks.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import resource
 import signal
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +34,8 @@ MEMORY_LIMIT_BYTES = 4 * 2**30
 far more (``--wall 1e9`` was killed at 7 GB) and ends in MemoryError, exit 1, instead."""
 ROW_TIMEOUT_SECONDS = 120
 """A row still running after this is a rule that is missing (a refusal takes seconds); the row fails."""
+ROW_WORKERS = max(2, min(4, os.cpu_count() or 2))
+"""Rows run at once: a row is mostly its process's imports, so on 2 cores two at a time halve the file's time."""
 STAGE_PREFIX = "fabkernel: "
 MESSAGE_KINDS = ("fabkernel: error:", "fabkernel: failed:", "fabkernel: interrupted")
 
@@ -183,17 +188,57 @@ def _limited() -> None:
     os.setpgrp()
 
 
-def run_fabkernel(arguments: list[str], folder: Path, timeout: float = ROW_TIMEOUT_SECONDS) -> subprocess.CompletedProcess:
-    """``fabkernel *arguments`` in ``folder`` with piped output; the process (group) is ended on a timeout."""
+@dataclass(frozen=True)
+class RowRun:
+    """One catalogue row, run: the folder's entries before and after, and the process (None if it timed out)."""
+
+    before: dict[str, str]
+    after: dict[str, str]
+    ran: subprocess.CompletedProcess | None
+    stderr: str
+
+
+def run_fabkernel(arguments: list[str], folder: Path, timeout: float = ROW_TIMEOUT_SECONDS) -> subprocess.CompletedProcess | None:
+    """``fabkernel *arguments`` in ``folder`` with piped output; None when it ran past ``timeout`` (its group is killed)."""
     process = subprocess.Popen([str(FABKERNEL), *arguments], cwd=folder, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, preexec_fn=_limited)
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         os.killpg(process.pid, signal.SIGKILL)
-        out, err = process.communicate()
-        pytest.fail(f"fabkernel {' '.join(arguments)} still ran after {timeout:g} s (a missing limit?)\n{err[-2000:]}")
+        process.communicate()
+        return None
     return subprocess.CompletedProcess(process.args, process.returncode, out, err)
+
+
+def _runs_row(files: list[str]) -> bool:
+    return not ("locked" in files and os.geteuid() == 0)
+
+
+@pytest.fixture(scope="module")
+def catalogue_runs(request, tmp_path_factory) -> dict[str, RowRun]:
+    """The rows this session selected, each in a folder of its own with its inputs, run :data:`ROW_WORKERS` at a time."""
+    selected = {item.callspec.id for item in request.session.items
+                if getattr(item, "originalname", "") == "test_bad_input_is_refused_before_any_work"}
+    rows = [row for row in CATALOGUE if row[0] in selected and _runs_row(row[1])]
+    folders = {}
+    for name, files, *_ in rows:
+        folders[name] = tmp_path_factory.mktemp("row")
+        for file in files:
+            SETUP[file](folders[name] / file)
+
+    def run(row) -> RowRun:
+        name, _, arguments, _, _ = row
+        before = snapshot(folders[name])
+        try:
+            ran = run_fabkernel(arguments, folders[name])
+        finally:
+            if (folders[name] / "locked").exists():
+                (folders[name] / "locked").chmod(0o700)
+        return RowRun(before, snapshot(folders[name]), ran, "" if ran is None else ran.stderr)
+
+    with ThreadPoolExecutor(ROW_WORKERS) as pool:
+        return dict(zip((row[0] for row in rows), pool.map(run, rows)))
 
 
 def stage_lines(stderr: str) -> list[str]:
@@ -210,25 +255,19 @@ def snapshot(folder: Path) -> dict[str, str]:
     return entries
 
 
-@pytest.mark.parametrize("files, arguments, status, words", [row[1:] for row in CATALOGUE], ids=[row[0] for row in CATALOGUE])
-def test_bad_input_is_refused_before_any_work(tmp_path, files, arguments, status, words):
-    if "locked" in files and os.geteuid() == 0:
+@pytest.mark.parametrize("name, files, arguments, status, words", CATALOGUE, ids=[row[0] for row in CATALOGUE])
+def test_bad_input_is_refused_before_any_work(catalogue_runs, name, files, arguments, status, words):
+    if not _runs_row(files):
         pytest.skip(ROOT_SEES_WRITABLE + "; the /proc rows check an unwritable folder instead")
-    for name in files:
-        SETUP[name](tmp_path / name)
-    before = snapshot(tmp_path)
-    try:
-        ran = run_fabkernel(arguments, tmp_path)
-    finally:
-        if (tmp_path / "locked").exists():
-            (tmp_path / "locked").chmod(0o700)
-    assert "Traceback" not in ran.stderr + ran.stdout
-    assert ran.returncode == status, ran.stderr[-2000:]
-    message = ran.stderr.lower()
+    row = catalogue_runs[name]
+    assert row.ran is not None, f"fabkernel {' '.join(arguments)} still ran after {ROW_TIMEOUT_SECONDS} s (a missing limit?)"
+    assert "Traceback" not in row.ran.stderr + row.ran.stdout
+    assert row.ran.returncode == status, row.stderr[-2000:]
+    message = row.stderr.lower()
     missing = [word for word in words if word.lower() not in message]
-    assert not missing, f"{missing} not in: {ran.stderr[-2000:]}"
-    assert stage_lines(ran.stderr) == [], "a kernel stage started before the refusal"
-    assert snapshot(tmp_path) == before  # nothing written, no temporary left, every input unchanged
+    assert not missing, f"{missing} not in: {row.stderr[-2000:]}"
+    assert stage_lines(row.stderr) == [], "a kernel stage started before the refusal"
+    assert row.after == row.before  # nothing written, no temporary left, every input unchanged
 
 
 def test_the_catalogue_covers_every_command_that_writes():
