@@ -10,6 +10,7 @@ from unittest import mock
 
 import FreeCAD
 import Mesh
+import Part
 import numpy as np
 from freecad_case import FreshDocumentCase
 
@@ -211,15 +212,28 @@ class PartShelfTest(ShellRibsCase):
                 np.testing.assert_allclose(shell_problem(inputs).loads.sum(axis=0), expected, rtol=1e-12, atol=1e-12)
 
     def test_load_faces_take_the_load_on_their_triangles_only(self):
-        box = self.add_box("Board", SHELF[0], SHELF[1], SHELL_THICKNESS, (0, 0, 0))
-        inputs = ShellRibsInputs(source=box, shell_faces=("Face6", "Face4"), mesh_size=MESH_SIZE, shell_thickness=SHELL_THICKNESS,
-                                 support_elements=((box, ("Face1", "Face2")),), load_faces=("Face6",), total_force=SHELF_LOAD)
+        half = SHELF[0] / 2
+        halves = self.doc.addObject("Part::Feature", "Halves")  # the shelf as two faces of one shell, split at x = 40
+        halves.Shape = Part.Shell([Part.makePlane(half, SHELF[1], FreeCAD.Vector(x, 0, 0)) for x in (0.0, half)])
+        wall = self.add_box("Wall", 5.0, SHELF[1], 20.0, (-5.0, 0.0, -10.0))
+        self.doc.recompute()
+        loaded_face = next(f"Face{index + 1}" for index, face in enumerate(halves.Shape.Faces) if face.CenterOfMass.x < half)
+        inputs = ShellRibsInputs(source=halves, shell_faces=("Face1", "Face2"), mesh_size=MESH_SIZE, shell_thickness=SHELL_THICKNESS,
+                                 support_elements=((wall, ("Face2",)),), load_faces=(loaded_face,), total_force=SHELF_LOAD)
         problem = shell_problem(inputs)
         loaded = np.flatnonzero(np.linalg.norm(problem.loads, axis=1) > 0)
-        self.assertTrue(np.allclose(problem.vertices[loaded, 2], SHELL_THICKNESS))  # the top face, not the side Face4
+        self.assertTrue(np.all(problem.vertices[loaded, 0] <= half + ON_END))  # the loaded half, not the other
         np.testing.assert_allclose(problem.loads.sum(axis=0), (0.0, 0.0, -SHELF_LOAD), atol=1e-9)
-        top = problem.faces[np.all(np.isclose(problem.vertices[problem.faces, 2], SHELL_THICKNESS), axis=1)]
-        self.assertAlmostEqual(float(vertex_areas(problem.vertices, top).sum()), SHELF[0] * SHELF[1], places=6)
+        first = problem.faces[np.all(problem.vertices[problem.faces, 0] <= half + ON_END, axis=1)]
+        self.assertAlmostEqual(float(vertex_areas(problem.vertices, first).sum()), half * SHELF[1], places=6)
+
+    def test_a_shell_folded_at_a_box_edge_is_refused_naming_the_crease(self):
+        box = self.add_box("Board", SHELF[0], SHELF[1], SHELL_THICKNESS, (0, 0, 0))
+        self.doc.recompute()
+        inputs = ShellRibsInputs(source=box, shell_faces=("Face6", "Face4"), mesh_size=MESH_SIZE, shell_thickness=SHELL_THICKNESS,
+                                 support_elements=((box, ("Face1", "Face2")),), total_force=SHELF_LOAD)
+        with self.assertRaisesRegex(ValueError, "turns by up to 90 degrees .*creases.*Round the creases"):
+            shell_problem(inputs)
 
 
 class MeshShelfTest(ShellRibsCase):

@@ -60,7 +60,8 @@ def test_templates_carry_every_parameter_with_its_default(name):
 
 def test_instantiated_template_holds_the_values():
     source = joint_scad(Hinge(radius=7.5, length=50, notch_length=0.8, min_angle=-45, max_angle=45), "hinge")
-    assert "\nradius = 7.5;" in source and "\nnotch_length = 0.8;" in source and "\nmin_angle = -45;" in source
+    # the joint keeps its numbers as floats (NumPy scalars and ints come in as numbers), so -45 is written -45.0
+    assert "\nradius = 7.5;" in source and "\nnotch_length = 0.8;" in source and "\nmin_angle = -45.0;" in source
 
 
 def test_instantiating_an_unknown_parameter_is_refused():
