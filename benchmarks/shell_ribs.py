@@ -6,8 +6,8 @@ after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
 
 - the B-rep: the pieces (one sewn solid per rib and the slab), then the
   batched ``BRepAlgoAPI_Fuse`` of the ribs, the fuse with the slab and the
-  volume check (:func:`kernel.rib_brep.fuse_checked`), against its peer,
-  the same pieces fused one after another (:func:`kernel.rib_brep.fuse_one_by_one`,
+  volume check (:func:`kernel.rib_fuse.fuse_checked`), against its peer,
+  the same pieces fused one after another (:func:`kernel.rib_fuse.fuse_one_by_one`,
   the loop CadQuery #183 warns about); both are finished and checked, and
   must give the same volume;
 - the mesh: the pieces (one sweep per rib and the slab), then the one
@@ -60,7 +60,8 @@ from dataclasses import replace
 from functools import partial
 
 from kernel import shell_samples
-from kernel.rib_brep import RIB_BREP_TOLERANCES, finish, fuse_checked, fuse_one_by_one, rib_brep_pieces
+from kernel.rib_brep import RIB_BREP_TOLERANCES, rib_brep_pieces
+from kernel.rib_fuse import finish, fuse_checked, fuse_one_by_one
 from kernel.rib_fea import compliance_comparison
 from kernel.rib_mesh import fuse, rib_pieces
 from kernel.rib_placement import PLACEMENTS, rib_placement, tension_share

@@ -23,7 +23,7 @@ import networkx
 import numpy as np
 import trimesh
 
-from kernel.limits import check_part_size
+from kernel.limits import check_part_size, part_size
 from kernel.parameters import ParameterError, check_positive
 
 STANDARD_GRAVITY = 9.80665
@@ -127,7 +127,7 @@ class ShellProblem:
         self._check_cell_size()
 
     def _check_cell_size(self):
-        size = shell_size(self.vertices)
+        size = part_size(self.vertices)
         cell_size = check_positive("cell_size", self.cell_size)
         object.__setattr__(self, "cell_size", cell_size)
         if cell_size >= size:
@@ -170,11 +170,6 @@ class ShellProblem:
         loads = self.loads.copy()
         loads[self.supports] = 0.0
         return loads
-
-
-def shell_size(vertices: np.ndarray) -> float:
-    """The largest extent of the axis-aligned bounding box, mm."""
-    return float(np.ptp(np.asarray(vertices, dtype=float), axis=0).max())
 
 
 def _check_open(faces: np.ndarray) -> None:

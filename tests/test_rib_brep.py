@@ -20,11 +20,6 @@ from kernel.export import read_step_bodies
 from kernel.rib_brep import (
     RIB_BREP_TOLERANCES,
     RibBrepTolerances,
-    finish,
-    fuse_batched,
-    fuse_checked,
-    fuse_one_by_one,
-    mesh_union_volume,
     rib_brep_pieces,
     rib_solid_brep,
     rib_solid_brep_from_streams,
@@ -32,6 +27,7 @@ from kernel.rib_brep import (
     shell_slab_brep,
     write_step,
 )
+from kernel.rib_fuse import finish, fuse_batched, fuse_checked, fuse_one_by_one, mesh_union_volume
 from kernel.rib_mesh import rib_solid_mesh
 from kernel.rib_streams import RibStream, rib_streams
 from kernel.shell_reinforce import reinforce

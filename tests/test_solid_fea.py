@@ -14,17 +14,14 @@ pytest.importorskip("skfem", reason="the finite-element check needs scikit-fem (
 from kernel.booleans import GeometryError  # noqa: E402
 from kernel.mesh_io import MeshError, check_mesh  # noqa: E402
 from kernel.shell_samples import grid_plate  # noqa: E402
-from kernel.solid_fea import (  # noqa: E402
+from kernel.plain_shell_mesh import (  # noqa: E402
     constant_thickness_slab,
     equal_volume_slab,
     equal_volume_slab_tets,
-    linear_elastic_compliance,
-    mean_thickness,
-    plain_shell_compliance,
     slab_tets,
-    solve_compliance,
     subdivided_surface,
 )
+from kernel.solid_fea import linear_elastic_compliance, mean_thickness, plain_shell_compliance, solve_compliance  # noqa: E402
 from kernel.tet_mesh import boundary_of, tetrahedralize  # noqa: E402
 from tet_grids import box_cast  # noqa: E402
 
