@@ -10,9 +10,14 @@ cavities in one block. :func:`build_mold` does it from a castable state of
   encloses the cavities with a wall margin;
 - the cavities are the cast (scaled for shrinkage about a point of the
   plane), laid out in a grid in the plane with a minimum wall between them;
-- a pour spout (a funnel) runs up from the parting line's highest point of
-  each column's top cavity to the top face; the cavities of a column are
-  joined by runners, and optional vents leave from other local maxima;
+- the cavities are grown by ``cavity_offset`` along their normals (a
+  printer's over- or under-sizing, :func:`offset_surface`);
+- every body of every cavity gets a way in (:mod:`kernel.cavity_access`
+  checks it on the closed mold): a pour spout (a funnel) up from a local
+  maximum of its parting line whose way up to the top face is clear of the
+  cast, or else a runner up from its highest point into the body above (the
+  cavities of a column are joined so); vents leave from its other local
+  maxima, and :attr:`Mold.vent_notes` says why any asked for are missing;
 - wedge slits are notched into the side faces at the plane, keys (bumps on
   half 2, sockets in half 1) sit in the wall outside the cavities.
 
@@ -40,9 +45,20 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from kernel.booleans import GeometryError
-from kernel.castability import CastState, castability_energy, face_geometry, violating_area, violating_faces
+from kernel.cavity_access import CavityAccess, cast_bodies, cavity_access, check_reachable, signed_volume
+from kernel.castability import CastState, castability_energy, face_geometry, is_castable, violating_area, violating_faces
 from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
-from kernel.mold_features import EMBED, Channel, RegistrationKey, WedgeSlit, channel_cutters, channel_frustum, drafted_channel
+from kernel.mold_features import (
+    EMBED,
+    RegistrationKey,
+    WedgeSlit,
+    body_name,
+    channel_cutters,
+    channel_frustum,
+    drafted_channel,
+    pour_channels,
+    vents as placed_vents,
+)
 from kernel.limits import (
     MAXIMUM_CAVITIES,
     MAXIMUM_FEATURE_COUNT,
@@ -54,7 +70,8 @@ from kernel.limits import (
     check_part_size,
 )
 from kernel.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, parameter, require
-from kernel.parting_line import MoldFrame, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
+from kernel.parting_line import MoldFrame, mold_frame, parting_segments
+from kernel.self_intersection import self_intersections
 from kernel.tolerances import TOLERANCES
 
 Progress = Callable[[int, int, str], None]
@@ -68,6 +85,32 @@ IN_PLANE = 1e-9
 MINIMUM_LIFT_DEGREES = 80.0
 """A removal direction may lean at most this far from the plane normal (without
 keys): beyond it, drafted channels and the lift off the plane get too flat."""
+
+MAXIMUM_CAVITY_OFFSET_MM = 0.5
+"""mm: the largest ``|cavity_offset|``. Printers print holes a few tenths of a mm
+small or large; moving the surface's vertices (:func:`offset_surface`) is a true
+offset only while it is small against the part's features."""
+
+CAVITY_OFFSET_PART_SHARE = 0.02
+"""``|cavity_offset|`` is at most this share of the part's smallest extent: the
+volume's second-order change then stays within a few % of its first order
+(area x offset), and thin parts are not offset through themselves."""
+
+OFFSET_MITRE_LIMIT = 3.0
+"""A vertex of an offset surface moves at most this many times the offset. A box
+corner moves sqrt(3) times it (its three faces' planes meet there); a tip sharper
+than about 40 degrees would move further (1 / sin of its half angle) and is
+blunted instead, as a mitre limit does."""
+
+OFFSET_RANK_SHARE = 1e-6
+"""Eigenvalues of a vertex's face-normal matrix below this share of its largest
+count as zero: faces whose normals agree to about 0.1 degree offset as one plane
+(a flat face's vertices move along its normal, an edge's across both faces)."""
+
+OFFSET_VOLUME_SHARE = 0.25
+"""The offset surface's volume change must be within this share of its first order
+(area x offset). Curvature changes it by about offset / radius (4 % at the
+largest offset of :data:`CAVITY_OFFSET_PART_SHARE`); a fold changes it far more."""
 
 
 class NotCastableError(ValueError):
@@ -104,9 +147,12 @@ class MoldBox:
     columns: int = parameter(1, "", "", "cavities side by side (across the pour direction)")
     rows: int = parameter(1, "", "", "cavities stacked along the pour direction, joined by runners")
     shrinkage: float = parameter(0.0, "%", "", "scale of the cavity for the material's shrinkage")
+    cavity_offset: float = parameter(0.0, UNIT_LENGTH, "", "cavity surface moved out along its normals (< 0: in), "
+                                     "for a printer that prints holes too small (too large); after shrinkage")
     spout_radius: float = parameter(2.5, UNIT_LENGTH, "", "pour spout radius at the cavity (runners too)")
     spout_outer_radius: float = parameter(4.0, UNIT_LENGTH, "", "pour spout radius at the outside (a funnel)")
-    vents: int = parameter(0, "", "", "vents per cavity, at the parting line's other local maxima")
+    vents: int = parameter(4, "", "", "most vents per cast body, one at each local maximum of its parting line "
+                           "other than the spout's (where air is trapped); 0: none")
     vent_radius: float = parameter(1.0, UNIT_LENGTH, "", "vent radius")
     slits: int = parameter(2, "", "", "wedge slits on the side faces at the plane")
     slit_width: float = parameter(4.0, UNIT_LENGTH, "", "wedge slit opening across the plane")
@@ -129,7 +175,7 @@ class MoldBox:
                 require(isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)), item.name, value, "must be a whole number")
                 require(value >= 0, item.name, value, "must be >= 0")
                 value = int(value)
-            elif item.name == "shrinkage":
+            elif item.name in ("shrinkage", "cavity_offset"):
                 value = check_number(item.name, value)
             else:
                 value = check_length(item.name, value) if item.name != "wall" else check_length(
@@ -146,6 +192,10 @@ class MoldBox:
             check_count(name, getattr(self, name), MAXIMUM_POLYGON_SIDES, fewest,
                         advice=f"kernel.limits.MAXIMUM_POLYGON_SIDES: {MAXIMUM_POLYGON_SIDES} sides are within 0.001 mm of a 10 mm circle")
         require(-50.0 < self.shrinkage < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
+        require(abs(self.cavity_offset) <= MAXIMUM_CAVITY_OFFSET_MM, "cavity_offset", self.cavity_offset,
+                f"must be between -{MAXIMUM_CAVITY_OFFSET_MM:g} and {MAXIMUM_CAVITY_OFFSET_MM:g} mm "
+                "(kernel.mold_box.MAXIMUM_CAVITY_OFFSET_MM: a printer's sizing error is a few tenths of a mm); "
+                "scale the part for larger changes")
         require(self.spout_outer_radius >= self.spout_radius, "spout_outer_radius", self.spout_outer_radius, f"must be >= spout_radius = {self.spout_radius}")
         if self.slits:
             require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
@@ -185,6 +235,12 @@ class Mold:
     channels, slits, keys : tuples of Channel, WedgeSlit, RegistrationKey
     cavity_offsets : (k, 2) float, mm
         (across, up) offset of each cavity.
+    minimum_wall : dict of str to float, mm
+        Thinnest wall by kind.
+    vent_notes : tuple of str
+        Why vents are missing: one line per body that got fewer than
+        ``box.vents`` (no other local maximum, too close to a channel, its way
+        up would pass too close to the cast).
     """
 
     state: CastState
@@ -201,6 +257,7 @@ class Mold:
     keys: tuple
     cavity_offsets: np.ndarray
     minimum_wall: dict = field(default_factory=dict)
+    vent_notes: tuple = ()
 
     @property
     def block_size(self) -> np.ndarray:
@@ -213,6 +270,17 @@ class Mold:
         return _block_solid(self.frame, self.block_low, self.block_high)
 
     @cached_property
+    def access(self) -> CavityAccess:
+        """How every body of the cast is reached from outside in the closed mold
+        (:func:`kernel.cavity_access.cavity_access`, in frame coordinates, where the
+        block is axis-aligned): part of the proof, which :func:`build_mold` requires
+        clear; computed on first use."""
+        to_frame = np.column_stack([self.frame.rotation, -self.frame.rotation @ self.frame.origin])
+        halves = [half.transform(to_frame) for half in (self.half_1, self.half_2)]
+        return cavity_access(_block_solid(AXES, self.block_low, self.block_high), halves,
+                             _body_solids([cavity.transform(to_frame) for cavity in self.cavities]))
+
+    @cached_property
     def casting(self) -> manifold3d.Manifold:
         """What sets in the mold: cavities and channels, inside the block."""
         void = union([*self.cavities, *self.channel_solids]) ^ self.block
@@ -221,14 +289,14 @@ class Mold:
 
 
 def check_castable(state: CastState) -> None:
-    """Raise :class:`NotCastableError` unless no face violates (1) beyond
-    ``TOLERANCES.removability`` on its side."""
+    """Raise :class:`NotCastableError` unless the state is castable: its energy (2)
+    within :func:`kernel.castability.castable_energy_limit` (rounding noise, a
+    shortfall of 1e-9 on one face, is not a violation)."""
     geometry = face_geometry(state)
-    slack = TOLERANCES.removability
-    violating = violating_faces(state, geometry, slack)
-    if violating.any():
+    if not is_castable(state, geometry):
+        slack = TOLERANCES.removability
         fraction = violating_area(state, geometry, slack) / float(geometry.areas.sum())
-        raise NotCastableError(castability_energy(state), fraction, int(violating.sum()))
+        raise NotCastableError(castability_energy(state), fraction, int(violating_faces(state, geometry, slack).sum()))
 
 
 def _check_directions(state: CastState, box: MoldBox) -> None:
@@ -243,6 +311,97 @@ def _check_directions(state: CastState, box: MoldBox) -> None:
 def _scaled_state(state: CastState, frame: MoldFrame, shrinkage: float) -> CastState:
     factor = 1.0 + shrinkage / 100.0
     return state.with_(vertices=frame.origin + (state.vertices - frame.origin) * factor)
+
+
+def offset_surface(vertices: np.ndarray, faces: np.ndarray, distance: float, pinned: np.ndarray | None = None) -> np.ndarray:
+    """The vertices of a closed surface whose face planes are moved ``distance`` mm along their outward normals.
+
+    Each vertex moves to the least-squares meeting point of its faces' moved
+    planes (weighted by face area; :data:`OFFSET_RANK_SHARE`): along the normal
+    on a flat face, across both faces on an edge, onto the three planes'
+    corner on a box corner, so an a x b x c box becomes exactly
+    (a + 2 distance) x (b + 2 distance) x (c + 2 distance). A move longer than
+    :data:`OFFSET_MITRE_LIMIT` times ``|distance|`` is shortened to it.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, mm
+    faces : (m, 3) int, outward
+    distance : float, mm
+        > 0 grows the solid, < 0 shrinks it.
+    pinned : (n,) bool, optional
+        Vertices that move only across z (they stay in the plane z = 0).
+
+    Returns
+    -------
+    (n, 3) float, mm
+    """
+    corners = vertices[faces]
+    crossed = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    weights = np.linalg.norm(crossed, axis=1)
+    normals = crossed / np.maximum(weights, np.finfo(float).tiny)[:, None]
+    matrix, planes = np.zeros((len(vertices), 3, 3)), np.zeros((len(vertices), 3))
+    for corner in range(3):
+        np.add.at(matrix, faces[:, corner], weights[:, None, None] * normals[:, :, None] * normals[:, None, :])
+        np.add.at(planes, faces[:, corner], weights[:, None] * normals)
+    if pinned is not None:
+        matrix[pinned, 2, :], matrix[pinned, :, 2], planes[pinned, 2] = 0.0, 0.0, 0.0
+    values, vectors = np.linalg.eigh(matrix)
+    kept = values > OFFSET_RANK_SHARE * values[:, -1:]
+    along = np.einsum("nji,nj->ni", vectors, planes)
+    moves = distance * np.einsum("nji,ni->nj", vectors, np.where(kept, along / np.where(kept, values, 1.0), 0.0))
+    lengths = np.linalg.norm(moves, axis=1)
+    limit = OFFSET_MITRE_LIMIT * abs(distance)
+    return vertices + moves * np.minimum(1.0, limit / np.maximum(lengths, np.finfo(float).tiny))[:, None]
+
+
+def _offset_problem(before: np.ndarray, after: np.ndarray, faces: np.ndarray, distance: float, pinned: np.ndarray) -> str | None:
+    """What is wrong with an offset surface (faces turned over, faces crossing, a volume change
+    far from ``distance`` times the area of the faces that move: all but those whose corners
+    are all ``pinned``), or None when it is sound."""
+    def crossed(vertices):
+        corners = vertices[faces]
+        return np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    turned = int((np.einsum("ij,ij->i", crossed(before), crossed(after)) <= 0.0).sum())
+    if turned:
+        return f"turns {turned} faces over"
+    crossings = len(self_intersections(after, faces))
+    if crossings:
+        return f"passes through itself ({crossings} pairs of faces cross)"
+    moving = ~pinned[faces].all(axis=1)
+    first_order = 0.5 * float(np.linalg.norm(crossed(before)[moving], axis=1).sum()) * distance
+    change = signed_volume(after, faces) - signed_volume(before, faces)
+    if abs(change - first_order) > OFFSET_VOLUME_SHARE * abs(first_order):
+        return f"changes the volume by {change:.4g} mm^3 where area x offset is {first_order:.4g} mm^3"
+    return None
+
+
+def _offset_state(state: CastState, frame: MoldFrame, distance: float) -> CastState:
+    """``state`` with its surface offset by ``distance`` mm (:func:`offset_surface`); the
+    vertices in the cut plane stay in it, so the parting line stays on the plane.
+
+    Raises
+    ------
+    ParameterError
+        ``|distance|`` exceeds :data:`CAVITY_OFFSET_PART_SHARE` of the part's
+        smallest extent, or the offset surface is unsound (:func:`_offset_problem`).
+    """
+    if distance == 0.0:
+        return state
+    size = np.ptp(state.vertices, axis=0)
+    shown = " x ".join(f"{value:.4g}" for value in size)
+    limit = CAVITY_OFFSET_PART_SHARE * float(size.min())
+    require(abs(distance) <= limit, "cavity_offset", distance,
+            f"must be within +-{limit:.3g} mm for this part ({100 * CAVITY_OFFSET_PART_SHARE:g} % of its smallest extent, "
+            f"kernel.mold_box.CAVITY_OFFSET_PART_SHARE; the part is {shown} mm); use a smaller offset or scale the part")
+    local = _snapped_to_plane(frame.to_local(state.vertices))
+    pinned = local[:, 2] == 0.0
+    moved = offset_surface(local, state.faces, distance, pinned)
+    problem = _offset_problem(local, moved, state.faces, distance, pinned)
+    require(problem is None, "cavity_offset", distance,
+            f"the offset cavity {problem}: the part has features thinner, or gaps narrower, than twice the offset "
+            f"(the part is {shown} mm); use a smaller offset")
+    return state.with_(vertices=frame.to_world(moved))
 
 
 def _cavity_offsets(local: np.ndarray, box: MoldBox) -> np.ndarray:
@@ -262,48 +421,23 @@ def _block_solid(frame: MoldFrame, low: np.ndarray, high: np.ndarray) -> manifol
     return manifold3d.Manifold.cube(tuple(high - low)).translate(tuple(low)).transform(_frame_matrix(frame))
 
 
-def _column_channels(segments: np.ndarray, offsets: np.ndarray, box: MoldBox, top: float, spout_at) -> list[Channel]:
-    """Spout and runners of every column: up from each cavity's start point to the next cavity, the top one out."""
-    if spout_at is None:
-        start = highest_point(segments)
-    else:
-        start = nearest_point(segments, spout_at)
-        if first_crossing_above(segments, start) is not None:
-            raise ParameterError("spout point", np.round(spout_at, 4).tolist(),
-                                 "the channel up from the nearest parting-line point would run through the cast; pick a point on its top")
-    channels = []
-    for column in range(box.columns):
-        for row in range(box.rows):
-            offset = offsets[row * box.columns + column]
-            begin = start + offset - (0.0, box.spout_radius)
-            if row + 1 < box.rows:
-                above = offsets[(row + 1) * box.columns + column]
-                meets = first_crossing_above(segments + above, start + offset)
-                channels.append(Channel("runner", begin, np.array([begin[0], meets + box.spout_radius]), box.spout_radius, box.spout_radius))
-            else:
-                channels.append(Channel("spout", begin, np.array([begin[0], top + EMBED]), box.spout_radius, box.spout_outer_radius))
-    return channels
+def _cast_bodies(state: CastState) -> list[np.ndarray]:
+    """Face indices of each body of the cast (:func:`kernel.cavity_access.cast_bodies`).
 
-
-def _vents(segments: np.ndarray, offsets: np.ndarray, box: MoldBox, top: float, taken: list[Channel]) -> list[Channel]:
-    """Up to ``box.vents`` vents per cavity whose way up leaves the block without meeting a cavity."""
-    everything = np.concatenate([segments + offset for offset in offsets])
-    spacing = box.spout_outer_radius + box.vent_radius + 2.0
-    vents: list[Channel] = []
-    for offset in offsets:
-        added = 0
-        for point in local_maxima(segments + offset, spacing):
-            if added == box.vents:
-                break
-            starts = [channel.start + (0.0, channel.start_radius) for channel in taken + vents]
-            if any(abs(point[0] - other[0]) < spacing and point[1] <= other[1] + spacing for other in starts):
-                continue
-            if first_crossing_above(everything, point) is not None:
-                continue
-            begin = point - (0.0, box.vent_radius)
-            vents.append(Channel("vent", begin, np.array([begin[0], top + EMBED]), box.vent_radius, box.vent_radius))
-            added += 1
-    return vents
+    Raises
+    ------
+    GeometryError
+        The cast is hollow, or a body lies wholly on one side of the cut plane
+        (no channel in the plane can reach it).
+    """
+    bodies = cast_bodies(state.vertices, state.faces)
+    for index, body in enumerate(bodies):
+        heights = state.vertices[state.faces[body].reshape(-1)] @ state.plane_normal - state.plane_offset
+        if heights.min() > TOLERANCES.distance or heights.max() < -TOLERANCES.distance:
+            size = " x ".join(f"{value:.4g}" for value in np.ptp(state.vertices[state.faces[body].reshape(-1)], axis=0))
+            raise GeometryError(f"body {index + 1} of the cast's {len(bodies)} ({size} mm) lies wholly on one side of the cut "
+                                "plane: no channel in the plane reaches it; move the plane through every body or mold them separately")
+    return bodies
 
 
 def _slits(box: MoldBox, low: np.ndarray, high: np.ndarray) -> list[WedgeSlit]:
@@ -468,6 +602,15 @@ def _one_piece(half: manifold3d.Manifold, what: str) -> manifold3d.Manifold:
     return pieces[0]
 
 
+def _body_solids(cavities: list[manifold3d.Manifold]) -> dict[str, manifold3d.Manifold]:
+    """Each body of each cavity (its connected pieces, largest first, as
+    :func:`kernel.cavity_access.cast_bodies` counts them), by name
+    (:func:`kernel.mold_features.body_name`)."""
+    pieces = [sorted(cavity.decompose(), key=lambda solid: -solid.volume()) for cavity in cavities]
+    return {body_name(cavity, body, len(cavities), len(bodies)): solid
+            for cavity, bodies in enumerate(pieces) for body, solid in enumerate(bodies)}
+
+
 def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=None, progress: Progress | None = None) -> Mold:
     """Build the two-piece mold of a castable state.
 
@@ -495,13 +638,18 @@ def build_mold(state: CastState, box: MoldBox | None = None, up=None, spout_at=N
         A removal direction leans too far from the normal, or the features
         don't fit (the message says which and how to fix it).
     GeometryError
-        A boolean failed, or a half came out in several pieces.
+        The cast is hollow or a body of it misses the plane (checked first),
+        a boolean failed, a half came out in several pieces, or a cavity is
+        sealed (:func:`kernel.cavity_access.check_reachable`).
     """
     box = box or MoldBox()
     state = state.with_(tolerance=0.0)
+    _cast_bodies(state)
     check_castable(state)
     _check_directions(state, box)
-    return build_mold_unchecked(state, box, up, spout_at, progress)
+    mold = build_mold_unchecked(state, box, up, spout_at, progress)
+    check_reachable(mold.access)
+    return mold
 
 
 def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None, progress: Progress | None = None) -> Mold:
@@ -511,7 +659,9 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     meshes that are not castable as they are (Spot) and for callers that
     checked the state themselves. A mold built from a state that is not
     castable does not open. The part's size and the cavities' face count are
-    checked against :mod:`kernel.limits` first (``ParameterError``).
+    checked against :mod:`kernel.limits` first (``ParameterError``). The
+    mold's state is the cast as it is molded: scaled for shrinkage, then
+    offset by ``box.cavity_offset``.
     """
     check_part_size(state.vertices)
     check_mold_faces(len(state.faces), box.columns * box.rows)
@@ -519,7 +669,8 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     report = progress or (lambda done, total, message: None)
     report(0, steps, "layout")
     frame = mold_frame(state.vertices, state.plane_normal, state.plane_offset, up)
-    state = _scaled_state(state, frame, box.shrinkage)
+    state = _offset_state(_scaled_state(state, frame, box.shrinkage), frame, box.cavity_offset)
+    bodies = _cast_bodies(state)
     local = _snapped_to_plane(frame.to_local(state.vertices))
     offsets = _cavity_offsets(local, box)
     extents = np.array([local.min(axis=0), local.max(axis=0)])
@@ -534,10 +685,11 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     direction_1, direction_2 = frame.rotation @ state.direction_1, frame.rotation @ state.direction_2
     cast = to_manifold(local, state.faces, "cast")
     cavities = [translated(cast, np.append(offset, 0.0)) for offset in offsets]
-    segments = parting_segments(state.vertices, state.faces, frame)
+    outlines = [parting_segments(state.vertices, state.faces[body], frame) for body in bodies]
     spout_local = None if spout_at is None else frame.to_local(np.asarray(spout_at, dtype=np.float64)[None])[0, :2]
-    channels = _column_channels(segments, offsets, box, high[1], spout_local)
-    channels += _vents(segments, offsets, box, high[1], list(channels)) if box.vents else []
+    channels = pour_channels(outlines, offsets, box, high[1], spout_local)
+    vents, vent_notes = placed_vents(outlines, offsets, box, high[1], list(channels), frame) if box.vents else ([], [])
+    channels += vents
     cutters = []
     for channel in channels:
         frustum = channel_frustum(channel, AXES, 2 * math.ceil(box.channel_sides / 2))
@@ -564,4 +716,5 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     world = _frame_matrix(frame)
     half_1, half_2 = (checked(half.transform(world), what) for half, what in ((half_1, "mold half 1"), (half_2, "mold half 2")))
     cavities, drafted = ([solid.transform(world) for solid in solids] for solids in (cavities, drafted))
-    return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), tuple(drafted), tuple(channels), tuple(slits), tuple(keys), offsets, walls)
+    return Mold(state, frame, box, low, high, half_1, half_2, tuple(cavities), tuple(drafted), tuple(channels), tuple(slits),
+                tuple(keys), offsets, walls, tuple(vent_notes))

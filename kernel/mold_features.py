@@ -6,7 +6,9 @@ each is a manifold3d solid placed in the mold's frame
 the mold's volume bookkeeping can be checked.
 
 - A *channel* (pour spout, runner or vent) is a frustum whose axis lies in
-  the cut plane, so each half carries half of it. The material that sets in
+  the cut plane, so each half carries half of it. Every body of every cavity
+  gets a pour channel (:func:`pour_channels`), vents go to the other local
+  maxima of its parting line (:func:`vents`, with notes on any missing). The material that sets in
   it comes out with the cast, so each half's part is *drafted along that
   half's removal direction*: the half-channel is swept along -d down to the
   plane (the hull of the frustum and its translate, cut at the plane). Every
@@ -26,17 +28,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import manifold3d
 import numpy as np
 
+from kernel.booleans import GeometryError
 from kernel.manifold_mesh import placed
-from kernel.parting_line import MoldFrame
+from kernel.parameters import ParameterError
+from kernel.parting_line import MoldFrame, first_crossing_above, highest_in_strip, highest_point, local_maxima, nearest_point
+from kernel.tolerances import TOLERANCES
+
+if TYPE_CHECKING:
+    from kernel.mold_box import MoldBox
 
 EMBED = 1.0
 """mm: features reach this far past the surfaces they cut, so booleans never
 meet coplanar faces (a spout pokes out of the top face, a bump sinks into
 its half)."""
+
+CHANNEL_GAP_MM = 2.0
+"""mm: a vent starts at least this far (rim to rim, plus the spout's funnel) from
+another channel's start, so the two don't merge into one opening."""
 
 
 @dataclass(frozen=True)
@@ -247,3 +260,133 @@ class RegistrationKey:
     def socket(self, frame: MoldFrame) -> manifold3d.Manifold:
         """The socket (world coordinates), reaching :data:`EMBED` below the plane."""
         return self._frustum(frame, self.socket_base_apothem, self.height + self.clearance)
+
+
+# --- where the channels go: a way in for every body, vents at the trapped air
+
+
+def body_name(cavity: int, body: int, cavities: int, bodies: int) -> str:
+    """``"body 2"`` or ``"cavity 3, body 1"`` (counted from 1)."""
+    return f"cavity {cavity + 1}, body {body + 1}" if cavities > 1 else f"body {body + 1}"
+
+
+def _way_up_clear(outlines: np.ndarray, point: np.ndarray, reach: float) -> bool:
+    """Whether no parting line of ``outlines`` (k, 2, 2) mm rises above ``point`` (2,) mm within ``reach`` mm across of it."""
+    return highest_in_strip(outlines, point[0] - reach, point[0] + reach) <= point[1] + TOLERANCES.distance
+
+
+def vent_spacing(box: MoldBox) -> float:
+    """mm: the least distance between a vent's start and another channel's start (and the radius of a local maximum)."""
+    return box.spout_outer_radius + box.vent_radius + CHANNEL_GAP_MM
+
+
+def _pour_point(outline: np.ndarray, everything: np.ndarray, box: MoldBox) -> tuple[np.ndarray, bool]:
+    """Where a body's pour channel starts, (2,) mm, and whether a spout from there
+    leaves the block at least ``cavity_wall`` from the cast: the highest local
+    maximum of its parting line that does, or else its highest point."""
+    for point in local_maxima(outline, vent_spacing(box)):
+        if _way_up_clear(everything, point, box.spout_outer_radius + box.cavity_wall):
+            return point, True
+    return highest_point(outline), False
+
+
+def pour_channels(outlines: list[np.ndarray], offsets: np.ndarray, box: MoldBox, top: float, spout_at) -> list[Channel]:
+    """One pour channel per body of every cavity (cavity by cavity, body by body): a
+    spout to the top face, or a runner up into the body above when its way up is
+    blocked (the cavities of a column are joined so).
+
+    Parameters
+    ----------
+    outlines : list of (k, 2, 2) float, mm
+        Each body's parting line (:func:`kernel.parting_line.parting_segments`).
+    offsets : (c, 2) float, mm
+        (across, up) offset of each cavity.
+    box : MoldBox
+    top : float, mm
+        Up coordinate of the block's top face.
+    spout_at : (2,) float, mm, or None
+        Near where the nearest body's channel starts.
+
+    Raises
+    ------
+    ParameterError
+        The channel up from ``spout_at`` would run through the cast.
+    GeometryError
+        A body has no way in (no clear way up, no body above to join).
+    """
+    everything = np.concatenate([outline + offset for offset in offsets for outline in outlines])
+    chosen = None
+    if spout_at is not None:
+        chosen = int(np.argmin([np.linalg.norm(nearest_point(outline, spout_at) - spout_at) for outline in outlines]))
+        chosen_start = nearest_point(outlines[chosen], spout_at)
+        if first_crossing_above(np.concatenate(outlines), chosen_start) is not None:
+            raise ParameterError("spout point", np.round(spout_at, 4).tolist(),
+                                 "the channel up from the nearest parting-line point would run through the cast; pick a point on its top")
+    channels = []
+    for cavity, offset in enumerate(offsets):
+        for body, outline in enumerate(outlines):
+            if body == chosen:
+                start = chosen_start + offset
+                clear = first_crossing_above(everything, start) is None
+            else:
+                start, clear = _pour_point(outline + offset, everything, box)
+            begin = start - (0.0, box.spout_radius)
+            if clear:
+                channels.append(Channel("spout", begin, np.array([begin[0], top + EMBED]), box.spout_radius, box.spout_outer_radius))
+                continue
+            meets = first_crossing_above(everything, start)
+            if meets is None:
+                raise GeometryError(
+                    f"{body_name(cavity, body, len(offsets), len(outlines))} has no way in: a spout up from any local maximum "
+                    f"of its parting line would pass within cavity_wall = {box.cavity_wall:g} mm of the cast, and no body lies "
+                    "above its highest point to join it by a runner; move the bodies apart, pick the spout point, or mold them separately")
+            channels.append(Channel("runner", begin, np.array([begin[0], meets + box.spout_radius]), box.spout_radius, box.spout_radius))
+    return channels
+
+
+def _vent_note(name: str, placed: int, maxima: int, kind: str, box: MoldBox, reasons: list[str]) -> str:
+    """Why ``name`` got ``placed`` of ``box.vents`` vents, with ``maxima`` local maxima besides its ``kind``'s start."""
+    if maxima == 0:
+        why = [f"its parting line has no local maximum but the {kind}'s start, where air leaves"]
+    else:
+        why = [f"it has {maxima} other local maxim{'um' if maxima == 1 else 'a'}", *reasons]
+    return f"{name}: {placed} of {box.vents} vents: " + "; ".join(why)
+
+
+def vents(outlines: list[np.ndarray], offsets: np.ndarray, box: MoldBox, top: float, taken: list[Channel],
+          frame: MoldFrame) -> tuple[list[Channel], list[str]]:
+    """Up to ``box.vents`` vents per body of every cavity, at the local maxima of its parting
+    line other than its pour channel's start, each far enough from the other channels and
+    with its way up at least ``cavity_wall`` from the cast; and a note for every body that
+    got fewer (:func:`_vent_note`). ``outlines``, ``offsets`` and ``top`` as for
+    :func:`pour_channels`; ``taken`` holds one pour channel per body as it lays them out;
+    positions in the notes are world mm (``frame``)."""
+    everything = np.concatenate([outline + offset for offset in offsets for outline in outlines])
+    spacing = vent_spacing(box)
+    placed_vents: list[Channel] = []
+    notes: list[str] = []
+    for cavity, offset in enumerate(offsets):
+        for body, outline in enumerate(outlines):
+            own = taken[cavity * len(outlines) + body]
+            own_start = own.start + (0.0, own.start_radius)
+            maxima = [point for point in local_maxima(outline + offset, spacing) if np.linalg.norm(point - own_start) > spacing]
+            count, reasons = 0, []
+            for point in maxima:
+                if count == box.vents:
+                    break
+                where = "(" + ", ".join(f"{value:.1f}" for value in frame.to_world(point[None])[0]) + ") mm"
+                near = [channel for channel in taken + placed_vents
+                        if abs(point[0] - channel.start[0]) < spacing and point[1] <= channel.start[1] + channel.start_radius + spacing]
+                if near:
+                    across = abs(float(point[0] - near[0].start[0]))
+                    reasons.append(f"the local maximum at {where} lies under or beside a {near[0].kind} ({across:.3g} mm "
+                                   f"across from its axis, closer than {spacing:.3g} mm)")
+                elif not _way_up_clear(everything, point, box.vent_radius + box.cavity_wall):
+                    reasons.append(f"a vent up from the local maximum at {where} would pass within cavity_wall = {box.cavity_wall:g} mm of the cast")
+                else:
+                    begin = point - (0.0, box.vent_radius)
+                    placed_vents.append(Channel("vent", begin, np.array([begin[0], top + EMBED]), box.vent_radius, box.vent_radius))
+                    count += 1
+            if count < box.vents:
+                notes.append(_vent_note(body_name(cavity, body, len(offsets), len(outlines)), count, len(maxima), own.kind, box, reasons))
+    return placed_vents, notes

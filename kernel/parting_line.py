@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from kernel.booleans import GeometryError
 from kernel.parameters import unit_vector
@@ -165,6 +166,23 @@ def first_crossing_above(segments: np.ndarray, point: np.ndarray, clearance: flo
     return float(heights.min()) if len(heights) else None
 
 
+def highest_in_strip(segments: np.ndarray, low: float, high: float) -> float:
+    """Height (mm, along up) of the highest point of ``segments`` (k, 2, 2) whose across
+    coordinate lies in ``[low, high]`` mm; ``-inf`` if none does (the highest point of
+    each segment's part in the strip is one of its clipped ends)."""
+    start, end = segments[:, 0], segments[:, 1]
+    meets = (np.maximum(start[:, 0], end[:, 0]) >= low) & (np.minimum(start[:, 0], end[:, 0]) <= high)
+    start, step = start[meets], end[meets] - start[meets]
+    if not len(start):
+        return -np.inf
+    sloped = step[:, 0] != 0
+    safe = np.where(sloped, step[:, 0], 1.0)
+    at_low = np.where(sloped, (low - start[:, 0]) / safe, 0.0)
+    at_high = np.where(sloped, (high - start[:, 0]) / safe, 1.0)
+    ends = np.clip(np.stack([np.minimum(at_low, at_high), np.maximum(at_low, at_high)]), 0.0, 1.0)
+    return float((start[:, 1] + ends * step[:, 1]).max())
+
+
 def _highest_within(segments: np.ndarray, point: np.ndarray, radius: float) -> float:
     """Height (mm, along up) of the parting line's highest point within ``radius`` of ``point``."""
     start, step = segments[:, 0] - point, segments[:, 1] - segments[:, 0]
@@ -181,15 +199,40 @@ def _highest_within(segments: np.ndarray, point: np.ndarray, radius: float) -> f
     return float(heights.max()) if len(heights) else -np.inf
 
 
+def _crossings_above(segments: np.ndarray, point: np.ndarray, clearance: float = 1e-6) -> int:
+    """How often the vertical line above ``point`` (2,) mm crosses ``segments`` (k, 2, 2)
+    more than ``clearance`` mm above it; each segment counts for the half-open span
+    of its across coordinates, so a line through a vertex crosses once."""
+    start, end = segments[:, 0], segments[:, 1]
+    spans = ((start[:, 0] <= point[0]) & (point[0] < end[:, 0])) | ((end[:, 0] <= point[0]) & (point[0] < start[:, 0]))
+    along = (point[0] - start[spans, 0]) / (end[spans, 0] - start[spans, 0])
+    heights = start[spans, 1] + along * (end[spans, 1] - start[spans, 1])
+    return int((heights > point[1] + clearance).sum())
+
+
+def _highest_of_neighbours(points: np.ndarray, radius: float) -> np.ndarray:
+    """(k,) bool: whether each parting-line vertex (k, 2) mm is at least as high as every
+    vertex within ``radius`` of it, which a local maximum must be (those vertices lie on
+    the line within the radius); the exact test, :func:`_highest_within`, runs on these only."""
+    neighbours = cKDTree(points).query_ball_point(points, radius)
+    return np.array([points[index, 1] >= points[near, 1].max() - 1e-9 for index, near in enumerate(neighbours)], dtype=bool)
+
+
 def local_maxima(segments: np.ndarray, radius: float) -> np.ndarray:
-    """Parting-line points (k, 2) at least as high as the whole parting line within
-    ``radius`` mm of them (in the plane), highest first, ``radius`` apart."""
+    """Parting-line points (k, 2) where air is trapped while the cast fills from below:
+    at least as high as the whole parting line within ``radius`` mm of them (in the
+    plane) and on its upper rim (the section lies below them: the line above them
+    crosses the parting line an even number of times), highest first, ``radius`` apart."""
+    first, second = segments[:, 0], segments[:, 1]  # each segment once: an edge in the plane comes from both its faces
+    swap = (first[:, 0] > second[:, 0]) | ((first[:, 0] == second[:, 0]) & (first[:, 1] > second[:, 1]))
+    distinct = np.unique(np.where(swap[:, None, None], segments[:, ::-1], segments).reshape(-1, 4), axis=0).reshape(-1, 2, 2)
     points = np.unique(segments.reshape(-1, 2), axis=0)
+    points = points[_highest_of_neighbours(points, radius)]
     order = np.argsort(-points[:, 1], kind="stable")
     kept: list[np.ndarray] = []
     for point in points[order]:
         if any(np.linalg.norm(point - other) <= radius for other in kept):
             continue
-        if point[1] >= _highest_within(segments, point, radius) - 1e-9:
+        if point[1] >= _highest_within(segments, point, radius) - 1e-9 and _crossings_above(distinct, point) % 2 == 0:
             kept.append(point)
     return np.array(kept).reshape(-1, 2)

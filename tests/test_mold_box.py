@@ -11,7 +11,9 @@ Each mold built here goes through :func:`assert_sound_mold`:
 - keys: bump-to-socket distance query, free play within the clearance,
   locked beyond it;
 - every cavity reaches the outside through its spout (connected pieces of
-  what is poured, each reaching the top face; a ray down the spout);
+  what is poured, each reaching the top face; a ray down the spout; the
+  flood of the closed mold, kernel.cavity_access, with the key gaps its
+  only sealed pieces);
 - slits and walls keep their distances (distance queries).
 """
 
@@ -27,11 +29,13 @@ import trimesh
 from conftest import shared_mesh_path
 from kernel.castability import CastState
 from kernel.castability_search import best_state
-from kernel.demolding import demolding_trace, mold_demolding
+from kernel.demolding import demolding_trace, mold_demolding, stepped_demolding
 from kernel.figurine import FIGURINE_PLANE, figurine
 from kernel.manifold_mesh import to_arrays, union
 from kernel.mesh_io import check_mesh, merged, read_mesh
-from kernel.mold_box import MoldBox, NotCastableError, build_mold
+from kernel.booleans import GeometryError
+from kernel.cavity_access import signed_volume
+from kernel.mold_box import OFFSET_MITRE_LIMIT, MoldBox, NotCastableError, build_mold, offset_surface
 from kernel.parameters import ParameterError
 from kernel.tolerances import TOLERANCES
 
@@ -63,8 +67,11 @@ def _bumps(mold) -> manifold3d.Manifold:
 
 def assert_sound_mold(mold) -> None:
     box, frame = mold.box, mold.frame
-    # Demolding proof: every half leaves the casting and the other half.
-    for name, trace in mold_demolding(mold, step=0.5).items():
+    # Demolding proof: every half leaves the casting and the other half, by the
+    # continuous proof and by the stepped one (the cross-check).
+    for name, proof in mold_demolding(mold).items():
+        assert proof.clear, (name, proof.largest_interference)
+    for name, trace in stepped_demolding(mold, step=0.5).items():
         assert len(trace.distances) > 2 or (not mold.keys and name.endswith("half_2") + name.endswith("half_1")), name
         assert trace.clear, (name, trace.largest_interference)
     # Volume bookkeeping.
@@ -95,12 +102,19 @@ def assert_sound_mold(mold) -> None:
             locked = mold.half_1.translate(tuple((2 * play + 0.05) * sideways))
             assert (free ^ mold.half_2).volume() <= TOLERANCES.interference_volume
             assert (locked ^ mold.half_2).volume() > 1e-3
-    # The cavities reach the outside: what is poured is one connected piece per
-    # column of cavities (runners join a column), each reaching the top face
-    # through its spout; the closed mold's complement is the outside plus
-    # exactly the cast, channels, slits and key gaps.
+    # Every cavity reaches the outside: what is poured is one connected piece per
+    # spout (runners join the bodies below to it), each reaching the top face;
+    # the flood of the closed mold (kernel.cavity_access) finds every body of every
+    # cavity in a piece with a mouth on the block, and seals only the key gaps;
+    # the closed mold's complement is the outside plus exactly the cast,
+    # channels, slits and key gaps.
+    spouts = [channel for channel in mold.channels if channel.kind == "spout"]
     pieces = mold.casting.decompose()
-    assert len(pieces) == box.columns and all(piece.volume() > 0 for piece in pieces)
+    assert len(pieces) == len(spouts) and all(piece.volume() > 0 for piece in pieces)
+    assert mold.access.reachable and len(mold.access.bodies) % len(mold.cavities) == 0
+    assert sum(body.volume for body in mold.access.bodies) == pytest.approx(sum(cavity.volume() for cavity in mold.cavities), rel=1e-9)
+    assert mold.access.sealed_volume == pytest.approx(_key_gap_volume(mold), rel=1e-6, abs=1e-9)
+    assert mold.access.pieces == len(pieces) + len(mold.slits) + len(mold.keys)
     for piece in pieces:
         assert frame.to_local(to_arrays(piece)[0])[:, 1].max() == pytest.approx(mold.block_high[1], abs=1e-9)
     low = np.minimum(mold.half_1.bounding_box()[:3], mold.half_2.bounding_box()[:3]) - 5
@@ -131,6 +145,8 @@ def test_figurine_mold_is_sound(figurine_mold):
     assert vents[0].start[0] == pytest.approx(-spout.start[0], abs=1e-6)
     assert vents[0].start[1] + vents[0].start_radius == pytest.approx(spout.start[1] + spout.start_radius, abs=1e-6)
     assert len(figurine_mold.keys) == 4 and len(figurine_mold.slits) == 2
+    # Two vents were asked for, one placed: the mold says why.
+    assert figurine_mold.vent_notes == ("body 1: 1 of 2 vents: it has 1 other local maximum",)
 
 
 def test_demolding_check_can_fail(figurine_mold):
@@ -337,3 +353,176 @@ def test_cavities_beyond_the_face_limit_build_nothing():
     with pytest.raises(ParameterError, match="decimate") as raised:
         build_mold(state, MoldBox(columns=8, rows=8), progress=lambda done, total, message: steps.append(message))
     assert raised.value.name == "faces" and steps == []
+
+
+# --- every cavity poured (issue 20): bodies, spouts, runners, the flood from outside
+
+
+def _two_body_state(first, second) -> CastState:
+    """Two bodies cut by the vertical plane y = 0, removed along +-y; up is +z."""
+    vertices, faces = to_arrays(first + second)
+    return CastState(vertices, faces, (0, 1, 0), 0.0, (0, 1, 0), (0, -1, 0))
+
+
+def _mouth_area(mold, channel) -> float:
+    """mm^2 of a spout's polygon where it crosses the block's top face (a frustum, closed form)."""
+    sides = 2 * math.ceil(mold.box.channel_sides / 2)
+    share = (mold.block_high[1] - channel.start[1]) / (channel.end[1] - channel.start[1])
+    radius = channel.start_radius + share * (channel.end_radius - channel.start_radius)
+    return 0.5 * sides * radius**2 * math.sin(2 * math.pi / sides)
+
+
+def test_two_bodies_side_by_side_get_a_spout_each():
+    sphere = manifold3d.Manifold.sphere(10.0, 48)
+    mold = build_mold(_two_body_state(sphere.translate((-15.0, 0.0, 0.0)), sphere.translate((15.0, 0.0, 0.0))))
+    assert_sound_mold(mold)
+    spouts = [channel for channel in mold.channels if channel.kind == "spout"]
+    assert len(spouts) == 2 and sorted(mold.frame.to_world(np.array([spout.start for spout in spouts]))[:, 0]) == pytest.approx([-15.0, 15.0])
+    assert [body.name for body in mold.access.bodies] == ["body 1", "body 2"]
+    for body in mold.access.bodies:  # each poured through its own spout's mouth
+        assert body.reachable and body.volume == pytest.approx(sphere.volume(), rel=1e-9)
+        assert body.opening_area == pytest.approx(_mouth_area(mold, spouts[0]), rel=1e-6)
+    # A sphere's parting line has one local maximum, taken by its spout: no vent, and the mold says so.
+    assert [channel.kind for channel in mold.channels].count("vent") == 0
+    assert all("no local maximum but the spout's" in note for note in mold.vent_notes) and len(mold.vent_notes) == 2
+
+
+def test_a_body_under_another_is_joined_to_it_by_a_runner():
+    """A peanut (two overlapping 8 mm spheres) 8 mm under a 10 mm sphere: a runner up
+    from one of its humps into the sphere, whose spout pours both; a vent from the
+    other hump would pass by the sphere, and the note says so."""
+    hump = manifold3d.Manifold.sphere(8.0, 32)
+    peanut = hump.translate((-7.5, 0.0, -12.0)) + hump.translate((7.5, 0.0, -12.0))
+    mold = build_mold(_two_body_state(peanut, manifold3d.Manifold.sphere(10.0, 48).translate((0.0, 0.0, 14.0))), MoldBox(keys=0))
+    assert_sound_mold(mold)
+    kinds = [channel.kind for channel in mold.channels]
+    assert kinds.count("spout") == 1 and kinds.count("runner") == 1 and kinds.count("vent") == 0
+    runner = mold.channels[kinds.index("runner")]
+    top = mold.frame.to_world(runner.end[None])[0]
+    assert abs(top[0]) == pytest.approx(7.5, abs=1e-6)
+    assert top[2] == pytest.approx(14.0 - math.sqrt(100.0 - 7.5**2) + mold.box.spout_radius, abs=0.1)  # just into the sphere
+    assert mold.access.reachable and mold.access.bodies[0].opening_area == mold.access.bodies[1].opening_area > 0
+    peanut_note = next(note for note in mold.vent_notes if "other local maximum" in note)
+    assert "0 of 4 vents: it has 1 other local maximum; a vent up from the local maximum at (" in peanut_note
+    assert peanut_note.endswith("would pass within cavity_wall = 6 mm of the cast")
+
+
+def test_a_body_beside_the_plane_is_refused_naming_it():
+    sphere = manifold3d.Manifold.sphere(10.0, 32)
+    with pytest.raises(GeometryError, match="body 2 of the cast's 2 .* lies wholly on one side of the cut plane"):
+        build_mold(_two_body_state(sphere, sphere.translate((0.0, 30.0, 0.0)).scale((0.5, 0.5, 0.5))))
+
+
+def test_a_hollow_cast_is_refused_before_the_castability_test():
+    outer, inner = (to_arrays(manifold3d.Manifold.sphere(radius, 32)) for radius in (15.0, 8.0))
+    vertices = np.vstack([outer[0], inner[0]])
+    faces = np.vstack([outer[1], inner[1][:, ::-1] + len(outer[0])])
+    with pytest.raises(GeometryError, match="the cast is hollow"):
+        build_mold(CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1)))
+
+
+def _pawn(segments: int = 32) -> manifold3d.Manifold:
+    """A chess pawn 31 mm tall: base, tapered stem, collar and a 6 mm head, revolved about z."""
+    head = [(6.0 * math.sin(angle), 25.0 - 6.0 * math.cos(angle)) for angle in np.linspace(math.asin(3.5 / 6.0), math.pi, 12)[:-1]]
+    profile = [(0.0, 0.0), (10.0, 0.0), (10.0, 3.0), (7.0, 5.0), (4.0, 14.0), (6.5, 16.0), (6.5, 17.5), (3.5, 19.0), *head, (0.0, 31.0)]
+    return manifold3d.Manifold.revolve(manifold3d.CrossSection([np.array(profile)]), segments)
+
+
+def test_a_pawn_asked_for_two_vents_gets_none_and_says_why():
+    """The pawn's outline (cut through its axis, poured from the head) has one local
+    maximum, the head's top, where the spout starts: air leaves there. The flat
+    bottom is as high as everything near it, but the pawn lies above it."""
+    vertices, faces = to_arrays(_pawn())
+    mold = build_mold(_state(vertices, faces, (1.0, 0.0, 0.0, 0.0)), MoldBox(vents=2))
+    assert [channel.kind for channel in mold.channels] == ["spout"]
+    assert mold.frame.to_world(mold.channels[0].start[None])[0][2] + mold.box.spout_radius == pytest.approx(31.0, abs=1e-9)
+    assert mold.vent_notes == ("body 1: 0 of 2 vents: its parting line has no local maximum but the spout's start, where air leaves",)
+    assert_sound_mold(mold)
+
+
+def test_vents_by_default_at_the_other_local_maxima():
+    """The default box vents each body at its other local maxima: the figurine's second ear."""
+    vertices, faces = figurine(scale=0.5, segments=24)
+    mold = build_mold(_state(vertices, faces, FIGURINE_PLANE), MoldBox(keys=0, slits=0))
+    assert MoldBox().vents == 4
+    assert [channel.kind for channel in mold.channels] == ["spout", "vent"]
+    assert mold.vent_notes == ("body 1: 1 of 4 vents: it has 1 other local maximum",)
+    assert_sound_mold(mold)
+
+
+# --- cavity offset (issue 20): the printer's sizing, apart from shrinkage
+
+
+@pytest.mark.parametrize("subdivisions", [0, 2])
+@pytest.mark.parametrize("distance", [0.3, -0.3])
+def test_an_offset_box_grows_by_twice_the_offset_on_every_side(subdivisions, distance):
+    box = trimesh.creation.box(extents=(20.0, 30.0, 40.0))
+    for _ in range(subdivisions):  # vertices inside faces and along edges move as the faces' planes do
+        box = box.subdivide()
+    moved = offset_surface(box.vertices, box.faces, distance)
+    assert signed_volume(moved, box.faces) == pytest.approx((20 + 2 * distance) * (30 + 2 * distance) * (40 + 2 * distance), rel=1e-12)
+    assert np.abs(moved).max(axis=0) == pytest.approx([10 + distance, 15 + distance, 20 + distance], rel=1e-12)
+
+
+@pytest.mark.parametrize("distance", [0.2, -0.2])
+def test_an_offset_sphere_follows_steiner_to_second_order(distance):
+    """V(t) = V + A t + (A / R) t^2 + O(t^3) for a sphere of radius R and area A."""
+    vertices, faces = to_arrays(manifold3d.Manifold.sphere(10.0, 64))
+    corners = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1).sum()
+    moved = offset_surface(vertices, faces, distance)
+    change = signed_volume(moved, faces) - signed_volume(vertices, faces)
+    assert change == pytest.approx(area * distance + area / 10.0 * distance**2, rel=1e-3)
+    assert np.linalg.norm(moved, axis=1) - np.linalg.norm(vertices, axis=1) == pytest.approx(distance, rel=5e-3)
+
+
+def test_a_sharp_tip_moves_at_most_the_mitre_limit():
+    cone = manifold3d.Manifold.cylinder(40.0, 5.0, 0.0, 16)  # half angle 7 degrees: its tip would move 8 x the offset
+    vertices, faces = to_arrays(cone)
+    moves = np.linalg.norm(offset_surface(vertices, faces, 0.1) - vertices, axis=1)
+    assert moves.max() == pytest.approx(OFFSET_MITRE_LIMIT * 0.1, rel=1e-9)
+
+
+def test_the_cavity_offset_grows_the_cavity_and_the_mold_still_opens():
+    """A 30 x 20 x 16 mm box cut at mid-height: no vertex in the plane, so every face
+    moves out by t and the cavity is (30 + 2t)(20 + 2t)(16 + 2t); shrinkage scales first."""
+    solid = manifold3d.Manifold.cube((30.0, 20.0, 16.0), True)
+    vertices, faces = to_arrays(solid)
+    state = CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))
+    for distance in (0.3, -0.3):
+        mold = build_mold(state, MoldBox(keys=0, slits=0, cavity_offset=distance))
+        assert mold.cavities[0].volume() == pytest.approx((30 + 2 * distance) * (20 + 2 * distance) * (16 + 2 * distance), rel=1e-9)
+    assert_sound_mold(mold)
+    scaled = build_mold(state, MoldBox(keys=0, slits=0, shrinkage=2.0, cavity_offset=0.3))
+    assert scaled.cavities[0].volume() == pytest.approx((30.6 + 0.6) * (20.4 + 0.6) * (16.32 + 0.6), rel=1e-9)
+
+
+def test_the_cavity_offset_keeps_faces_in_the_plane_on_it():
+    """A dome's flat back lies in the plane: it stays there (the parting line with it)."""
+    solid = manifold3d.Manifold.sphere(20.0, 64).trim_by_plane((0.0, 0.0, 1.0), 0.0)
+    vertices, faces = to_arrays(solid)
+    mold = build_mold(CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1)), MoldBox(cavity_offset=0.3))
+    heights = mold.state.vertices[:, 2]
+    assert heights.min() == pytest.approx(0.0, abs=1e-9) and heights.max() == pytest.approx(20.3, rel=1e-3)
+    assert_sound_mold(mold)
+
+
+def test_offsets_beyond_the_limits_are_refused():
+    with pytest.raises(ParameterError, match="MAXIMUM_CAVITY_OFFSET_MM") as raised:
+        MoldBox(cavity_offset=-0.6)
+    assert raised.value.name == "cavity_offset"
+    thin = manifold3d.Manifold.cube((40.0, 30.0, 10.0), True)  # 2 % of 10 mm: 0.2 mm at most
+    vertices, faces = to_arrays(thin)
+    state = CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1))
+    with pytest.raises(ParameterError, match=r"within \+-0.2 mm for this part .* the part is 40 x 30 x 10 mm"):
+        build_mold(state, MoldBox(cavity_offset=0.25))
+
+
+def test_an_offset_through_a_thin_fin_is_refused():
+    """A 0.6 mm fin shrunk by 0.4 mm from each side turns inside out."""
+    body = manifold3d.Manifold.cube((20.0, 20.0, 20.0), True) + manifold3d.Manifold.cube((10.0, 20.0, 0.6), True).translate((14.5, 0.0, 0.0))
+    vertices, faces = to_arrays(body)
+    state = CastState(vertices, faces, (0, 1, 0), 0.0, (0, 1, 0), (0, -1, 0))
+    with pytest.raises(ParameterError, match="the offset cavity turns .* faces over: the part has features thinner") as raised:
+        build_mold(state, MoldBox(cavity_offset=-0.4))
+    assert raised.value.name == "cavity_offset"

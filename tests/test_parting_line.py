@@ -8,7 +8,7 @@ import pytest
 
 from kernel.booleans import GeometryError
 from kernel.manifold_mesh import to_arrays
-from kernel.parting_line import default_up, first_crossing_above, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
+from kernel.parting_line import default_up, first_crossing_above, highest_in_strip, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 
 
 def _sphere(radius=10.0, segments=64):
@@ -75,3 +75,23 @@ def test_crossing_above_and_local_maxima_of_a_two_peaked_outline():
     maxima = local_maxima(segments, radius=1.2)
     assert maxima.tolist() == [[-1.0, 3.0], [1.0, 2.0]]
     assert local_maxima(segments, radius=3.0).tolist() == [[-1.0, 3.0]]
+
+
+def test_highest_point_in_a_strip_of_a_two_peaked_outline():
+    outline = np.array([(-2, 0), (-1, 3), (0, 1), (1, 2), (2, 0), (-2, 0)], dtype=float)
+    segments = np.stack([outline[:-1], outline[1:]], axis=1)
+    assert highest_in_strip(segments, -0.5, 0.5) == pytest.approx(2.0)  # (-1, 3)-(0, 1) at -0.5
+    assert highest_in_strip(segments, 1.5, 3.0) == pytest.approx(1.0)  # (1, 2)-(2, 0) at 1.5
+    assert highest_in_strip(segments, -3.0, 3.0) == pytest.approx(3.0)
+    assert highest_in_strip(segments, 2.5, 4.0) == -np.inf
+
+
+def test_local_maxima_lie_on_the_upper_rim_only():
+    """A flat bottom far from the sides is as high as everything near it, but the
+    section lies above it: no air is trapped there. Edges listed twice (an edge in
+    the plane comes from both its faces) change nothing."""
+    outline = np.array([(0, 0), (5, 0), (10, 0), (10, 1), (0, 1), (0, 0)], dtype=float)
+    segments = np.stack([outline[:-1], outline[1:]], axis=1)
+    for twice in (segments, np.concatenate([segments, segments[:, ::-1]])):
+        maxima = local_maxima(twice, radius=2.0)
+        assert maxima.tolist() == [[0.0, 1.0], [10.0, 1.0]]
