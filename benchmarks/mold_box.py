@@ -4,18 +4,22 @@ Times, in one run on this machine, for ``../shared/meshes/spot/spot.obj``
 (23,062 faces) scaled to about 90 mm:
 
   - fabkernel: the complete mold (block aligned to the cut plane, cavity,
-    drafted pour spout, 2 wedge slits, 4 registration keys placed by exact
+    drafted pour spout and vents, 2 wedge slits, 4 registration keys placed by exact
     distance queries, halves split and checked, minimum walls measured) with
     :func:`kernel.mold_box.build_mold_unchecked` at Spot's optimal plane
     (median of ``--repeat`` runs). Spot is not castable as it is (energy > 0,
     so ``fabkernel mold`` refuses it); the geometry is the same work;
-  - the demolding proof by translation of that mold (0.5 mm steps), shown
-    for scale;
+  - the demolding proof of that mold: the continuous one (the volume each
+    half sweeps on its whole path, :mod:`kernel.sweep_proof`) and the flood
+    of the closed mold's empty space (:mod:`kernel.cavity_access`), beside
+    the build (target: within 10x of it), and the stepped one it replaced (0.5
+    mm steps, 632 poses, 80x the build) as the old peer;
   - manifold3d's bare ``block - cast`` (the same block);
   - OpenSCAD 2021 rendering ``difference(){ cube(...); import("spot.stl"); }``
     with the same block, to STL.
 
 and prints OpenSCAD's time over the complete mold's. Target: at least 50x.
+The proofs' interference is not zero: Spot is not castable at this plane.
 Printed figures, not a test.
 
     .venv/bin/python benchmarks/mold_box.py [--repeat 3]
@@ -24,6 +28,7 @@ Printed figures, not a test.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import subprocess
 import tempfile
@@ -34,7 +39,7 @@ import numpy as np
 import trimesh
 
 from kernel.castability_search import best_state
-from kernel.demolding import mold_demolding
+from kernel.demolding import mold_demolding, stepped_demolding
 from kernel.manifold_mesh import to_manifold
 from kernel.mesh_io import read_mesh
 from kernel.mold_box import MoldBox, build_mold_unchecked
@@ -44,6 +49,8 @@ SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spo
 SCALE = 50.0
 """Spot's file is about 1.8 units tall; 50 mm per unit makes a 90 mm cow."""
 TARGET_RATIO = 50.0
+PROOF_TARGET_RATIO = 10.0
+"""The continuous demolding proof's time over the build's, at most (issue 20)."""
 
 
 def _timed(function, repeat: int):
@@ -75,9 +82,11 @@ def main() -> None:
     state = best_state(vertices, mesh.faces).state
     box = MoldBox(keys=4, slits=2)
     mold_time, mold = _timed(lambda: build_mold_unchecked(state, box), arguments.repeat)
-    proof_start = time.perf_counter()
-    traces = mold_demolding(mold)
-    proof_time = time.perf_counter() - proof_start
+    proof_time, proofs = _timed(lambda: mold_demolding(mold), arguments.repeat)
+    flood_time, access = _timed(lambda: dataclasses.replace(mold).access, arguments.repeat)  # a fresh copy: access is cached
+    stepped_start = time.perf_counter()
+    traces = stepped_demolding(mold)
+    stepped_time = time.perf_counter() - stepped_start
     block = mold.block
     cast = to_manifold(vertices, mesh.faces, "spot")
     bare_time, _ = _timed(lambda: (block - cast).volume(), arguments.repeat)
@@ -89,11 +98,20 @@ def main() -> None:
         low, high = corners.min(axis=0), corners.max(axis=0)
         openscad_time = _openscad_difference(cast_stl, low, high - low, Path(folder))
     print(f"spot.obj: {len(mesh.faces)} faces, scaled x{SCALE:g}; block {' x '.join(f'{v:.1f}' for v in mold.block_size)} mm")
-    print(f"  fabkernel complete mold (spout, 2 slits, 4 keys): {mold_time:.3f} s "
+    vents = sum(channel.kind == "vent" for channel in mold.channels)
+    print(f"  fabkernel complete mold (spout, {vents} vents, 2 slits, 4 keys): {mold_time:.3f} s "
           f"(halves {mold.half_1.num_tri()} + {mold.half_2.num_tri()} triangles)")
-    print(f"  demolding proof (4 paths, 0.5 mm steps): {proof_time:.3f} s, "
-          f"{sum(len(trace.distances) for trace in traces.values())} poses "
-          f"(Spot is not castable: largest interference {max(trace.largest_interference for trace in traces.values()):.3g} mm^3)")
+    proof_ratio = (proof_time + flood_time) / mold_time
+    print(f"  demolding proof, continuous (4 paths swept whole): {proof_time:.3f} s; "
+          f"largest swept interference {max(proof.largest_interference for proof in proofs.values()):.3g} mm^3 "
+          f"(locked: {', '.join(name for name, proof in proofs.items() if not proof.clear) or 'none'})")
+    print(f"  cavity flood (every body reached from outside: {access.reachable}): {flood_time:.3f} s")
+    print(f"  proof = sweeps + flood: {proof_time + flood_time:.3f} s = {proof_ratio:.1f}x the mold "
+          f"(target <= {PROOF_TARGET_RATIO:g}x: {'met' if proof_ratio <= PROOF_TARGET_RATIO else 'NOT met'})")
+    print(f"  demolding proof, stepped (old peer, 0.5 mm steps): {stepped_time:.3f} s = {stepped_time / mold_time:.1f}x the mold, "
+          f"{sum(len(trace.distances) for trace in traces.values())} poses, "
+          f"largest sampled interference {max(trace.largest_interference for trace in traces.values()):.3g} mm^3 "
+          f"(locked: {', '.join(name for name, trace in traces.items() if not trace.clear) or 'none'})")
     print(f"  manifold3d bare block - cast: {bare_time:.3f} s")
     print(f"  OpenSCAD 2021 bare difference: {openscad_time:.2f} s")
     ratio = openscad_time / mold_time

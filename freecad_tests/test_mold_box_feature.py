@@ -14,7 +14,7 @@ import Part
 from freecad_case import FreshDocumentCase
 
 from kernel.castability_search import best_state
-from kernel.demolding import DemoldingTrace, mold_demolding
+from kernel.demolding import RemovalProof, mold_demolding
 from kernel.figurine import FIGURINE_PLANE, figurine
 from kernel.mold_box import MoldBox, NotCastableError, build_mold
 from kernel.parameters import ParameterError
@@ -290,10 +290,10 @@ class RefusalTest(MoldCase):
     def test_a_demolding_proof_with_interference_adds_nothing(self):
         source = self.add_figurine_mesh(placed=False)
         before = self.object_state()
-        locked = DemoldingTrace(np.array([0.0, 0.0, 1.0]), np.array([0.01, 0.1]), np.array([0.0, 0.5]))
-        clear = DemoldingTrace(np.array([0.0, 0.0, -1.0]), np.array([0.01]), np.array([0.0]))
+        locked = RemovalProof(np.array([0.0, 0.0, 1.0]), travel=30.0, swept=0.5, unswept=0.0)
+        clear = RemovalProof(np.array([0.0, 0.0, -1.0]), travel=30.0, swept=0.0, unswept=0.0)
 
-        def proof(mold, step):
+        def proof(mold):  # a failed proof injected: the feature must add nothing
             return {"half_1_off_casting": locked, "half_2_off_casting": clear, "half_1_off_half_2": clear, "half_2_off_half_1": clear}
 
         with mock.patch.object(mold_box_feature, "mold_demolding", proof):

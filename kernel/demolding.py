@@ -1,16 +1,15 @@
-"""Demolding by translation: the interference volume along a removal path.
+"""Demolding by translation: what a half meets on its way out.
 
-The proof that a mold opens (issue 5): move each half along its removal
-direction in small steps until it is clear of the casting, and measure the
-volume the two share at every step (manifold3d intersection). A removable
-half shares nothing at any step (at most ``TOLERANCES.interference_volume``
-of numerical sliver). Two solids that cross share volume over a travel at
-least as long as the thinner of them is thick along the path, so a step of
-at most half the thinnest feature can't pass one between two samples: the
-step is refused (:func:`check_proof_step`) unless it is that small against
-the mold's features and the cast, and large enough that the samples stay
-bounded. The first samples (0.01 and 0.1 mm) catch a part that locks as
-soon as it moves.
+The proof that a mold opens (issues 5 and 20): each half moves along its
+removal direction until its bounding box is clear of the casting's (and of
+the other half's), and :mod:`kernel.sweep_proof` measures the volume it
+sweeps on the whole way inside the fixed part: exact, with no step for a
+thin feature to slip through. A removable half sweeps nothing (at most
+``TOLERANCES.interference_volume``). The stepped proof of issue 5 (samples
+at 0.01 and 0.1 mm, then regular steps, each an intersection) stays as the
+cross-check the tests run (:func:`stepped_demolding`); its step is refused
+(:func:`check_proof_step`) unless it is at most half the thinnest feature of
+the mold and the cast, and large enough that the samples stay bounded.
 """
 
 from __future__ import annotations
@@ -23,6 +22,7 @@ import numpy as np
 
 from kernel.mold_box import Mold, MoldBox
 from kernel.parameters import ParameterError, check_number, unit_vector
+from kernel.sweep_proof import removal_travel, swept_interference
 from kernel.tolerances import TOLERANCES
 
 FIRST_DISTANCES = (0.01, 0.1)
@@ -42,6 +42,8 @@ PROOF_MAXIMUM_SAMPLES = 20_000
 """Samples on one removal path (its travel over the step), each a manifold3d
 intersection of a half with the casting: a step this fine is work without end
 (``--proof-step 1e-9``), not a stronger proof."""
+
+
 @dataclass(frozen=True)
 class DemoldingTrace:
     """Interference along a removal path.
@@ -69,10 +71,6 @@ class DemoldingTrace:
     def clear(self) -> bool:
         """True when no sample shares more than ``TOLERANCES.interference_volume``."""
         return self.largest_interference <= TOLERANCES.interference_volume
-
-
-def _boxes_apart(first: tuple, second: tuple) -> bool:
-    return any(first[axis + 3] < second[axis] or second[axis + 3] < first[axis] for axis in range(3))
 
 
 def proof_features(box: MoldBox) -> dict[str, float]:
@@ -154,7 +152,9 @@ def _diagonal(solid: manifold3d.Manifold) -> float:
 
 
 def demolding_trace(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, direction, step: float = 0.5) -> DemoldingTrace:
-    """Translate ``moving`` along ``direction`` until it clears ``fixed``'s bounding box.
+    """Translate ``moving`` along ``direction`` until its bounding box is past
+    ``fixed``'s (:func:`kernel.sweep_proof.removal_travel`; parts that start
+    apart are followed until they have passed each other).
 
     Parameters
     ----------
@@ -164,8 +164,8 @@ def demolding_trace(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, dir
         Travel direction (normalized here; finite and non-zero).
     step : float, mm
         Spacing of the samples after :data:`FIRST_DISTANCES`; the path (the two
-        bounding-box diagonals) must take between :data:`PROOF_MINIMUM_SAMPLES`
-        and :data:`PROOF_MAXIMUM_SAMPLES` of them.
+        bounding-box diagonals, or the travel if longer) must take between
+        :data:`PROOF_MINIMUM_SAMPLES` and :data:`PROOF_MAXIMUM_SAMPLES` of them.
 
     Raises
     ------
@@ -173,36 +173,96 @@ def demolding_trace(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, dir
         A step that is not finite and > 0, or outside those sample counts.
     """
     direction = unit_vector(direction, "direction")
-    fixed_box = fixed.bounding_box()
-    travel_limit = _diagonal(fixed) + _diagonal(moving)
+    travel = removal_travel(moving, fixed, direction)
+    travel_limit = max(_diagonal(fixed) + _diagonal(moving), travel)
     step = _checked_trace_step(step, travel_limit)
     distances, interference = [], []
     schedule = list(FIRST_DISTANCES) + list(np.arange(step, travel_limit + step, step))
     for distance in schedule:
-        moved = moving.translate(tuple(direction * distance))
-        if _boxes_apart(moved.bounding_box(), fixed_box):
+        if distance > travel:
             break
         distances.append(distance)
-        interference.append((moved ^ fixed).volume())
+        interference.append((moving.translate(tuple(direction * distance)) ^ fixed).volume())
     return DemoldingTrace(direction, np.array(distances), np.array(interference))
 
 
-def mold_demolding(mold: Mold, step: float = 0.5) -> dict[str, DemoldingTrace]:
-    """The removal paths of a two-piece mold, each of which must be clear.
+@dataclass(frozen=True)
+class RemovalProof:
+    """What a part sweeps of a fixed one along its whole removal path.
 
-    Each half leaves the casting (cast and channels) along its removal
-    direction, and each half leaves the other along its own direction (the
-    keys release), whichever half the casting stays in. ``step`` (mm) is
-    checked by :func:`check_proof_step` against the mold's features and its
-    cast first, so no step makes the proof vacuous.
+    Attributes
+    ----------
+    direction : (3,) float
+        Unit direction the moving part travels.
+    travel : float, mm
+        Length of the path, until the bounding boxes part.
+    swept : float, mm^3
+        Volume of the fixed part the moving one sweeps beyond its start pose
+        (:func:`kernel.sweep_proof.swept_interference`).
+    unswept : float, mm^3
+        Bound on the prisms too thin to sweep (faces along the path).
     """
-    factor = 1.0 + mold.box.shrinkage / 100.0
-    cast_diagonal = float(np.linalg.norm(np.ptp(mold.state.vertices, axis=0))) / factor
-    step = check_proof_step(step, mold.box, cast_diagonal)
+
+    direction: np.ndarray
+    travel: float
+    swept: float
+    unswept: float
+
+    @property
+    def largest_interference(self) -> float:
+        """mm^3: an upper bound on the volume shared in any pose of the path
+        (beyond the assembled pose's, which is none for a built mold)."""
+        return self.swept + self.unswept
+
+    @property
+    def clear(self) -> bool:
+        """True when that bound is at most ``TOLERANCES.interference_volume``."""
+        return self.largest_interference <= TOLERANCES.interference_volume
+
+    @property
+    def distances(self) -> np.ndarray:
+        """(2,) mm: the ends of the proven travel, 0 and :attr:`travel` (the
+        stepped trace's samples, for readers of :class:`DemoldingTrace`)."""
+        return np.array([0.0, self.travel])
+
+
+def removal_proof(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, direction) -> RemovalProof:
+    """The continuous proof that ``moving`` leaves ``fixed`` along ``direction``
+    (3,) (normalized here; finite and non-zero); both in their assembled poses."""
+    direction = unit_vector(direction, "direction")
+    swept = swept_interference(moving, fixed, direction)
+    return RemovalProof(direction, swept.travel, swept.swept, swept.unswept)
+
+
+def _removal_paths(mold: Mold) -> dict[str, tuple]:
+    """(moving, fixed, direction) of each path, by name: each half leaves the
+    casting (cast and channels) and the other half (the keys release) along
+    its own removal direction, whichever half the casting stays in."""
     d1, d2 = mold.state.direction_1, mold.state.direction_2
     return {
-        "half_1_off_casting": demolding_trace(mold.half_1, mold.casting, d1, step),
-        "half_2_off_casting": demolding_trace(mold.half_2, mold.casting, d2, step),
-        "half_1_off_half_2": demolding_trace(mold.half_1, mold.half_2, d1, step),
-        "half_2_off_half_1": demolding_trace(mold.half_2, mold.half_1, d2, step),
+        "half_1_off_casting": (mold.half_1, mold.casting, d1),
+        "half_2_off_casting": (mold.half_2, mold.casting, d2),
+        "half_1_off_half_2": (mold.half_1, mold.half_2, d1),
+        "half_2_off_half_1": (mold.half_2, mold.half_1, d2),
     }
+
+
+def _checked_mold_step(mold: Mold, step) -> float:
+    factor = 1.0 + mold.box.shrinkage / 100.0
+    cast_diagonal = float(np.linalg.norm(np.ptp(mold.state.vertices, axis=0))) / factor
+    return check_proof_step(step, mold.box, cast_diagonal)
+
+
+def mold_demolding(mold: Mold) -> dict[str, RemovalProof]:
+    """The continuous removal proofs of a two-piece mold (:func:`_removal_paths`),
+    each of which must be clear. It has no step: :func:`stepped_demolding` is
+    the sampled cross-check."""
+    return {name: removal_proof(*path) for name, path in _removal_paths(mold).items()}
+
+
+def stepped_demolding(mold: Mold, step: float = 0.5) -> dict[str, DemoldingTrace]:
+    """The stepped proof of the same paths, the cross-check of :func:`mold_demolding`:
+    ``step`` (mm) is checked by :func:`check_proof_step` against the mold's
+    features and its cast first, so no step makes the proof vacuous."""
+    step = _checked_mold_step(mold, step)
+    return {name: demolding_trace(moving, fixed, direction, step) for name, (moving, fixed, direction) in _removal_paths(mold).items()}

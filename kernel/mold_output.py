@@ -17,17 +17,14 @@ import trimesh
 
 from kernel.booleans import GeometryError
 from kernel.castability import castability_energy, face_geometry, violating_area
-from kernel.demolding import DemoldingTrace
+from kernel.demolding import RemovalProof
 from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
 from kernel.mesh_io import check_mesh, merged
 from kernel.mold_box import Mold
-from kernel.render import render_mesh, side_by_side, write_png
 from kernel.tolerances import TOLERANCES
 
 MOLD_SUFFIXES = (".stl", ".3mf")
-PARTING_FACE_COLOUR = (0.55, 0.75, 0.95)
-MOLD_COLOUR = (0.85, 0.78, 0.68)
 
 
 def print_pose(mold: Mold, half: int) -> np.ndarray:
@@ -54,8 +51,10 @@ def _channel_entry(mold: Mold, channel) -> dict:
             "start_radius_mm": channel.start_radius, "end_radius_mm": channel.end_radius}
 
 
-def mold_report(mold: Mold, demolding: dict[str, DemoldingTrace] | None = None) -> dict:
-    """The mold's figures (mm, mm^3) and feature positions (assembled pose), JSON-ready."""
+def mold_report(mold: Mold, demolding: dict[str, RemovalProof] | None = None) -> dict:
+    """The mold's figures (mm, mm^3) and feature positions (assembled pose), JSON-ready: with
+    how every cast body is reached from outside (``cavity_access``, ``cavities_reachable``)
+    and why vents are missing (``vent_notes``)."""
     state, frame, box = mold.state, mold.frame, mold.box
     geometry = face_geometry(state)
     cavity_volume = sum(_volume(cavity) for cavity in mold.cavities)
@@ -84,6 +83,10 @@ def mold_report(mold: Mold, demolding: dict[str, DemoldingTrace] | None = None) 
         "cavity_centres": [frame.to_world(offset[None])[0].tolist() for offset in mold.cavity_offsets],
         "spouts": [_channel_entry(mold, channel) for channel in mold.channels if channel.kind != "vent"],
         "vents": [_channel_entry(mold, channel) for channel in mold.channels if channel.kind == "vent"],
+        "vent_notes": list(mold.vent_notes),
+        "bodies_per_cavity": len(mold.access.bodies) // len(mold.cavities),
+        "cavities_reachable": mold.access.reachable,
+        "cavity_access": mold.access.report(),
         "slits": [{"centre": slit.centre(frame).tolist(), "face": "+across" if slit.face_side > 0 else "-across",
                    "width_mm": slit.width, "depth_mm": slit.depth, "length_mm": slit.length} for slit in mold.slits],
         "keys": [{"centre": frame.to_world(key.centre[None])[0].tolist(), "bump_on": "half_2", "socket_in": "half_1",
@@ -92,10 +95,10 @@ def mold_report(mold: Mold, demolding: dict[str, DemoldingTrace] | None = None) 
         "print_pose": {"half_1": print_pose(mold, 1).tolist(), "half_2": print_pose(mold, 2).tolist()},
     }
     if demolding is not None:
-        report["demolding"] = {name: {"direction": trace.direction.tolist(), "samples": len(trace.distances),
-                                      "travel_mm": float(trace.distances.max(initial=0.0)),
-                                      "largest_interference_mm3": trace.largest_interference, "clear": trace.clear}
-                               for name, trace in demolding.items()}
+        report["demolding"] = {name: {"direction": proof.direction.tolist(), "travel_mm": proof.travel,
+                                      "swept_mm3": proof.swept, "unswept_bound_mm3": proof.unswept,
+                                      "largest_interference_mm3": proof.largest_interference, "clear": proof.clear}
+                               for name, proof in demolding.items()}
     return report
 
 
@@ -113,17 +116,15 @@ def _posed_mesh(mold: Mold, half: int) -> trimesh.Trimesh:
 
 
 def _picture(mold: Mold, path: Path) -> Path:
-    """Both halves seen on their parting faces (slightly oblique), side by side."""
-    frame = mold.frame
-    plane_offset = float(frame.normal @ frame.origin)
-    views = []
-    for half, solid in ((1, mold.half_1), (2, mold.half_2)):
-        vertices, faces = to_arrays(solid)
-        heights = vertices[faces].mean(axis=1) @ frame.normal - plane_offset
-        colours = np.where(np.abs(heights)[:, None] < 1e-6, PARTING_FACE_COLOUR, MOLD_COLOUR)
-        towards = frame.normal if half == 1 else -frame.normal
-        views.append(render_mesh(vertices, faces, colours, towards + 0.35 * frame.up + 0.2 * frame.across, 600, 500))
-    return write_png(path, side_by_side(*views))
+    """Both halves on their parting faces, pour direction up, each titled with its files
+    (:func:`mold_files` of ``path``'s folder and stem, ``path`` being ``<stem>_mold.png``)."""
+    from kernel.mold_pictures import mold_figure
+    from kernel.picture_legends import save_png
+
+    path = Path(path)
+    files = mold_files(path.parent, path.name.removesuffix("_mold.png"))
+    half_files = [[file.name for file in files if file.stem.endswith(f"_half_{half}")] for half in (1, 2)]
+    return save_png(mold_figure(mold, half_files), path)
 
 
 def mold_files(out_dir: Path, stem: str) -> list[Path]:

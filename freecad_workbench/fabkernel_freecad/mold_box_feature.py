@@ -40,7 +40,7 @@ import numpy as np
 from kernel.booleans import GeometryError
 from kernel.castability import face_geometry, violating_faces
 from kernel.castability_search import SearchResult, best_state
-from kernel.demolding import DemoldingTrace, mold_demolding
+from kernel.demolding import RemovalProof, mold_demolding
 from kernel.manifold_mesh import to_arrays
 from kernel.mold_box import Mold, MoldBox, NotCastableError, build_mold
 from kernel.mold_output import mold_report
@@ -54,8 +54,6 @@ REPORT_GROUP = "Mold report"
 GROUP_NAME = "TwoPieceMold"
 HALF_NAMES = {1: "MoldHalf1", 2: "MoldHalf2"}
 HALVES = (1, 2)
-DEFAULT_PROOF_STEP = 0.5
-"""mm: step of the demolding proof (:func:`kernel.demolding.mold_demolding`'s default)."""
 PROGRESS_TOTAL = 100
 """The combined progress of a mold runs from 0 to this."""
 PROGRESS_SHARES = {"search": 0.7, "build": 0.1, "demolding": 0.2}
@@ -141,8 +139,8 @@ class MoldResult:
         for its state rounded by :func:`~fabkernel_freecad.castability_analysis.rounded_if_no_worse`
         (``mold.state``, shrinkage-scaled).
     mold : kernel.mold_box.Mold
-    traces : dict of str to DemoldingTrace
-        :func:`kernel.demolding.mold_demolding`; every one clear.
+    traces : dict of str to RemovalProof
+        :func:`kernel.demolding.mold_demolding` (continuous); every one clear.
     report : dict
         JSON-ready: ``source``, ``vertices``, ``faces`` (the triangles cast) and
         :func:`kernel.mold_output.mold_report`.
@@ -151,7 +149,7 @@ class MoldResult:
     source_label: str
     search: SearchResult
     mold: Mold
-    traces: dict[str, DemoldingTrace]
+    traces: dict[str, RemovalProof]
     report: dict
 
     def half_arrays(self, half: int) -> tuple[np.ndarray, np.ndarray]:
@@ -168,7 +166,7 @@ class MoldResult:
         state = self.mold.state
         return state.direction_1 if half == 1 else state.direction_2
 
-    def half_traces(self, half: int) -> dict[str, DemoldingTrace]:
+    def half_traces(self, half: int) -> dict[str, RemovalProof]:
         """The removal paths of ``half``: off the casting and off the other half."""
         return {name: trace for name, trace in self.traces.items() if name.startswith(f"half_{half}_")}
 
@@ -193,7 +191,6 @@ def two_piece_mold(
     up=None,
     spout_at=None,
     progress: Progress | None = None,
-    proof_step: float = DEFAULT_PROOF_STEP,
 ) -> MoldResult:
     """Build and prove the two-piece mold of ``source``; the document is not changed.
 
@@ -213,8 +210,6 @@ def two_piece_mold(
         Point (mm) near which the spout leaves the parting line; default its highest point.
     progress : callable, optional
         ``progress(done, total, message)`` with total :data:`PROGRESS_TOTAL`.
-    proof_step : float, mm
-        Step of the demolding proof.
 
     Raises
     ------
@@ -252,7 +247,7 @@ def two_piece_mold(
         count = int(np.count_nonzero(violating_faces(checked, face_geometry(checked), TOLERANCES.removability)))
         raise MoldNotCastableError(label, err.energy, err.violating_area_fraction, count, plane_values is None) from err
     _stage(progress, build_end, 1.0)(0, 1, "demolding proof")
-    traces = mold_demolding(mold, proof_step)
+    traces = mold_demolding(mold)
     locked = [name for name, trace in traces.items() if not trace.clear]
     if locked:
         worst = max(traces[name].largest_interference for name in locked)
@@ -376,7 +371,6 @@ def make_two_piece_mold(
     up=None,
     spout_at=None,
     progress: Progress | None = None,
-    proof_step: float = DEFAULT_PROOF_STEP,
 ):
     """Build the two-piece mold of ``source`` (:func:`two_piece_mold`) and add it to ``doc``
     (:func:`add_mold_objects`); returns ``(group, half_1, half_2)``.
@@ -385,5 +379,5 @@ def make_two_piece_mold(
     an error the document is unchanged. No transaction is opened (the GUI
     command runs this inside one).
     """
-    result = two_piece_mold(source, box, plane=plane, up=up, spout_at=spout_at, progress=progress, proof_step=proof_step)
+    result = two_piece_mold(source, box, plane=plane, up=up, spout_at=spout_at, progress=progress)
     return add_mold_objects(doc, result)
