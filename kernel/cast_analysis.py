@@ -14,8 +14,7 @@ import numpy as np
 
 from pathlib import Path
 
-from kernel.castability import CastState, face_sides, violating_faces
-from kernel.render import gauss_sphere_image, render_mesh, side_by_side, write_png
+from kernel.castability import CastState, face_sides, is_castable, violating_faces
 from kernel.castability_search import SearchResult, best_state, sphere_directions
 from kernel.parting_exact import exact_castable_directions
 from kernel.parting import DEFAULT_RESOLUTION, DirectionTester, draft_angles
@@ -115,7 +114,7 @@ def analyze(
         "direction_2": state.direction_2.tolist(),
         "tolerance": state.tolerance,
         "energy": result.energy,
-        "castable": not bool(result.violating.any()),  # no face violates beyond TOLERANCES.removability
+        "castable": is_castable(state),  # energy within CASTABLE_ENERGY_RATIO of the area: rounding is no violation
         "violating_faces": int(result.violating.sum()),
         "violating_area_fraction": result.violating_area_fraction,
         "minimum_draft_degrees": minimum_draft(state),
@@ -138,11 +137,13 @@ def removability_colours(state: CastState) -> np.ndarray:
 
 
 def write_pictures(state: CastState, report: dict, stem: Path) -> list[Path]:
-    """``<stem>_removability.png`` (the cast seen along the plane from both sides)
-    and ``<stem>_gauss_sphere.png`` (the tested directions); returns the paths."""
-    colours = removability_colours(state)
-    across = np.cross(state.plane_normal, np.eye(3)[int(np.argmin(np.abs(state.plane_normal)))])
-    views = [render_mesh(state.vertices, state.faces, colours, sign * across, 600, 500) for sign in (1.0, -1.0)]
-    removability = write_png(stem.with_name(f"{stem.name}_removability.png"), side_by_side(*views))
-    sphere = gauss_sphere_image(np.array(report["tested_directions"]), np.array(report["tested_castable"], dtype=bool))
-    return [removability, write_png(stem.with_name(f"{stem.name}_gauss_sphere.png"), sphere)]
+    """``<stem>_removability.png`` (the cast seen along the plane from both sides, pour
+    direction up, with the legend of the classes of :func:`removability_colours`) and
+    ``<stem>_gauss_sphere.png`` (the tested directions, d1 and d2); returns the paths."""
+    from kernel.mold_pictures import gauss_sphere_figure, removability_figure
+    from kernel.picture_legends import save_png
+
+    removability = save_png(removability_figure(state), stem.with_name(f"{stem.name}_removability.png"))
+    sphere = gauss_sphere_figure(np.array(report["tested_directions"]), np.array(report["tested_castable"], dtype=bool),
+                                 state.direction_1, state.direction_2)
+    return [removability, save_png(sphere, stem.with_name(f"{stem.name}_gauss_sphere.png"))]

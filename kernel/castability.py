@@ -30,6 +30,23 @@ from numba import njit
 from kernel.parameters import unit_vector
 from kernel.tolerances import TOLERANCES
 
+CASTABLE_ENERGY_RATIO = 1e-10
+"""A state is castable when its energy (2) is at most this times the surface area
+(mm^2 per mm^2: E / A is half the mean square shortfall of N.d). Rounding is not
+an undercut: directions out of L-BFGS, coordinates written to 8 decimals and
+float32 files leave energies of 1e-16 to 1e-11 mm^2 (shortfalls of 1e-9 to 1e-5
+on a few faces). A shortfall s on a face of size l undercuts it by about s l, and
+E <= 1e-10 A bounds that by sqrt(2e-10 A), 1.4e-5 of the part's size (1.4 um on a
+100 mm part), far below any print layer; the demolding proof checks the rest."""
+
+PLANE_SNAP_RATIO = 1e-6
+"""A vertex closer to the cut plane than this times the mesh's largest absolute
+coordinate lies in it (:func:`snap_to_plane`). Single precision (STL, 3MF) rounds
+a coordinate x by up to 6e-8 |x|, so a distance to the plane by up to about 2e-7
+of the largest; a parting line that came back that far off the plane leaves
+slivers in the mold's booleans. Features this close to the plane (1 um on a 1 m
+part) are below any printer's resolution."""
+
 
 def _frozen(array, dtype) -> np.ndarray:
     value = np.array(array, dtype=dtype)
@@ -288,3 +305,26 @@ def energy_and_gradient(state: CastState) -> EnergyGradient:
     """E of (2) with its analytic gradients (Appendix A, A.1 and A.2, plus the split)."""
     energy, vertices, plane, directions = _run_kernel(state, True)
     return EnergyGradient(float(energy), vertices, plane[:3].copy(), float(plane[3]), directions[0].copy(), directions[1].copy())
+
+
+def castable_energy_limit(state: CastState, geometry: FaceGeometry | None = None) -> float:
+    """mm^2: the largest energy (2) a castable state may have, :data:`CASTABLE_ENERGY_RATIO` times its area."""
+    geometry = geometry or face_geometry(state)
+    return CASTABLE_ENERGY_RATIO * float(geometry.areas.sum())
+
+
+def is_castable(state: CastState, geometry: FaceGeometry | None = None) -> bool:
+    """Whether the state is castable at its tolerance: energy (2) within
+    :func:`castable_energy_limit` (rounding noise is not a violation)."""
+    return castability_energy(state) <= castable_energy_limit(state, geometry)
+
+
+def snap_to_plane(vertices: np.ndarray, normal, offset: float) -> tuple[np.ndarray, int]:
+    """Vertices (n, 3) mm within :data:`PLANE_SNAP_RATIO` of the largest absolute
+    coordinate from the plane ``normal . x = offset`` moved onto it, and how many moved."""
+    vertices = np.array(vertices, dtype=np.float64)
+    normal = unit_vector(normal, "plane normal")
+    heights = vertices @ normal - float(offset)
+    near = (np.abs(heights) <= PLANE_SNAP_RATIO * float(np.abs(vertices).max(initial=0.0))) & (heights != 0.0)
+    vertices[near] -= np.outer(heights[near], normal)
+    return vertices, int(near.sum())

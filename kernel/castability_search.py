@@ -4,7 +4,10 @@ Seed ``000_4a6205648933b786`` §5.1 minimizes the castability energy (2) over
 the removal directions with L-BFGS, and §6.3 finds the globally optimal
 plane by random sampling followed by local optimization. Unit vectors are
 optimized through an unconstrained vector u with d = u / |u| (the energy's
-gradient projected on the tangent plane, divided by |u|).
+gradient projected on the tangent plane, divided by |u|). Both searches run
+on the mesh moved to its bounding-box centre and scaled to unit diagonal, and
+map the result back: L-BFGS's stopping tests are absolute, so without that a
+part and the same part x1000 (mm against metres) ended on different planes.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from kernel.parameters import unit_vector
 from kernel.tolerances import TOLERANCES
 from kernel.castability import (
     CastState,
@@ -26,6 +30,13 @@ from kernel.castability import (
 )
 
 Progress = Callable[[int, int, str], None]
+
+STOPPING = {"ftol": 1e-15, "gtol": 1e-12}
+"""L-BFGS-B's stopping tests in the searches, which run on the unit-diagonal mesh
+(energies relative to the part's size squared). scipy's defaults (ftol 2.2e-9,
+gtol 1e-5) act as absolute ones once E < 1 and stopped the directions of a
+castable 20 mm bar at E = 6e-8 of its area, far above
+:data:`kernel.castability.CASTABLE_ENERGY_RATIO`; with these they reach 1e-25."""
 
 
 @dataclass(frozen=True)
@@ -74,7 +85,7 @@ def optimal_directions(state: CastState, iterations: int = 200, both_starts: boo
             g2 = _through_unit(packed[3:], gradient.direction_2)
             return gradient.energy, np.concatenate([g1, g2])
 
-        found = minimize(objective, np.concatenate([start_1, start_2]), jac=True, method="L-BFGS-B", options={"maxiter": iterations})
+        found = minimize(objective, np.concatenate([start_1, start_2]), jac=True, method="L-BFGS-B", options={"maxiter": iterations, **STOPPING})
         candidate = state.with_(direction_1=found.x[:3], direction_2=found.x[3:])
         if castability_energy(candidate) < castability_energy(best):
             best = candidate
@@ -99,7 +110,7 @@ def refine_state(state: CastState, iterations: int = 200) -> SearchResult:
         g2 = _through_unit(packed[7:10], gradient.direction_2)
         return gradient.energy, np.concatenate([g_normal, [gradient.plane_offset], g1, g2])
 
-    found = minimize(objective, _pack(state), jac=True, method="L-BFGS-B", options={"maxiter": iterations})
+    found = minimize(objective, _pack(state), jac=True, method="L-BFGS-B", options={"maxiter": iterations, **STOPPING})
     candidate = _unpack(state, found.x)
     return _result(candidate if castability_energy(candidate) <= castability_energy(state) else state)
 
@@ -140,11 +151,13 @@ def optimal_plane(
     refined : int
         The best samples refined by local optimization of plane and directions.
     seed : int
-        Seed of the random rotation of the sample lattice.
+        Seed of the random rotation of the sample lattice (the same seed, the same plane).
     progress : callable, optional
         ``progress(done, total, message)``.
     """
-    vertices = np.asarray(vertices, dtype=np.float64)
+    original = np.asarray(vertices, dtype=np.float64)
+    box_centre, scale = unit_frame(original)
+    vertices = (original - box_centre) / scale
     rotation = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))[0]
     sampled = sphere_directions(2 * samples) @ rotation.T
     sampled = sampled[sampled @ rotation[:, 2] >= 0][:samples]
@@ -170,7 +183,7 @@ def optimal_plane(
             best = result
         if progress is not None:
             progress(len(normals) * offsets + rank + 1, total, "refining")
-    return best
+    return _result(_back_from_unit(best.state, original, box_centre, scale))
 
 
 def best_state(
@@ -179,10 +192,29 @@ def best_state(
     plane: tuple[float, float, float, float] | None = None,
     tolerance: float = 0.0,
     progress: Progress | None = None,
+    seed: int = 0,
 ) -> SearchResult:
     """The optimal directions for ``plane`` (nx, ny, nz, offset: n.x = offset, mm),
-    or without it the globally optimal plane with its directions."""
+    or without it the globally optimal plane with its directions (``seed``: see
+    :func:`optimal_plane`)."""
     if plane is None:
-        return optimal_plane(vertices, faces, tolerance=tolerance, progress=progress)
-    normal, offset = np.asarray(plane[:3], dtype=np.float64), float(plane[3])
-    return optimal_directions(CastState(vertices, faces, normal, offset, normal, -normal, tolerance))
+        return optimal_plane(vertices, faces, tolerance=tolerance, seed=seed, progress=progress)
+    vertices = np.asarray(vertices, dtype=np.float64)
+    centre, scale = unit_frame(vertices)
+    normal = unit_vector(plane[:3], "plane normal")
+    offset = (float(plane[3]) - normal @ centre) / scale
+    found = optimal_directions(CastState((vertices - centre) / scale, faces, normal, offset, normal, -normal, tolerance))
+    return _result(_back_from_unit(found.state, vertices, centre, scale))
+
+
+def unit_frame(vertices: np.ndarray) -> tuple[np.ndarray, float]:
+    """The centre (3,) mm of the bounding box of ``vertices`` (n, 3) and its diagonal
+    (mm; 1 for a single point): the searches run on (vertices - centre) / diagonal."""
+    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    diagonal = float(np.linalg.norm(high - low))
+    return 0.5 * (low + high), diagonal if diagonal > 0 else 1.0
+
+
+def _back_from_unit(state: CastState, vertices: np.ndarray, centre: np.ndarray, scale: float) -> CastState:
+    """A state found on the unit mesh, on the original ``vertices`` (the plane offset scaled and shifted back)."""
+    return state.with_(vertices=vertices, plane_offset=state.plane_offset * scale + float(state.plane_normal @ centre))

@@ -7,7 +7,9 @@ vertices, importance marks carried from the input's faces to the nearest
 boundary faces, :func:`kernel.deform.make_castable`, and what a designer
 checks afterwards: the two-sided Hausdorff distance to the input over the
 bounding-box diagonal (seed 000 App. C, :mod:`kernel.shape_distance`), the
-volume change and a picture of the displacement.
+volume change and a picture of the displacement. The plane search is
+seeded; fTetWild is not (its floatTetWild::Random draws its seed from
+std::random_device), so its tetrahedra, and the result, vary between runs.
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ from kernel.castability_search import best_state
 from kernel.deform import Deformation, DeformSettings, TetrahedralCast, make_castable, refuse_linked_parts
 from kernel.limits import check_castable_faces
 from kernel.mesh_io import check_mesh
-from kernel.render import render_mesh, side_by_side, write_png
 from kernel.shape_distance import relative_hausdorff, surface_distance
 from kernel.tet_mesh import tetrahedralize
 
@@ -97,6 +98,7 @@ def deform_to_castable(
     settings: DeformSettings | None = None,
     progress: Progress | None = None,
     stop: Callable[[], bool] | None = None,
+    seed: int = 0,
 ) -> CastableJob:
     """Make a closed mesh castable (seed 000 Algorithm 1) and measure the result.
 
@@ -115,6 +117,8 @@ def deform_to_castable(
         ``progress(done, total, message)``.
     stop : callable, optional
         Polled between elastoplastic runs; True ends the loop (see :func:`kernel.deform.make_castable`).
+    seed : int
+        Seed of the plane search (:func:`kernel.castability_search.optimal_plane`).
 
     Raises
     ------
@@ -128,8 +132,8 @@ def deform_to_castable(
         raise ValueError(f"face marks: {len(face_marks)} given for {len(faces)} faces")
     check_castable_faces(len(faces))
     refuse_linked_parts(vertices, faces)
-    state = best_state(vertices, faces, plane, progress=progress).state
-    tet_mesh = tetrahedralize(vertices, faces)
+    state = best_state(vertices, faces, plane, progress=progress, seed=seed).state
+    tet_mesh = tetrahedralize(vertices, faces, progress=progress)
     cast = TetrahedralCast(tet_mesh.vertices, tet_mesh.tets, tet_mesh.boundary_faces, tet_mesh.boundary_tets)
     pinned = np.zeros(0, dtype=np.int64) if pins is None or len(pins) == 0 else _nearest_vertices(pins, cast.vertices)
     deformation = make_castable(cast, state, pins=pinned, marks=_carried_marks(face_marks, vertices, faces, cast), settings=settings, progress=progress, stop=stop)
@@ -140,17 +144,10 @@ def deform_to_castable(
     return CastableJob(deformation, displacement, distance, change, cast.vertices[pinned])
 
 
-def displacement_colours(displacement: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Per-face colours (m, 3) from per-vertex displacements (n,): white where nothing moved, red at the most."""
-    moved = displacement[faces].mean(axis=1)
-    share = moved / max(float(moved.max()), 1e-12)
-    return np.column_stack([np.ones_like(share), 1 - share, 1 - share])
-
-
 def write_displacement_picture(job: CastableJob, path: Path) -> Path:
-    """The result coloured by displacement, seen along the plane from both sides (PNG)."""
-    state = job.deformation.state
-    colours = displacement_colours(job.displacement, state.faces)
-    across = np.cross(state.plane_normal, np.eye(3)[int(np.argmin(np.abs(state.plane_normal)))])
-    views = [render_mesh(state.vertices, state.faces, colours, sign * across, 600, 500) for sign in (1.0, -1.0)]
-    return write_png(path, side_by_side(*views))
+    """The result coloured by displacement (mm, with its colour bar), seen along the plane
+    from both sides with the pour direction up (:func:`kernel.mold_pictures.displacement_figure`), as PNG."""
+    from kernel.mold_pictures import displacement_figure
+    from kernel.picture_legends import save_png
+
+    return save_png(displacement_figure(job.deformation.state, job.displacement), path)

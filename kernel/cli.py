@@ -5,6 +5,7 @@
     fabkernel analyze part.obj --plane 0,0,1,0 -o part_analysis.json
     fabkernel mold part.obj -o part_mold --wall 8 --keys 4 --cavities 2x2
     fabkernel castable part.obj -o part_castable.obj --pin 0,0,10
+    fabkernel mold part_castable.obj --state part_castable_castable.json
     fabkernel mold part.obj --deform -o part_mold
     fabkernel ribs shelf.stl --support plane:0,0,0,1,0,0,0.01 --support plane:80,0,0,1,0,0,0.01 \\
         --load area:0.0066,0,0,-1 --max-thickness 4 --cell-size 8 -o shelf_ribs.step -o shelf_ribs.stl
@@ -26,6 +27,7 @@ import json
 import math
 import sys
 from collections.abc import Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +36,10 @@ import trimesh
 from kernel import __version__
 from kernel.booleans import GeometryError
 from kernel.cast_analysis import analyze, write_pictures
+from kernel.castability import CastState, snap_to_plane
 from kernel.castability_search import best_state
 from kernel.castable_job import deform_to_castable, write_displacement_picture
+from kernel.cli_pour_box import add_pour_box_parser
 from kernel.cli_ribs import add_ribs_parser
 from kernel.deform import DeformSettings
 from kernel.cli_paths import check_inputs, check_outputs, referenced_files
@@ -47,6 +51,7 @@ from kernel.demolding import mold_demolding
 from kernel.export import all_or_none, atomic_write
 from kernel.joint_output import OUTPUT_SUFFIXES, check_output_paths, joint_files, write_joint
 from kernel.joints import JOINT_TYPES
+from kernel.limits import UNIT_SCALES, scale_advice, size_text, unit_warning
 from kernel.mesh_io import MESH_SUFFIXES, read_mesh
 from kernel.mold_box import MoldBox, build_mold
 from kernel.mold_output import mold_files, mold_report, write_mold
@@ -141,7 +146,7 @@ def _add_analyze_parser(commands, common: argparse.ArgumentParser) -> None:
     analyze.add_argument("--direction", type=_numbers(3, "direction"), action="append", help="x,y,z to test for castability; repeat; default: principal axes, the largest faces' normals and 64 sampled directions")
     analyze.add_argument("--tolerance", type=_number("tolerance"), default=0.0, help="tau of the removability condition N.d >= tau (default: 0)")
     analyze.add_argument("--exact", action="store_true", help="test the exact candidate directions of seed 002 §4.2 (parts up to 5,000 faces)")
-    analyze.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before analysing")
+    _add_repair_arguments(analyze)
     _add_scale_argument(analyze)
     analyze.set_defaults(handler=_run_analyze)
 
@@ -185,40 +190,63 @@ def _read_marks(path: Path, faces: int):
     return np.bincount(np.array(indices, dtype=np.int64), minlength=faces)
 
 
+UNITS = {"mm": 1.0, **{unit: UNIT_SCALES[unit] for unit in ("cm", "m", "in")}}
+"""``--units``: mm per unit of the mesh file."""
+
+
+def _add_repair_arguments(parser) -> None:
+    parser.add_argument("--repair", action="store_true",
+                        help="merge cracks, fix orientation and fill holes up to --max-hole first (each change is reported)")
+    parser.add_argument("--max-hole", type=_number("max_hole"), metavar="MM",
+                        help="longest hole boundary --repair fills, mm (default: 25 %% of the part's diagonal)")
+
+
 def _add_scale_argument(parser) -> None:
     parser.add_argument("--scale", type=_number("scale"), default=1.0, metavar="FACTOR",
                         help="multiply the mesh's coordinates by FACTOR first, to make them mm (25.4 for inches; default: 1)")
+    parser.add_argument("--units", choices=sorted(UNITS), help="the unit of the mesh file (sets --scale: cm 10, m 1000, in 25.4)")
+
+
+def _mesh_scale(arguments: argparse.Namespace) -> float:
+    """mm per mesh unit from ``--scale`` or ``--units`` (not both); ValueError otherwise."""
+    scale = arguments.scale
+    if not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale = {scale}: must be a positive number")
+    if arguments.units is None:
+        return scale
+    if scale != 1.0:
+        raise ValueError(f"scale = {scale:g}: give either --scale or --units (--units {arguments.units} is --scale "
+                         f"{UNITS[arguments.units]:g}), not both")
+    return UNITS[arguments.units]
 
 
 def _read_input(arguments: argparse.Namespace) -> trimesh.Trimesh:
     """The input mesh, repaired if asked, scaled to mm (``--scale``), and checked
     before any kernel stage: the deformation's settings and face count, the part's
-    size, a mold's face count and proof step (:mod:`kernel.limits`,
-    :func:`kernel.demolding.check_proof_step`), and crossing faces."""
-    from kernel.demolding import check_proof_step
-    from kernel.limits import check_castable_faces, check_mold_faces, check_part_size
+    size and a mold's face count (:mod:`kernel.limits`), and crossing faces."""
+    from kernel.limits import check_castable_faces, check_mold_faces, check_part_size, part_size
     from kernel.mesh_io import check_self_intersections
     from kernel.pin_suggestions import check_suggestion_count
 
-    if not (math.isfinite(arguments.scale) and arguments.scale > 0):
-        raise ValueError(f"scale = {arguments.scale}: must be a positive number")
+    scale = _mesh_scale(arguments)
     if getattr(arguments, "suggest_pins", 0):
         check_suggestion_count(arguments.suggest_pins, "suggest_pins")
     if _deforms(arguments):
         _deform_settings(arguments)
-    mesh = read_mesh(arguments.mesh, repair=arguments.repair, repair_option="--repair")
-    if arguments.scale != 1.0:
-        mesh = trimesh.Trimesh(mesh.vertices * arguments.scale, mesh.faces, process=False, metadata=mesh.metadata)
-    check_part_size(mesh.vertices, "scale", arguments.scale,
-                    "the mesh must be in mm: use --scale (25.4 for inches, 1000 for metres, 0.001 for micrometres)")
+    mesh = read_mesh(arguments.mesh, repair=arguments.repair, repair_option="--repair",
+                     max_hole=arguments.max_hole, max_hole_option="--max-hole")
+    file_size = part_size(mesh.vertices)  # in the file's own units: the factors suggested are for it
+    if scale != 1.0:
+        mesh = trimesh.Trimesh(mesh.vertices * scale, mesh.faces, process=False, metadata=mesh.metadata)
+    check_part_size(mesh.vertices, "scale", scale, scale_advice(file_size))
+    warning = unit_warning(part_size(mesh.vertices), file_size)
+    if warning:
+        arguments.reporter.say(f"warning: {warning}")
     if _deforms(arguments):
         check_castable_faces(len(mesh.faces))
-    if hasattr(arguments, "proof_step"):  # mold
+    if arguments.command == "mold":
         columns, rows = arguments.cavities
         check_mold_faces(len(mesh.faces), columns * rows)
-        values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
-        diagonal = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
-        check_proof_step(arguments.proof_step, MoldBox(**values, columns=columns, rows=rows), diagonal)
     mesh = check_self_intersections(mesh, arguments.mesh.name, arguments.repair, "--repair")
     for change in mesh.metadata.get("repairs", []):
         arguments.reporter.say(f"repair: {change}")
@@ -232,6 +260,7 @@ def _add_deform_arguments(parser) -> None:
     parser.add_argument("--max-runs", type=_whole_number("max_runs"), default=DeformSettings().max_runs, help=f"budget of elastoplastic runs (default: {DeformSettings().max_runs})")
     parser.add_argument("--smoothing", type=_number("smoothing"), default=DeformSettings().smoothing_strength, help=f"rotation smoothing gamma, 0..1 (default: {DeformSettings().smoothing_strength})")
     parser.add_argument("--deform-tolerance", type=_number("deform_tolerance"), default=DeformSettings().tolerance, help=f"tau of the post-processing (default: {DeformSettings().tolerance})")
+    parser.add_argument("--seed", type=_whole_number("seed"), default=0, help="seed of the plane search and the suggested pins: the same seed, the same plane (default: 0)")
 
 
 def _add_castable_parser(commands, common: argparse.ArgumentParser) -> None:
@@ -240,7 +269,7 @@ def _add_castable_parser(commands, common: argparse.ArgumentParser) -> None:
     castable.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
     castable.add_argument("-o", "--output", type=Path, help="deformed mesh, format by suffix (default: <mesh stem>_castable.obj)")
     castable.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
-    castable.add_argument("--repair", action="store_true", help="fix orientation and fill small holes first")
+    _add_repair_arguments(castable)
     _add_scale_argument(castable)
     _add_deform_arguments(castable)
     castable.set_defaults(handler=_run_castable)
@@ -251,13 +280,15 @@ def _add_mold_parser(commands, common: argparse.ArgumentParser) -> None:
     mold.add_argument("mesh", type=Path, help="closed mesh: .obj .stl .ply .off .3mf (mm)")
     mold.add_argument("-o", "--output", type=Path, help="output folder, created if missing (default: <mesh stem>_mold)")
     mold.add_argument("--plane", type=_numbers(4, "plane"), help="cut plane nx,ny,nz,offset (n.x = offset, mm); default: the optimal plane")
+    mold.add_argument("--state", type=Path, metavar="REPORT",
+                      help="the JSON report of `fabkernel castable` (<stem>_castable.json): its plane, removal directions and tolerance")
     mold.add_argument("--cavities", type=_grid, default=(1, 1), metavar="CxR", help="cavities: C side by side, R stacked along the pour direction (default: 1x1)")
     mold.add_argument("--pour", type=_numbers(3, "pour"), help="pour direction x,y,z (projected on the plane); default: +z, or the longest in-plane axis for a horizontal plane")
     mold.add_argument("--spout", type=_numbers(3, "spout"), help="x,y,z (mm) near which the spout leaves the parting line; default: its highest point")
-    mold.add_argument("--proof-step", type=_number("proof_step"), default=0.5, help="step (mm) of the demolding proof by translation (default: 0.5)")
-    mold.add_argument("--repair", action="store_true", help="fix orientation and fill small holes before building")
+    _add_repair_arguments(mold)
     _add_scale_argument(mold)
-    mold.add_argument("--deform", action="store_true", help="first deform the shape until it is castable (as `fabkernel castable`)")
+    mold.add_argument("--deform", action="store_true", help="first deform the shape until it is castable (as `fabkernel castable`); "
+                      "the deformed cast goes into the output folder as <mesh stem>_castable.obj")
     _add_deform_arguments(mold)
     for name, default, meta in field_info(MoldBox):
         if name in MOLD_GRID_FIELDS:
@@ -283,6 +314,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mold_parser(commands, common)
     _add_castable_parser(commands, common)
     add_ribs_parser(commands, _number, common)
+    add_pour_box_parser(commands, _number, common)
     demo = commands.add_parser("demo", help="write every joint in every format, the sample figurine's mold and the optimized shelf, "
                                "and print their figures", parents=[common])
     demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
@@ -321,7 +353,7 @@ def _joint_report(joint_name: str, joint, result, written: list[Path]) -> dict:
 
 def _check_files(arguments: argparse.Namespace, outputs: list[Path], folders: list[Path] = ()) -> None:
     """The inputs exist and the outputs may be written (:mod:`kernel.cli_paths`); ValueError otherwise."""
-    inputs = referenced_files(arguments)
+    inputs = referenced_files(arguments) + ([arguments.state] if getattr(arguments, "state", None) else [])
     check_inputs(inputs)
     check_outputs(outputs, inputs, arguments.force, folders)
 
@@ -359,41 +391,122 @@ def _run_analyze(arguments: argparse.Namespace) -> int:
     return 0
 
 
+CASTABLE_REPORT_KEYS = ("castable", "plane", "direction_1", "direction_2", "tolerance", "castability_energy_by_run")
+"""What makes a JSON file a report of ``fabkernel castable`` (``mold --state``)."""
+
+
+def _castable_report(path: Path) -> dict:
+    """The plane, directions and tolerance of a ``castable`` report; ValueError unless it is one."""
+    try:
+        report = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ValueError(f"state {str(path)!r}: can't be read as JSON ({err}); give the <stem>_castable.json "
+                         "that `fabkernel castable` wrote") from None
+    missing = [key for key in CASTABLE_REPORT_KEYS if not isinstance(report, dict) or key not in report]
+    if missing:
+        raise ValueError(f"state {str(path)!r}: not a report of `fabkernel castable` (no {', '.join(missing)}); "
+                         "give the <stem>_castable.json it wrote, or the plane with --plane")
+    try:
+        plane = report["plane"]
+        return {"normal": [float(value) for value in plane["normal"]], "offset": float(plane["offset"]),
+                "direction_1": [float(value) for value in report["direction_1"]],
+                "direction_2": [float(value) for value in report["direction_2"]], "tolerance": float(report["tolerance"])}
+    except (TypeError, KeyError, ValueError) as err:
+        raise ValueError(f"state {str(path)!r}: its plane or directions are malformed ({err}); "
+                         "give the <stem>_castable.json that `fabkernel castable` wrote") from None
+
+
+@contextmanager
+def _sizes_named(vertices):
+    """A block whose refusals (ValueError) end by saying the part's size (:func:`kernel.limits.size_text`):
+    whether keys or a wall fit depends on it, and a wrong unit shows there."""
+    try:
+        yield
+    except ValueError as error:
+        if "the part is" in str(error):
+            raise
+        raise ValueError(f"{error} ({size_text(vertices)})") from None
+
+
+def _given_state(arguments: argparse.Namespace, mesh) -> CastState:
+    """The state of ``--state`` (the castable report's plane, directions, tolerance) with
+    the vertices near its plane snapped onto it (:func:`kernel.castability.snap_to_plane`)."""
+    given = _castable_report(arguments.state)
+    vertices, moved = snap_to_plane(mesh.vertices, given["normal"], given["offset"])
+    if moved:
+        arguments.reporter.say(f"snapped {moved} vertices within rounding of the plane onto it")
+    return CastState(vertices, mesh.faces, given["normal"], given["offset"], given["direction_1"], given["direction_2"], given["tolerance"])
+
+
+def _searched_state(arguments: argparse.Namespace, mesh) -> CastState:
+    """The optimal directions for ``--plane`` (its near vertices snapped onto it), or the optimal plane."""
+    vertices = mesh.vertices
+    if arguments.plane is not None:
+        vertices, moved = snap_to_plane(vertices, arguments.plane[:3], arguments.plane[3])
+        if moved:
+            arguments.reporter.say(f"snapped {moved} vertices within rounding of the plane onto it")
+    arguments.reporter.progress(0, 1, "finding the cut plane")
+    return best_state(vertices, mesh.faces, arguments.plane, progress=arguments.reporter.progress, seed=arguments.seed).state
+
+
+def _check_mold_options(arguments: argparse.Namespace) -> None:
+    """``--state`` goes with neither ``--plane`` nor ``--deform``; ValueError otherwise."""
+    if arguments.state is not None and (arguments.plane is not None or arguments.deform):
+        other = "--plane" if arguments.plane is not None else "--deform"
+        raise ValueError(f"state {str(arguments.state)!r}: --state gives the plane and directions, so it can't go with {other}; "
+                         "drop one of them")
+
+
+def deformed_cast_file(output: Path, stem: str) -> Path:
+    """The deformed cast ``mold --deform`` writes beside the mold: ``<output>/<stem>_castable.obj``."""
+    return Path(output) / f"{stem}_castable.obj"
+
+
 def _run_mold(arguments: argparse.Namespace) -> int:
     values = {name: getattr(arguments, name) for name, _, _ in field_info(MoldBox) if name not in MOLD_GRID_FIELDS}
     box = MoldBox(**values, columns=arguments.cavities[0], rows=arguments.cavities[1])
+    _check_mold_options(arguments)
     output = arguments.output or Path(f"{arguments.mesh.stem}_mold")
     if arguments.deform:
         require_extra("deform")
-    _check_files(arguments, mold_files(output, arguments.mesh.stem), folders=[output])
+    cast_file = deformed_cast_file(output, arguments.mesh.stem)
+    _check_files(arguments, mold_files(output, arguments.mesh.stem) + ([cast_file] if arguments.deform else []), folders=[output])
+    if arguments.state is not None:
+        _castable_report(arguments.state)  # a wrong file is refused before any work
     mesh = _read_input(arguments)
     reporter = arguments.reporter
-    if arguments.deform:
-        job = _deform(arguments, mesh)
-        state = job.deformation.state
-        if not job.deformation.castable:
-            raise ValueError(f"the deformation did not make it castable (energy {job.deformation.energy:.3g} at tau {state.tolerance}"
-                             f"{''.join('; ' + limitation for limitation in job.deformation.limitations)}); no mold written; "
-                             "`fabkernel castable` writes its best result to look at")
-    else:
-        reporter.progress(0, 1, "finding the cut plane")
-        state = best_state(mesh.vertices, mesh.faces, arguments.plane, progress=reporter.progress).state
-    mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=reporter.progress)
+    with _sizes_named(mesh.vertices):
+        if arguments.deform:
+            job = _deform(arguments, mesh)
+            state = job.deformation.state
+            if not job.deformation.castable:
+                raise ValueError(f"the deformation did not make it castable (energy {job.deformation.energy:.3g} at tau {state.tolerance}"
+                                 f"{''.join('; ' + limitation for limitation in job.deformation.limitations)}); no mold written; "
+                                 "`fabkernel castable` writes its best result to look at")
+        else:
+            state = _given_state(arguments, mesh) if arguments.state is not None else _searched_state(arguments, mesh)
+        mold = build_mold(state, box, up=arguments.pour, spout_at=arguments.spout, progress=reporter.progress)
     reporter.progress(0, 1, "demolding proof")
-    traces = mold_demolding(mold, arguments.proof_step)
+    traces = mold_demolding(mold)  # the continuous proof (kernel.demolding): no step to choose
     locked = [name for name, trace in traces.items() if not trace.clear]
     if locked:
         worst = max(traces[name].largest_interference for name in locked)
         raise GeometryError(f"the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm^3 of interference); no mold written")
     report = {"mesh": str(arguments.mesh), "vertices": len(mesh.vertices), "faces": len(mesh.faces), **mold_report(mold, traces)}
     if arguments.deform:
-        report["deformation"] = job.report()
+        report["deformation"] = {**job.report(), "cast": str(cast_file)}
     reporter.progress(0, 1, "writing")
-    written = write_mold(mold, output, arguments.mesh.stem, report)
+    with all_or_none([output]) as written:
+        write_mold(mold, output, arguments.mesh.stem, report)
+        if arguments.deform:
+            _write_cast(cast_file, state)
     volumes = report["volumes_mm3"]
     reporter.say(f"block {' x '.join(f'{size:.1f}' for size in report['block_size_mm'])} mm, halves {volumes['half_1']:.0f} + "
                  f"{volumes['half_2']:.0f} mm3, cavities {volumes['cavities']:.0f} mm3, minimum wall {report['minimum_wall_mm']:.2f} mm, "
-                 f"{len(mold.keys)} keys, {len(mold.slits)} slits, {len(report['vents'])} vents; demolding proof clear")
+                 f"{len(mold.keys)} keys, {len(mold.slits)} slits, {len(report['vents'])} vents, every cavity reached by a channel; "
+                 "demolding proof clear")
+    for note in mold.vent_notes:
+        reporter.say(f"vents: {note}")
     for path in written:
         reporter.say(str(path))
     reporter.result(report)
@@ -416,8 +529,51 @@ def _deform(arguments: argparse.Namespace, mesh):
     marks = None if arguments.weight_faces is None else _read_marks(arguments.weight_faces, len(mesh.faces))
     pins = [list(point) for point in arguments.pin or []]
     if arguments.suggest_pins:
-        pins += suggested_pins(mesh.vertices, mesh.faces, count=arguments.suggest_pins).tolist()
-    return deform_to_castable(mesh.vertices, mesh.faces, arguments.plane, pins, marks, settings, progress=arguments.reporter.progress)
+        pins += suggested_pins(mesh.vertices, mesh.faces, count=arguments.suggest_pins, seed=arguments.seed).tolist()
+    return deform_to_castable(mesh.vertices, mesh.faces, arguments.plane, pins, marks, settings,
+                              progress=arguments.reporter.progress, seed=arguments.seed)
+
+
+FULL_PRECISION_DIGITS = 17
+"""Decimals of the coordinates of a cast written as text (OBJ, OFF): every float64
+coordinate then reads back within 1e-17 mm, so the parting line stays on the plane.
+trimesh's default of 8 decimals left it up to 5e-9 mm off a tilted plane, and the
+mold's halves then came out with slivers that single precision could not keep."""
+
+SINGLE_PRECISION_SUFFIXES = (".stl", ".ply", ".3mf")
+"""Formats that store coordinates as float32 (trimesh writes PLY in float32 too)."""
+
+
+def _single_precision_problems(state: CastState) -> list[str]:
+    """What rounding ``state``'s vertices to float32 breaks: closedness and manifoldness
+    (after merging vertices that meet) and, for a castable state, castability (after
+    snapping onto the plane, as ``mold`` does when it reads the file)."""
+    from kernel.castability import is_castable
+    from kernel.mesh_io import check_mesh, merged
+
+    rounded = merged(state.vertices.astype(np.float32).astype(np.float64), state.faces)
+    problems = check_mesh(rounded.vertices, rounded.faces).problems()
+    if problems or not is_castable(state.with_(tolerance=0.0)):
+        return problems
+    snapped, _ = snap_to_plane(rounded.vertices, state.plane_normal, state.plane_offset)
+    if not is_castable(state.with_(vertices=snapped, faces=rounded.faces, tolerance=0.0)):
+        return ["no longer castable: rounding turned faces against their removal direction"]
+    return []
+
+
+def _write_cast(path: Path, state: CastState) -> Path:
+    """Write the cast of ``state`` to ``path`` (format by suffix): text formats at
+    :data:`FULL_PRECISION_DIGITS`, single-precision ones only if they keep the cast
+    closed, manifold and castable (GeometryError before anything is written otherwise)."""
+    kind = path.suffix.lower()[1:]
+    mesh = trimesh.Trimesh(state.vertices, state.faces, process=False)
+    if path.suffix.lower() in SINGLE_PRECISION_SUFFIXES:
+        problems = _single_precision_problems(state)
+        if problems:
+            raise GeometryError(f"output {path}: the cast does not survive the single precision of {path.suffix} "
+                                f"({'; '.join(problems)}); write it as .obj or .off (full precision)")
+        return atomic_write(path, lambda temporary: mesh.export(temporary, file_type=kind))
+    return atomic_write(path, lambda temporary: mesh.export(temporary, file_type=kind, digits=FULL_PRECISION_DIGITS))
 
 
 def castable_files(output: Path) -> list[Path]:
@@ -437,9 +593,8 @@ def _run_castable(arguments: argparse.Namespace) -> int:
     report = {"mesh": str(arguments.mesh), "output": str(output), **job.report()}
     reporter = arguments.reporter
     reporter.progress(0, 1, "writing")
-    kind = output.suffix.lower()[1:]
     with all_or_none() as written:
-        atomic_write(output, lambda temporary: trimesh.Trimesh(state.vertices, state.faces, process=False).export(temporary, file_type=kind))
+        _write_cast(output, state)
         write_displacement_picture(job, castable_files(output)[1])
         atomic_write(castable_files(output)[2], lambda temporary: temporary.write_text(json.dumps(report, indent=2)))
     verdict = "castable" if job.deformation.castable else "NOT castable (best result written)"

@@ -41,7 +41,7 @@ from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from kernel.arap import ARAPSolver, cotangent_weights
-from kernel.castability import CastState, castability_energy, energy_and_gradient, face_geometry, violating_faces
+from kernel.castability import CastState, castability_energy, energy_and_gradient, face_geometry, is_castable, violating_faces
 from kernel.castability_search import optimal_directions
 from kernel.castable_limits import linked_parts, limitations as shape_limitations
 from kernel.limits import MAXIMUM_DEFORM_RUNS
@@ -148,8 +148,9 @@ class Deformation:
     energy : float, mm^2
         Castability energy (2) of ``state`` (at its tolerance).
     castable : bool
-        No face violates N.d >= tau on its side (beyond ``TOLERANCES.removability``),
-        and the surface does not pass through itself (:mod:`kernel.self_intersection`).
+        The energy (2) at tau is within :func:`kernel.castability.castable_energy_limit`
+        (rounding noise is no violation), and the surface does not pass through
+        itself (:mod:`kernel.self_intersection`).
     runs : int
         Elastoplastic runs done.
     castability_energies : list of float
@@ -304,8 +305,8 @@ def arap_run(solver: ARAPSolver, rest: np.ndarray, iterations: int, progress: fl
 
 def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int = 12, hold_parting_line: bool = False) -> CastState:
     """Minimize the castability energy (2) over the vertex positions at ``tolerance``
-    (Algorithm 1, line 100) until no face violates N.d >= tau (beyond
-    ``TOLERANCES.removability``).
+    (Algorithm 1, line 100) until the state is castable at tau
+    (:func:`kernel.castability.is_castable`).
 
     The surface is first cut along the plane (:func:`kernel.plane_split.split_at_plane`):
     no face straddles it, and the vertices of the parting line only slide
@@ -325,16 +326,13 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
         held = np.repeat(on_plane, 3)
         bounds = [(value, value) if hold else (None, None) for value, hold in zip(vertices.ravel(), held)]
 
-    def castable(candidate: CastState) -> bool:
-        return not violating_faces(candidate, None, TOLERANCES.removability).any()
-
     def on_the_plane(flat: np.ndarray) -> np.ndarray:
         points = flat.reshape(shape).copy()
         points[on_plane] -= np.outer(points[on_plane] @ normal - state.plane_offset, normal)
         return points
 
     for round_index in range(rounds):
-        if castable(state):
+        if is_castable(state):
             break
         aimed = state.with_(tolerance=min(tolerance + 0.01 * (round_index + 1), 0.99))
 
@@ -345,7 +343,7 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
             return gradient.energy, moves.ravel()
 
         def done(intermediate_result) -> None:
-            if castable(state.with_(vertices=on_the_plane(intermediate_result.x))):
+            if is_castable(state.with_(vertices=on_the_plane(intermediate_result.x))):
                 raise StopIteration  # castable at the asked tolerance: stop here
 
         found = minimize(objective, state.vertices.ravel(), jac=True, method="L-BFGS-B", bounds=bounds, callback=done, options={"maxiter": iterations})
@@ -433,5 +431,5 @@ def make_castable(
         limitations.append(f"the deformed surface passes through itself at {len(crossings)} pairs of faces "
                            f"(first near {', '.join(f'{value:.1f}' for value in where)} mm): no mold can be made of it; "
                            "pin the shape near there or choose another plane")
-    castable = not violating_faces(final, None, TOLERANCES.removability).any() and not len(crossings)
+    castable = is_castable(final) and not len(crossings)
     return Deformation(positions, final, energy, castable, runs, castability_energies, arap_energies, stalled, tuple(limitations))

@@ -97,12 +97,14 @@ def part_size(vertices) -> float:
     return float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
 
 
-def check_part_size(vertices, name: str = "size", value=None, advice: str = "scale the mesh to mm first") -> float:
+def check_part_size(vertices, name: str = "size", value=None, advice: str | None = None) -> float:
     """The part's size (mm), or :class:`ParameterError` naming ``name = value``
     (default: the size itself) unless it lies between :data:`MINIMUM_PART_SIZE_MM`
-    and :data:`MAXIMUM_PART_SIZE_MM`. The CLI names its ``scale``."""
+    and :data:`MAXIMUM_PART_SIZE_MM`; ``advice`` defaults to :func:`scale_advice`.
+    The CLI names its ``scale``."""
     size = part_size(vertices)
     shown = size if value is None else value
+    advice = scale_advice(size) if advice is None else advice
     if not size <= MAXIMUM_PART_SIZE_MM:
         raise ParameterError(name, shown, f"the part is {size:.4g} mm across, beyond the largest part of "
                              f"{MAXIMUM_PART_SIZE_MM:g} mm (kernel.limits.MAXIMUM_PART_SIZE_MM); {advice}")
@@ -110,6 +112,61 @@ def check_part_size(vertices, name: str = "size", value=None, advice: str = "sca
         raise ParameterError(name, shown, f"the part is {size:.4g} mm across, below the smallest part of "
                              f"{MINIMUM_PART_SIZE_MM:g} mm (kernel.limits.MINIMUM_PART_SIZE_MM); {advice}")
     return size
+
+
+SMALL_PART_MM = 5.0
+"""mm: a part whose largest extent is below this gets a warning naming ``--scale``:
+few parts worth molding or printing are smaller, and a file in centimetres,
+inches or metres read as mm comes out this small (a 15 cm part in metres is 0.15)."""
+
+LARGE_PART_MM = 2000.0
+"""mm: a part whose largest extent is above this gets the same warning (a file in
+micrometres); parts above :data:`MAXIMUM_PART_SIZE_MM` are refused with the advice."""
+
+USUAL_PART_RANGE_MM = (10.0, 500.0)
+"""mm: the sizes of most printed or molded parts; the suggested ``--scale`` brings
+the part's largest extent into this range."""
+
+UNIT_SCALES = {"cm": 10.0, "in": 25.4, "m": 1000.0, "um": 0.001}
+"""mm per unit of the usual units a mesh file is in besides mm (``--units``, :func:`likely_scales`)."""
+
+UNIT_NAMES = {"cm": "centimetres", "in": "inches", "m": "metres", "um": "micrometres"}
+"""The units of :data:`UNIT_SCALES` in words."""
+
+
+def likely_scales(size: float) -> list[tuple[str, float]]:
+    """(unit, factor) pairs of :data:`UNIT_SCALES` that bring a part ``size`` mm across
+    into :data:`USUAL_PART_RANGE_MM`, smallest factor first; when none does, the one
+    that comes nearest (by ratio)."""
+    low, high = USUAL_PART_RANGE_MM
+    fitting = [(unit, factor) for unit, factor in UNIT_SCALES.items() if low <= size * factor <= high]
+    if fitting or not size > 0:
+        return sorted(fitting, key=lambda pair: pair[1])
+    distance = lambda pair: abs(np.log(size * pair[1] / np.sqrt(low * high)))  # noqa: E731
+    return [min(UNIT_SCALES.items(), key=distance)]
+
+
+def scale_advice(size: float) -> str:
+    """Words naming ``--scale`` with the likely factors for a part ``size`` mm across."""
+    options = " or ".join(f"--scale {factor:g} (a file in {UNIT_NAMES[unit]})" for unit, factor in likely_scales(size))
+    return f"the mesh must be in mm: use {options or '--scale'}"
+
+
+def unit_warning(size: float, file_size: float | None = None) -> str | None:
+    """A warning (words) for a part ``size`` mm across, below :data:`SMALL_PART_MM` or
+    above :data:`LARGE_PART_MM`, with the factors for a file whose part is ``file_size``
+    across in its own units (default ``size``: no ``--scale`` given); None for a usual size."""
+    if SMALL_PART_MM <= size <= LARGE_PART_MM:
+        return None
+    bound = f"under {SMALL_PART_MM:g} mm" if size < SMALL_PART_MM else f"over {LARGE_PART_MM:g} mm"
+    return f"the part is {size:.4g} mm across, {bound}; {scale_advice(size if file_size is None else file_size)}"
+
+
+def size_text(vertices) -> str:
+    """The part's bounding box in words, e.g. ``"the part is 1.5 x 1.2 x 0.9 mm"``."""
+    vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    extent = np.ptp(vertices, axis=0) if len(vertices) else np.zeros(3)
+    return "the part is " + " x ".join(f"{value:.4g}" for value in extent) + " mm"
 
 
 def check_mold_faces(face_count: int, cavities: int = 1) -> None:

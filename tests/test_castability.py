@@ -189,3 +189,32 @@ def test_a_face_in_the_plane_belongs_to_the_side_it_faces():
     assert castability_energy(state) == 0.0
     assert castability_energy(state.with_(plane_normal=(0, 0, -1), plane_offset=0.0, direction_1=(0, 0, -1), direction_2=(0, 0, 1))) == 0.0
     assert castability_energy(state.with_(direction_2=(0, 0, 1))) > 0
+
+
+def test_rounding_noise_is_castable_and_a_real_undercut_is_not():
+    """The stated tolerance: energy up to CASTABLE_ENERGY_RATIO of the area (a cube whose removal
+    directions lean 1e-6 rad too far: a shortfall of 1e-6 on a side face) is castable; a 1 degree lean is not."""
+    from kernel.castability import CASTABLE_ENERGY_RATIO, castable_energy_limit, is_castable
+
+    cube = trimesh.creation.box((10.0, 10.0, 10.0))
+    for lean, castable in ((1e-6, True), (np.radians(1.0), False)):
+        tilted = (np.sin(lean), 0.0, np.cos(lean))
+        state = CastState(cube.vertices, cube.faces, (0, 0, 1), 0.0, tilted, (0, 0, -1))
+        assert castability_energy(state) > 0
+        assert is_castable(state) == castable
+        assert castable_energy_limit(state) == pytest.approx(CASTABLE_ENERGY_RATIO * cube.area, rel=1e-12)
+
+
+def test_vertices_within_rounding_of_the_plane_are_snapped_onto_it():
+    from kernel.castability import PLANE_SNAP_RATIO, snap_to_plane
+
+    normal = np.array([0.3, -0.4, 0.5]) / np.linalg.norm([0.3, -0.4, 0.5])
+    points = np.array([[10.0, 20.0, 30.0], [-10.0, 5.0, 2.0], [40.0, 0.0, 0.0]])
+    offsets = np.array([1e-7, -3e-6, 1e-3])  # float32 rounding, rounding, a real gap
+    offset = 7.0
+    points = points - np.outer(points @ normal - offset, normal) + np.outer(offsets, normal)
+    snapped, moved = snap_to_plane(points, normal, offset)
+    heights = snapped @ normal - offset
+    limit = PLANE_SNAP_RATIO * np.abs(points).max()
+    assert moved == 2 and np.abs(heights[:2]).max() < 1e-12 and heights[2] == pytest.approx(1e-3, rel=1e-9)
+    assert np.abs(snapped - points).max() <= limit  # a snapped vertex moves by less than the snap distance

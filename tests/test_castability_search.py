@@ -86,3 +86,22 @@ def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name):
     for axis in np.eye(3):
         start = CastState(mesh.vertices, mesh.faces, axis, float(axis @ centre), axis, -axis)
         assert result.energy <= optimal_directions(start).energy * (1 + 1e-9) + 1e-12
+
+
+def test_the_plane_search_is_scale_free_and_repeatable():
+    """The fish and the fish x1000 (a file in metres read as mm, the other way round):
+    the same plane within a degree, the offset x1000, the energy x1e6; the same seed twice, the same plane."""
+    from kernel.castability_search import best_state
+
+    fish = read_mesh(shared_mesh_path("fish", "fish_low_resolution.obj"))
+    small = optimal_plane(fish.vertices, fish.faces, samples=16)
+    large = optimal_plane(fish.vertices * 1000.0, fish.faces, samples=16)
+    angle = np.degrees(np.arccos(min(1.0, abs(float(small.state.plane_normal @ large.state.plane_normal)))))
+    assert angle < 1.0 and small.energy > 0
+    assert large.state.plane_offset == pytest.approx(1000.0 * small.state.plane_offset, rel=1e-6)
+    assert large.energy == pytest.approx(1e6 * small.energy, rel=1e-6)
+    again = optimal_plane(fish.vertices, fish.faces, samples=16)
+    assert again.state.plane_normal.tolist() == small.state.plane_normal.tolist() and again.energy == small.energy
+    plane = (*small.state.plane_normal, small.state.plane_offset)
+    given = best_state(fish.vertices * 1000.0, fish.faces, (*plane[:3], 1000.0 * plane[3]))
+    assert given.energy == pytest.approx(1e6 * best_state(fish.vertices, fish.faces, plane).energy, rel=1e-6)

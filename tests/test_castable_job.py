@@ -18,7 +18,7 @@ import manifold3d
 import pytest
 import trimesh
 
-from kernel.castability import CastState, castability_energy, violating_faces
+from kernel.castability import CASTABLE_ENERGY_RATIO, CastState, castability_energy, castable_energy_limit
 from kernel.castable_job import deform_to_castable
 from kernel.cli import main
 from kernel.deform import DeformSettings
@@ -47,7 +47,8 @@ def test_the_tilted_bar_job_reports_the_truth(bar_job):
     result = bar_job.deformation
     assert result.state.tolerance == 0.02
     assert result.state.plane_offset == 0.0 and result.state.plane_normal.tolist() == [0.0, 0.0, 1.0]
-    independent = not violating_faces(result.state, None, 1e-9).any()  # the per-face check at tau = 0.02
+    area = trimesh.Trimesh(result.state.vertices, result.state.faces, process=False).area
+    independent = castability_energy(result.state) <= CASTABLE_ENERGY_RATIO * area  # the stated tolerance at tau = 0.02
     assert result.castable == (independent and len(self_intersections(result.state.vertices, result.state.faces)) == 0)
     assert result.energy < 1e-2 * castability_energy(CastState(vertices, faces, (0, 0, 1), 0.0, (0, 0, 1), (0, 0, -1)))
     # The figures are what they say: recomputed here from the meshes. (Their size varies
@@ -74,7 +75,7 @@ def test_castable_command_writes_mesh_report_and_picture(tmp_path, capsys):
     result = read_mesh(out)  # written either way, closed and manifold
     state = CastState(result.vertices, result.faces, (0, 0, 1), 0.0, report["direction_1"], report["direction_2"], report["tolerance"])
     if report["castable"]:
-        assert not violating_faces(state, None, 1e-6).any()
+        assert castability_energy(state) <= castable_energy_limit(state)
 
 
 def test_mold_with_deform_writes_only_molds_that_open(tmp_path, capsys):

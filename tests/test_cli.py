@@ -217,7 +217,7 @@ class _no_exit:
 @pytest.mark.parametrize("mesh, message", [("hand/hand_lowres.obj", "not closed"), ("spot/spot_low_resolution.obj", "not castable")])
 def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys, mesh, message):
     out = tmp_path / "never"
-    # spot_low_resolution is 2.7 mm across: at --scale 30 the default proof step fits it (castability is scale-free)
+    # spot_low_resolution is 2.7 mm across: --scale 30 makes it an 81 mm part (castability is scale-free)
     plane = ["--plane", "0,0,1,0", "--scale", "30"] if "spot" in mesh else []
     assert main(["mold", str(shared_mesh_path(*mesh.split("/"))), "-o", str(out), *plane]) == 2
     assert message in capsys.readouterr().err and not out.exists()
@@ -274,3 +274,54 @@ def test_a_negative_exponent_is_judged_by_the_rule_not_read_as_missing(tmp_path,
     assert main(["joint", "hinge", "--min-angle", "-1e3", "-o", str(tmp_path / "h.step")]) == 2
     assert "min_angle = -1000.0: must be >= -" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture
+def tiny_box(tmp_path):
+    """A 1.5 x 1.2 x 0.9 box: a 15 mm part written in centimetres, read as mm."""
+    path = tmp_path / "tiny.stl"
+    trimesh.creation.box((1.5, 1.2, 0.9)).export(path)
+    return path
+
+
+def test_a_tiny_part_gets_a_warning_naming_scale(tiny_box, tmp_path, capsys):
+    report = tmp_path / "tiny.json"
+    assert main(["analyze", str(tiny_box), "--plane", "0,0,1,0", "--direction", "0,0,1", "-o", str(report)]) == 0
+    out = capsys.readouterr().out
+    assert "warning: the part is 1.5 mm across, under 5 mm" in out
+    assert "--scale 10 (a file in centimetres) or --scale 25.4 (a file in inches)" in out
+
+
+@pytest.mark.parametrize("units, scale", [("cm", "10"), ("in", "25.4")])
+def test_units_set_the_scale(tiny_box, tmp_path, capsys, units, scale):
+    import json
+
+    reports = []
+    for option in (["--units", units], ["--scale", scale]):
+        path = tmp_path / f"tiny_{option[0][2:]}.json"
+        assert main(["analyze", str(tiny_box), "--plane", "0,0,1,0", "--direction", "0,0,1", "-o", str(path), *option]) == 0
+        reports.append(json.loads(path.read_text()))
+    assert "warning" not in capsys.readouterr().out  # 15 mm, 38 mm: neither under 5 mm nor over 2 m
+    assert reports[0]["tested_directions"] == reports[1]["tested_directions"]
+    assert reports[0]["minimum_draft_degrees"] == reports[1]["minimum_draft_degrees"]
+
+
+def test_units_and_scale_together_are_refused(tiny_box, tmp_path, capsys):
+    assert main(["analyze", str(tiny_box), "--units", "cm", "--scale", "2", "-o", str(tmp_path / "never.json")]) == 2
+    assert "scale = 2: give either --scale or --units (--units cm is --scale 10), not both" in capsys.readouterr().err
+    assert not (tmp_path / "never.json").exists()
+
+
+def test_refusals_about_sizes_say_the_part_size(tiny_box, tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["mold", str(tiny_box), "--plane", "0,0,1,0", "-o", str(out)]) == 2
+    error = capsys.readouterr().err
+    assert "keys = 4: only 0 keys of radius 2.5 mm fit" in error and "(the part is 1.5 x 1.2 x 0.9 mm)" in error
+    assert not out.exists()
+
+
+def test_a_part_scaled_too_large_is_refused_with_the_factor_for_the_file(tiny_box, tmp_path, capsys):
+    """1.5 file units at --units m are 1.5 m: refused, and the advice is for the file (cm or inches), not for the result."""
+    assert main(["analyze", str(tiny_box), "--units", "m", "-o", str(tmp_path / "never.json")]) == 2
+    error = capsys.readouterr().err
+    assert "the part is 1500 mm across, beyond the largest part" in error and "--scale 10 (a file in centimetres)" in error

@@ -174,3 +174,11 @@ def test_bad_settings_name_the_rule():
     assert DeformSettings(max_runs=MAXIMUM_DEFORM_RUNS).max_runs == MAXIMUM_DEFORM_RUNS
     with pytest.raises(ValueError, match="max_runs = 2001: must be <= 2,000 .*MAXIMUM_DEFORM_RUNS"):
         DeformSettings(max_runs=MAXIMUM_DEFORM_RUNS + 1)
+
+
+def test_the_same_tetrahedra_give_the_same_deformation():
+    """Repeatable given its tetrahedra: two runs on the same grid agree to the bit.
+    (fTetWild's tetrahedra themselves vary between processes: kernel/castable_job.py.)"""
+    first, second = (make_castable(_tilted_bar(), _state(_tilted_bar()), settings=DeformSettings(max_runs=8)) for _ in range(2))
+    assert first.runs == second.runs and first.castability_energies == second.castability_energies
+    assert np.array_equal(first.state.vertices, second.state.vertices) and np.array_equal(first.positions, second.positions)

@@ -18,7 +18,10 @@ from kernel.limits import (
     check_castable_faces,
     check_mold_faces,
     check_part_size,
+    likely_scales,
     part_size,
+    size_text,
+    unit_warning,
 )
 from kernel.parameters import ParameterError
 
@@ -106,3 +109,30 @@ def test_a_deformation_beyond_the_face_limit_is_refused_before_any_stage():
     with pytest.raises(ParameterError, match="MAXIMUM_CASTABLE_FACES"):
         deform_to_castable(grid.vertices * 20.0, grid.faces, progress=lambda *stage: stages.append(stage))
     assert stages == []
+
+
+@pytest.mark.parametrize("size, factors, fits", [(1.5, [10.0, 25.4], True), (0.3, [1000.0], True), (0.05, [1000.0], True),
+                                                 (40000.0, [0.001], True), (4000.0, [0.001], False), (1e7, [0.001], False)])
+def test_the_likely_scale_brings_the_part_to_a_usual_size(size, factors, fits):
+    """Each suggested factor makes the part 10-500 mm; when none can (4 m, 10 km), the nearest one."""
+    assert [factor for _, factor in likely_scales(size)] == factors
+    assert all(10.0 <= size * factor <= 500.0 for factor in factors) == fits
+
+
+@pytest.mark.parametrize("size, warned", [(1.5, True), (4.99, True), (5.0, False), (300.0, False), (2000.0, False), (2500.0, True)])
+def test_unusual_sizes_get_a_warning_naming_scale_and_the_size(size, warned):
+    warning = unit_warning(size)
+    assert (warning is not None) == warned
+    if warned:
+        assert f"the part is {size:.4g} mm across" in warning and "--scale" in warning
+
+
+def test_a_part_beyond_the_limits_is_refused_with_the_likely_scale():
+    with pytest.raises(ParameterError, match=r"--scale 0.001 \(a file in micrometres\)"):
+        check_part_size(_cube(4000.0))
+    with pytest.raises(ParameterError, match=r"--scale 1000 \(a file in metres\)"):
+        check_part_size(_cube(0.05))
+
+
+def test_the_size_in_words_is_the_bounding_box():
+    assert size_text(_cube(1.5) * [1.0, 0.8, 0.6]) == "the part is 1.5 x 1.2 x 0.9 mm"
