@@ -164,16 +164,28 @@ def _fitted_rotations(positions: np.ndarray, tets: np.ndarray, rest_edges: np.nd
 
 
 @njit(cache=True, parallel=True)
-def _energy(positions: np.ndarray, tets: np.ndarray, rest_edges: np.ndarray, weights: np.ndarray, rotations: np.ndarray) -> float:
-    total = 0.0
+def _tet_energies(positions: np.ndarray, tets: np.ndarray, rest_edges: np.ndarray, weights: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """Each tetrahedron's term of (4), (t,) mm^3, each summed serially over its six edges."""
+    energies = np.empty(tets.shape[0])
     for t in prange(tets.shape[0]):
+        total = 0.0
         for k in range(6):
             p, q = tets[t, _EDGE_FIRST[k]], tets[t, _EDGE_SECOND[k]]
             for a in range(3):
                 turned = rotations[t, a, 0] * rest_edges[t, k, 0] + rotations[t, a, 1] * rest_edges[t, k, 1] + rotations[t, a, 2] * rest_edges[t, k, 2]
                 residual = positions[p, a] - positions[q, a] - turned
                 total += weights[t, k] * residual * residual
-    return total
+        energies[t] = total
+    return energies
+
+
+def _energy(positions: np.ndarray, tets: np.ndarray, rest_edges: np.ndarray, weights: np.ndarray, rotations: np.ndarray) -> float:
+    """E_A of (4), mm^3: the tetrahedra's terms summed in a fixed order (``np.sum`` of the array).
+
+    A parallel reduction (``total +=`` in a ``prange`` loop) splits the sum by
+    thread; it differed in the last bits from process to process, enough to
+    flip a stop test and make two identical runs diverge (issue 20)."""
+    return float(np.sum(_tet_energies(positions, tets, rest_edges, weights, rotations)))
 
 
 @njit(cache=True)
@@ -291,4 +303,4 @@ class ARAPSolver:
 
     def energy(self, positions: np.ndarray, rotations: np.ndarray) -> float:
         """E_A of (4) for ``positions`` (n, 3) and ``rotations`` (t, 3, 3), mm^3."""
-        return float(_energy(np.ascontiguousarray(positions, dtype=np.float64), self.tets, self._rest_edges, self.weights, np.ascontiguousarray(rotations, dtype=np.float64)))
+        return _energy(np.ascontiguousarray(positions, dtype=np.float64), self.tets, self._rest_edges, self.weights, np.ascontiguousarray(rotations, dtype=np.float64))

@@ -39,14 +39,23 @@ vertices; Hausdorff boundary-input 6.7e-4 ``D`` (boundary to input 6.1e-4
 ``D``), volume 0.36 % below the input's. With ``envelope = 2e-3 D``: 33 s,
 9,271 tetrahedra, Hausdorff 1.7e-3 ``D``. On the sphere, torus and
 low-resolution Spot the Hausdorff distance is 0.56-0.64 of the envelope.
+
+fTetWild is not repeatable (its insertion order is shuffled from
+``std::random_device``, fTetWild issue #72): its results are kept in a cache
+folder (:mod:`kernel.tet_cache`), so repeated runs on one machine get the same
+tetrahedra; another machine, or a cold cache, may mesh differently.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import tempfile
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -54,9 +63,10 @@ from scipy.spatial import cKDTree
 from kernel.arap import tet_volumes
 from kernel.booleans import GeometryError
 from kernel.mesh_io import check_mesh
-from kernel.optional import import_optional
+from kernel.optional import import_optional, require_extra
 from kernel.parameters import require
 from kernel.shape_distance import bounding_box_diagonal, hausdorff_distance, point_triangle_distance
+from kernel.tet_cache import cache_folder, cache_key, read_entry, write_entry
 
 Progress = Callable[[int, int, str], None]
 
@@ -78,6 +88,10 @@ volume enclosed by the boundary; they are equal by the divergence theorem."""
 
 INSIDE = 1e-9
 """A point is inside a tetrahedron when no barycentric coordinate is below -INSIDE."""
+
+TICK_SECONDS = 1.0
+"""Default interval, s, of the meshing stage's elapsed-time reports: fTetWild runs for
+seconds to minutes in one call, and a progress line that does not move looks hung."""
 
 _OUTWARD_FACES = np.array([(1, 2, 3), (0, 3, 2), (0, 1, 3), (0, 2, 1)])
 """The faces of a positively oriented tetrahedron (0, 1, 2, 3), each wound outward."""
@@ -203,30 +217,76 @@ def _checked_input(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     return vertices, faces.astype(np.int64)
 
 
-def _run_ftetwild(vertices, faces, edge_length, envelope, diagonal, simplify, threads) -> tuple[np.ndarray, np.ndarray]:
-    pytetwild = import_optional("pytetwild")  # the deform extra; imports pyvista and VTK, about a second
+def _run_ftetwild(vertices, faces, edge_length, envelope, diagonal, simplify, threads,
+                  tick: Callable[[float], None] | None = None,
+                  tick_seconds: float = TICK_SECONDS) -> tuple[np.ndarray, np.ndarray]:
+    """fTetWild's vertices (n, 3) and tetrahedra (t, 4); with ``tick``, run in a worker process
+    (:mod:`kernel.ftetwild_worker`) and ``tick(elapsed seconds)`` called every ``tick_seconds`` meanwhile."""
+    settings = dict(edge_length=edge_length, epsilon=envelope / diagonal, simplify=simplify, threads=threads)
     # fTetWild writes debug meshes (__tracked_surface.stl, __cutting.stl) into the
     # working directory: run it in a temporary one, so the user's stays clean.
-    previous = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="fabkernel_ftetwild_") as scratch:
-        os.chdir(scratch)
-        try:
-            tet_vertices, tets = pytetwild.tetrahedralize(
-                vertices,
-                faces.astype(np.int32),
-                edge_length_abs=edge_length,
-                epsilon=envelope / diagonal,
-                simplify=simplify,
-                num_threads=threads,
-                quiet=True,
-            )
-        except Exception as err:  # the extension raises RuntimeError and others
-            raise GeometryError(
-                f"fTetWild could not tetrahedralize the surface ({err}); check that it encloses a volume"
-            ) from err
-        finally:
-            os.chdir(previous)
+        if tick is not None and _is_python(sys.executable):
+            tet_vertices, tets = _mesh_in_worker(Path(scratch), vertices, faces, settings, tick, tick_seconds)
+        else:
+            tet_vertices, tets = _mesh_here(Path(scratch), vertices, faces, settings)
     return np.asarray(tet_vertices, dtype=np.float64), np.asarray(tets, dtype=np.int64).reshape(-1, 4)
+
+
+def _is_python(executable: str) -> bool:
+    """Whether ``executable`` is a Python interpreter (inside FreeCAD it is FreeCAD itself)."""
+    return Path(executable).name.lower().startswith("python")
+
+
+def _mesh_here(scratch: Path, vertices, faces, settings: dict) -> tuple[np.ndarray, np.ndarray]:
+    pytetwild = import_optional("pytetwild")  # the deform extra; imports pyvista and VTK, about a second
+    previous = os.getcwd()
+    os.chdir(scratch)
+    try:
+        return pytetwild.tetrahedralize(
+            vertices, faces.astype(np.int32), edge_length_abs=settings["edge_length"], epsilon=settings["epsilon"],
+            simplify=settings["simplify"], num_threads=settings["threads"], quiet=True,
+        )
+    except Exception as err:  # the extension raises RuntimeError and others
+        raise GeometryError(f"fTetWild could not tetrahedralize the surface ({err}); check that it encloses a volume") from err
+    finally:
+        os.chdir(previous)
+
+
+def _mesh_in_worker(scratch: Path, vertices, faces, settings: dict, tick: Callable[[float], None],
+                    tick_seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    """Run :mod:`kernel.ftetwild_worker` on the surface and wait, ticking; the worker is
+    killed if the wait ends any other way (an interrupt, an exception in ``tick``)."""
+    import_optional("pytetwild")  # a missing extra fails here, with the install hint, not in the worker
+    source, target, log = scratch / "input.npz", scratch / "output.npz", scratch / "stderr.txt"
+    np.savez(source, vertices=vertices, faces=faces, **settings)
+    package_root = str(Path(__file__).resolve().parents[1])
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
+    started = time.perf_counter()
+    with open(log, "w") as errors:
+        worker = subprocess.Popen([sys.executable, "-m", "kernel.ftetwild_worker", str(source), str(target)],
+                                  cwd=scratch, env=environment, stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.DEVNULL, stderr=errors)
+        try:
+            while True:
+                try:
+                    status = worker.wait(timeout=tick_seconds)
+                    break
+                except subprocess.TimeoutExpired:
+                    tick(time.perf_counter() - started)
+        finally:
+            if worker.poll() is None:
+                worker.kill()
+                worker.wait()
+    if status < 0:
+        raise GeometryError(f"fTetWild could not tetrahedralize the surface: its worker process was ended by signal "
+                            f"{-status} (out of memory?); try a larger edge length or envelope")
+    if status != 0:
+        lines = [line for line in log.read_text(errors="replace").splitlines() if line.strip()]
+        reason = lines[-1] if lines else f"the worker process ended with status {status}"
+        raise GeometryError(f"fTetWild could not tetrahedralize the surface ({reason}); check that it encloses a volume")
+    with np.load(target) as meshed:
+        return meshed["vertices"], meshed["tets"]
 
 
 def _oriented(tet_vertices: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -350,6 +410,8 @@ def tetrahedralize(
     threads: int = 0,
     allow_touching: bool = False,
     progress: Progress | None = None,
+    tick_seconds: float = TICK_SECONDS,
+    cache: bool = True,
 ) -> TetMesh:
     """Tetrahedralize the solid a triangle surface encloses, with fTetWild.
 
@@ -384,7 +446,19 @@ def tetrahedralize(
         tetrahedra like any others; a deformation that needs the boundary
         as a surface should keep this off.
     progress : callable, optional
-        ``progress(done, total, message)``.
+        ``progress(done, total, message)``. With it, fTetWild runs in a worker
+        process (:mod:`kernel.ftetwild_worker`; its extension holds the GIL,
+        so no thread could report meanwhile) and the meshing stage reports
+        ``"fTetWild: meshing <m> faces, <s> s"`` every ``tick_seconds`` from
+        the calling thread; none after the call returns. Inside FreeCAD,
+        whose ``sys.executable`` is not Python, it runs in process, unticked.
+    tick_seconds : float, s, default ``TICK_SECONDS``
+        Interval of those reports.
+    cache : bool, default True
+        Reuse fTetWild's result for the same surface and settings from the
+        cache folder (:mod:`kernel.tet_cache`; off also with
+        ``FABKERNEL_CACHE_DIR=off``), reporting ``"fTetWild: tetrahedra from
+        the cache (<path>)"``, and store a new one there.
 
     Returns
     -------
@@ -411,18 +485,35 @@ def tetrahedralize(
     require(edge_length > 0, "edge_length", edge_length, "must be > 0 mm")
     require(0 < envelope < diagonal, "envelope", envelope, f"must be in (0, {diagonal:.6g}) mm, the bounding-box diagonal")
     require(isinstance(threads, (int, np.integer)) and threads >= 0, "threads", threads, "must be a whole number >= 0")
+    require(tick_seconds > 0, "tick_seconds", tick_seconds, "must be > 0 s")
     total = 4
 
     def report(done: int, message: str) -> None:
         if progress is not None:
             progress(done, total, message)
 
-    report(0, f"fTetWild: tetrahedralizing {len(faces)} faces (edge {edge_length:.4g} mm, envelope {envelope:.3g} mm)")
-    meshed = _run_ftetwild(
-        vertices[used], compact_faces.reshape(-1, 3), edge_length, envelope, diagonal, bool(simplify), threads
-    )
+    require_extra("deform")  # a missing extra fails alike with a cache hit
+    surface = (vertices[used], compact_faces.reshape(-1, 3))
+    folder = cache_folder() if cache else None
+    entry = None if folder is None else folder / f"{cache_key(*surface, edge_length, envelope / diagonal, simplify)}.npz"
+    started = time.perf_counter()
+    meshed = None if entry is None else read_entry(entry)
+    stage = "read"
+    if meshed is not None:
+        report(0, f"fTetWild: tetrahedra from the cache ({entry})")
+    else:
+        stage = "meshed"
+        report(0, f"fTetWild: tetrahedralizing {len(faces)} faces (edge {edge_length:.4g} mm, envelope {envelope:.3g} mm)")
+
+        def tick(seconds: float) -> None:
+            report(0, f"fTetWild: meshing {len(faces)} faces, {seconds:.0f} s")
+
+        meshed = _run_ftetwild(*surface, edge_length, envelope, diagonal, bool(simplify), threads,
+                               tick if progress is not None else None, tick_seconds)
+        if entry is not None:
+            write_entry(entry, *meshed)  # best effort: an unwritable folder only loses the reuse
     tet_vertices, tets = _oriented(*meshed)
-    report(1, f"checking {len(tets)} tetrahedra and their boundary")
+    report(1, f"{stage} in {time.perf_counter() - started:.0f} s; checking {len(tets)} tetrahedra and their boundary")
     boundary_faces, boundary_tets = _checked_boundary(tet_vertices, tets, allow_touching)
     input_volume = _checked_volume(vertices, faces, float(tet_volumes(tet_vertices, tets).sum()), envelope)
     report(2, f"embedding {len(vertices)} input vertices")

@@ -23,6 +23,15 @@ settings.register_profile(
 settings.load_profile("fabkernel")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def tetrahedra_cache(tmp_path_factory):
+    """A folder of cached fTetWild results for this session (``kernel.tet_cache``), also for the
+    command lines the tests run: the user's cache stays untouched and every session starts cold."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("FABKERNEL_CACHE_DIR", str(tmp_path_factory.mktemp("tetrahedra_cache")))
+        yield
+
+
 @pytest.fixture(scope="module")
 def notched_cube() -> trimesh.Trimesh:
     """A 3 mm cube with a 1 mm slot through one side (seed 002 Fig. 1a)."""

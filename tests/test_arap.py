@@ -3,6 +3,11 @@ the energy never increases, pins stay on the plane."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -89,3 +94,30 @@ def test_energy_never_increases_within_a_run_with_pins():
     assert all(later <= earlier * (1 + 1e-12) for earlier, later in zip(energies, energies[1:]))
     assert positions[pins, 2] == pytest.approx(0.0, abs=1e-9)
     assert tet_volumes(positions, cast.tets).min() > 0
+
+
+_ENERGY_OF_A_BENT_BOX = """
+import numpy as np
+from scipy.spatial.transform import Rotation
+from kernel.arap import ARAPSolver, cotangent_weights
+from tet_grids import box_cast
+cast = box_cast((20, 6, 6), (12, 4, 4))
+solver = ARAPSolver(cast.vertices, cast.tets, cotangent_weights(cast.vertices, cast.tets), np.eye(3), 0.0, np.array([], dtype=np.int64))
+generator = np.random.default_rng(11)
+positions = cast.vertices + 0.3 * generator.normal(size=cast.vertices.shape)
+rotations = Rotation.random(len(cast.tets), random_state=5).as_matrix()
+print(solver.energy(positions, rotations).hex())
+"""
+
+
+def test_the_energy_is_the_same_bit_for_bit_in_fresh_processes_on_any_number_of_threads():
+    """Issue 20: a parallel reduction's last bits varied between processes and flipped stop tests.
+    The same positions and rotations give the same float in processes on 1 and 2 numba threads."""
+    tests = Path(__file__).resolve().parent
+    path = os.pathsep.join([str(tests.parent), str(tests)])
+    found = [
+        subprocess.run([sys.executable, "-c", _ENERGY_OF_A_BENT_BOX], capture_output=True, text=True, check=True, cwd=tests,
+                       env=dict(os.environ, PYTHONPATH=path, NUMBA_NUM_THREADS=str(threads))).stdout.strip()
+        for threads in (1, 2, 2)
+    ]
+    assert found[0] == found[1] == found[2] and float.fromhex(found[0]) > 0

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import re
 import sys
+import time
 from itertools import permutations
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,10 +20,20 @@ from kernel.mesh_io import check_mesh, read_mesh
 from kernel.parameters import ParameterError
 from kernel.shape_distance import bounding_box_diagonal, directed_hausdorff, surface_distance
 from kernel.arap import tet_volumes
+from kernel.tet_cache import CACHE_ENVIRONMENT, cache_folder, cache_key, read_entry
 from kernel.tet_mesh import EDGE_LENGTH_RATIO, ENVELOPE_RATIO, boundary_of, locate_points, tetrahedralize
 
 SPHERE_RADIUS = 10.0
 CUBE_SIDE = 20.0
+
+
+@pytest.fixture(autouse=True)
+def own_cache(monkeypatch, tmp_path) -> Path:
+    """An empty cache folder for each test (the module-wide meshes use the session's): a failure a
+    test provokes must not be hidden by tetrahedra an earlier test left."""
+    folder = tmp_path / "tetrahedra"
+    monkeypatch.setenv(CACHE_ENVIRONMENT, str(folder))
+    return folder
 
 
 def _sphere() -> trimesh.Trimesh:
@@ -157,8 +171,92 @@ def test_the_input_vertices_ride_along_with_any_affine_motion(meshed):
 
 def test_progress_counts_up_to_its_total(meshed):
     _, _, _, calls = meshed
-    assert [done for done, _, _ in calls] == [0, 1, 2, 3, 4] and {total for _, total, _ in calls} == {4}
+    done = [done for done, _, _ in calls]
+    assert [step for index, step in enumerate(done) if index == 0 or step != done[index - 1]] == [0, 1, 2, 3, 4]
+    assert {total for _, total, _ in calls} == {4}
     assert all(isinstance(message, str) and message for _, _, message in calls)
+
+
+# -- progress while fTetWild runs (in a worker process: its extension holds the GIL) --------------
+
+TICK = re.compile(r"fTetWild: meshing (\d+) faces, (\d+) s")
+
+
+def _worker_children() -> list[int]:
+    """Live child processes of this one running kernel.ftetwild_worker (from /proc)."""
+    children = []
+    for task in Path(f"/proc/{os.getpid()}/task").iterdir():
+        children += [int(pid) for pid in (task / "children").read_text().split()]
+    running = []
+    for pid in children:
+        try:
+            command = Path(f"/proc/{pid}/cmdline").read_bytes()
+        except FileNotFoundError:
+            continue
+        if b"kernel.ftetwild_worker" in command:
+            running.append(pid)
+    return running
+
+
+def test_the_meshing_stage_ticks_with_its_elapsed_time_and_stops_ticking_on_return():
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=SPHERE_RADIUS)
+    calls = []
+    started = time.perf_counter()
+    result = tetrahedralize(sphere.vertices, sphere.faces, threads=1, tick_seconds=0.05,
+                            progress=lambda done, total, message: calls.append((done, message)))
+    took = time.perf_counter() - started
+    ticks = [TICK.fullmatch(message) for done, message in calls if TICK.fullmatch(message)]
+    assert took > 0.05 and ticks  # the worker alone starts in more than a tick (it imports pytetwild)
+    assert all(int(tick.group(1)) == len(sphere.faces) for tick in ticks)
+    seconds = [int(tick.group(2)) for tick in ticks]
+    assert seconds == sorted(seconds) and seconds[-1] <= took
+    first_tick = next(index for index, (_, message) in enumerate(calls) if TICK.fullmatch(message))
+    last_tick = max(index for index, (_, message) in enumerate(calls) if TICK.fullmatch(message))
+    assert calls[first_tick - 1][1].startswith("fTetWild: tetrahedralizing") and calls[last_tick + 1][1].startswith("meshed in")
+    count = len(calls)
+    time.sleep(0.2)
+    assert len(calls) == count and not _worker_children()  # nothing ticks after the return
+    assert check_mesh(result.vertices, result.boundary_faces).problems() == []
+
+
+def test_an_exception_in_the_progress_callback_ends_the_worker():
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=SPHERE_RADIUS)
+
+    def interrupt(done, total, message):
+        if TICK.fullmatch(message):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        tetrahedralize(sphere.vertices, sphere.faces, tick_seconds=0.05, progress=interrupt)
+    assert not _worker_children()
+
+
+def _fake_python(tmp_path: Path, script: str) -> str:
+    """An executable named like a Python interpreter that runs a shell script instead."""
+    path = tmp_path / "python-fake"
+    path.write_text("#!/bin/sh\n" + script + "\n")
+    path.chmod(0o755)
+    return str(path)
+
+
+@pytest.mark.parametrize("script, reason", [
+    ('echo "RuntimeError: the extension failed" >&2; exit 1', r"\(RuntimeError: the extension failed\)"),
+    ("kill -9 $$", r": its worker process was ended by signal 9"),
+])
+def test_a_worker_failure_becomes_a_geometry_error(monkeypatch, tmp_path, script, reason):
+    monkeypatch.setattr(sys, "executable", _fake_python(tmp_path, script))
+    box = trimesh.creation.box((CUBE_SIDE,) * 3)
+    with pytest.raises(GeometryError, match="fTetWild could not tetrahedralize the surface ?" + reason):
+        tetrahedralize(box.vertices, box.faces, progress=lambda *call: None)
+
+
+def test_where_the_executable_is_not_python_fTetWild_runs_in_process_unticked(monkeypatch):
+    monkeypatch.setattr(sys, "executable", "/usr/bin/FreeCAD")  # as inside FreeCAD
+    box = trimesh.creation.box((CUBE_SIDE,) * 3)
+    calls = []
+    result = tetrahedralize(box.vertices, box.faces, tick_seconds=0.01, progress=lambda *call: calls.append(call))
+    assert not [call for call in calls if TICK.fullmatch(call[2])]
+    assert result.volume == pytest.approx(CUBE_SIDE**3, abs=result.envelope * 6 * CUBE_SIDE**2)
 
 
 # -- closed forms --------------------------------------------------------------------------------
@@ -254,6 +352,7 @@ def test_malformed_input_is_refused(vertices, faces, rule):
         ({"envelope": 1e3}, "envelope"),
         ({"threads": -1}, "threads"),
         ({"threads": 1.5}, "threads"),
+        ({"tick_seconds": 0.0}, "tick_seconds"),
     ],
 )
 def test_bad_settings_are_refused(settings, name):
@@ -353,3 +452,117 @@ def test_tetrahedra_touching_along_an_edge_can_be_allowed(monkeypatch):
     assert len(meshed.tets) == 2
     assert check_mesh(meshed.vertices, meshed.boundary_faces).nonmanifold_edges == 1
     assert float(tet_volumes(meshed.vertices, meshed.tets).sum()) == pytest.approx(2 / 6)
+
+
+# -- the cache of fTetWild results (fTetWild is not repeatable: issue wildmeshing/fTetWild#72) ------------------
+
+
+def _recorded(surface, **settings):
+    calls = []
+    result = tetrahedralize(surface.vertices, surface.faces, progress=lambda done, total, message: calls.append(message),
+                            **settings)
+    return result, calls
+
+
+def _from_cache(calls) -> list[str]:
+    return [message for message in calls if message.startswith("fTetWild: tetrahedra from the cache (")]
+
+
+def test_a_second_call_reads_the_same_tetrahedra_from_the_cache_without_running_ftetwild(own_cache):
+    sphere = trimesh.creation.icosphere(subdivisions=1, radius=SPHERE_RADIUS)
+    first, calls = _recorded(sphere)
+    (entry,) = own_cache.glob("*.npz")
+    written = entry.stat().st_mtime_ns
+    assert not _from_cache(calls) and any(message.startswith("fTetWild: tetrahedralizing") for message in calls)
+    second, calls = _recorded(sphere)
+    assert _from_cache(calls) == [f"fTetWild: tetrahedra from the cache ({entry})"]
+    assert any(message.startswith("read in ") for message in calls)
+    assert not [message for message in calls if message.startswith("fTetWild: tetrahedralizing") or TICK.fullmatch(message)]
+    assert entry.stat().st_mtime_ns == written and list(own_cache.iterdir()) == [entry]
+    for name in ("vertices", "tets", "boundary_faces", "input_tets", "input_barycentric"):
+        np.testing.assert_array_equal(getattr(second, name), getattr(first, name))
+    assert second.hausdorff == first.hausdorff
+
+
+def _garbage(entry: Path) -> None:
+    entry.write_bytes(b"not a zip file")
+
+
+def _truncated(entry: Path) -> None:
+    entry.write_bytes(entry.read_bytes()[:200])
+
+
+def _index_out_of_range(entry: Path) -> None:
+    with np.load(entry) as stored:
+        vertices, tets = stored["vertices"], stored["tets"].copy()
+    tets[0, 0] = len(vertices)
+    np.savez(entry, vertices=vertices, tets=tets)
+
+
+def _not_finite(entry: Path) -> None:
+    with np.load(entry) as stored:
+        vertices, tets = stored["vertices"].copy(), stored["tets"]
+    vertices[0, 0] = np.nan
+    np.savez(entry, vertices=vertices, tets=tets)
+
+
+@pytest.mark.parametrize("spoil", [_garbage, _truncated, _index_out_of_range, _not_finite])
+def test_a_corrupt_cache_entry_is_ignored_and_rewritten(own_cache, spoil):
+    box = trimesh.creation.box((CUBE_SIDE,) * 3)
+    _recorded(box)
+    (entry,) = own_cache.glob("*.npz")
+    spoil(entry)
+    assert read_entry(entry) is None
+    result, calls = _recorded(box)
+    assert not _from_cache(calls) and any(message.startswith("fTetWild: tetrahedralizing") for message in calls)
+    assert result.volume == pytest.approx(CUBE_SIDE**3, abs=result.envelope * 6 * CUBE_SIDE**2)
+    stored = read_entry(entry)
+    assert stored is not None and list(own_cache.iterdir()) == [entry]  # rewritten, no temporary left
+    assert len(stored[1]) == len(result.tets)
+
+
+def test_a_different_surface_or_setting_gets_another_key():
+    sphere = trimesh.creation.icosphere(subdivisions=1, radius=SPHERE_RADIUS)
+    vertices, faces = np.asarray(sphere.vertices, dtype=np.float64), np.asarray(sphere.faces, dtype=np.int64)
+    moved = vertices.copy()
+    moved[0, 0] = np.nextafter(moved[0, 0], np.inf)  # one vertex, one unit in the last place
+    keys = {
+        cache_key(vertices, faces, 1.0, 1e-3, False),
+        cache_key(moved, faces, 1.0, 1e-3, False),
+        cache_key(vertices, faces[:, [0, 2, 1]], 1.0, 1e-3, False),
+        cache_key(vertices, faces, 1.5, 1e-3, False),
+        cache_key(vertices, faces, 1.0, 2e-3, False),
+        cache_key(vertices, faces, 1.0, 1e-3, True),
+    }
+    assert len(keys) == 6 and all(len(key) == 64 for key in keys)
+    assert cache_key(vertices.copy(), faces.astype(np.int32), 1.0, 1e-3, False) == cache_key(vertices, faces, 1.0, 1e-3, False)
+
+
+def test_two_surfaces_are_two_entries(own_cache):
+    sphere = trimesh.creation.icosphere(subdivisions=1, radius=SPHERE_RADIUS)
+    _recorded(sphere)
+    _, calls = _recorded(sphere.copy().apply_translation((1.0, 0.0, 0.0)))
+    assert not _from_cache(calls) and len(list(own_cache.glob("*.npz"))) == 2
+
+
+def test_the_cache_can_be_turned_off(own_cache, monkeypatch, tmp_path):
+    box = trimesh.creation.box((CUBE_SIDE,) * 3)
+    _recorded(box, cache=False)
+    assert not own_cache.exists()
+    monkeypatch.setenv(CACHE_ENVIRONMENT, "OFF")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert cache_folder() is None
+    _, calls = _recorded(box)
+    assert not _from_cache(calls) and not (tmp_path / "xdg").exists() and not (tmp_path / "home").exists()
+
+
+def test_the_cache_folder_is_the_variable_else_xdg_else_the_home_cache(monkeypatch, tmp_path):
+    monkeypatch.setenv(CACHE_ENVIRONMENT, str(tmp_path / "mine"))
+    assert cache_folder() == tmp_path / "mine"
+    monkeypatch.delenv(CACHE_ENVIRONMENT)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert cache_folder() == tmp_path / "xdg" / "fabkernel" / "tetrahedra"
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/ignored")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert cache_folder() == tmp_path / "home" / ".cache" / "fabkernel" / "tetrahedra"
