@@ -6,24 +6,42 @@ vertices merged by position (OBJ texture seams split them: Spot loads with
 ``000_4a6205648933b786`` Table C.2). A cast must be a closed, manifold,
 consistently and outward oriented surface without degenerate faces; each
 failure is a :class:`MeshError` that names the defect and counts it.
-Repair (orientation fix, small-hole fill, overlapping closed parts joined)
-happens only when asked for, says what it changed, and never keeps a change
-that opens the mesh. A surface that passes through itself (two overlapping
+Repair (near-coincident vertices merged, orientation fixed, holes up to a
+boundary length filled fairly by :mod:`kernel.hole_fill`, overlapping closed
+parts joined) happens only when asked for, says what it changed, and never
+keeps a change that opens the mesh. A surface that passes through itself (two overlapping
 cubes as one mesh) bounds no solid: it is refused when the caller asks
 (``refuse_self_intersections``, what the CLI does before a mold or analysis).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from kernel.hole_fill import MAXIMUM_LOOP_EDGES
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".3mf")
 DEGENERATE_AREA = 1e-12
 """Faces below this area, relative to the squared bounding-box diagonal, are degenerate."""
+
+MERGE_RATIO = 1e-6
+"""Repair merges vertices closer than this share of the bounding-box diagonal: the two
+sides of a scan's crack (seams a few float32 roundings apart), far below any feature
+a cast keeps (1 um on a 1 m part)."""
+
+HOLE_BOUNDARY_RATIO = 0.25
+"""Repair fills holes whose boundary is at most this share of the bounding-box
+diagonal: a patch that size covers about 0.5 % of a compact part's surface (a
+circle of that perimeter has area 0.005 D^2); a longer hole is a part of the
+shape the scan missed, which no fill can know."""
 
 
 class MeshError(ValueError):
@@ -118,17 +136,127 @@ def merged(vertices: np.ndarray, faces: np.ndarray) -> trimesh.Trimesh:
     return mesh
 
 
-def repaired(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+def _part_size(vertices: np.ndarray) -> str:
+    extent = np.ptp(vertices, axis=0)
+    return f"the part is {extent[0]:.4g} x {extent[1]:.4g} x {extent[2]:.4g} mm"
+
+
+def _diagonal(vertices: np.ndarray) -> float:
+    return float(np.linalg.norm(np.ptp(vertices, axis=0)))
+
+
+def hole_limit(vertices: np.ndarray, max_hole: float | None = None) -> float:
+    """The longest hole boundary :func:`repaired` fills, mm: ``max_hole``, or
+    ``HOLE_BOUNDARY_RATIO`` of the bounding-box diagonal of ``vertices`` (n, 3)."""
+    return HOLE_BOUNDARY_RATIO * _diagonal(vertices) if max_hole is None else float(max_hole)
+
+
+def _rounded_up(value: float) -> float:
+    """``value`` rounded up to two significant digits (a limit to suggest)."""
+    step = 10.0 ** (math.floor(math.log10(value)) - 1)
+    return math.ceil(value / step * (1 - 1e-12)) * step
+
+
+def merged_close(mesh: trimesh.Trimesh, tolerance: float) -> tuple[trimesh.Trimesh, str | None]:
+    """The mesh with vertices closer than ``tolerance`` (mm) merged, and a sentence saying so (None: nothing merged).
+
+    Each cluster of close vertices (found with a k-d tree, joined transitively)
+    becomes its lowest-numbered vertex; faces that lose a corner to the merge are dropped.
+    """
+    pairs = cKDTree(mesh.vertices).query_pairs(tolerance, output_type="ndarray")
+    if not len(pairs):
+        return mesh, None
+    count = len(mesh.vertices)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(count, count))
+    clusters, label = connected_components(graph, directed=False)
+    _, first = np.unique(label, return_index=True)
+    faces = label[mesh.faces]
+    collapsed = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 2] == faces[:, 0])
+    result = trimesh.Trimesh(mesh.vertices[first], faces[~collapsed], process=False)
+    said = f"merged {count - clusters} near-coincident vertices (closer than {tolerance:.3g} mm)"
+    if collapsed.any():
+        said += f" and dropped the {int(collapsed.sum())} faces they collapsed"
+    return result, said
+
+
+def _filled(mesh: trimesh.Trimesh, limit: float, name: str, max_hole_option: str) -> tuple[trimesh.Trimesh, list[str]]:
+    """The mesh with its holes up to ``limit`` (mm of boundary) filled, and what was done; or MeshError
+    for a longer hole or a fill that crosses the surface."""
+    from kernel.hole_fill import fill_holes
+    from kernel.self_intersection import self_intersections
+
+    result = fill_holes(mesh.vertices, mesh.faces, limit)
+    if result.too_long:
+        longest = max(result.too_long, key=lambda hole: hole.length)
+        raise MeshError(
+            f"{name}: not closed: {len(result.too_long)} hole(s) longer than the repair fills; the longest has "
+            f"{len(longest.vertices)} edges and a boundary {longest.length:.4g} mm long, over the {limit:.4g} mm limit "
+            f"({max_hole_option}; by default {100 * HOLE_BOUNDARY_RATIO:g} % of the bounding-box diagonal, "
+            f"{_part_size(mesh.vertices)}): set {max_hole_option} to {_rounded_up(longest.length):g} mm to fill it, "
+            "or close it in a mesh editor (a hole that long is a part of the shape the scan missed)")
+    changes = []
+    if result.patches:
+        changes.append(_fill_sentence(result.patches))
+        new_faces = result.new_faces
+        crossings = self_intersections(result.vertices, result.faces)
+        crossing = crossings[np.isin(crossings, new_faces).any(axis=1)] if len(crossings) else crossings
+        if len(crossing):
+            raise MeshError(f"{name}: {changes[0]}, but the fill crosses the surface ({len(crossing)} face pairs); "
+                            "close the hole in a mesh editor")
+    if result.untriangulable:
+        sizes = ", ".join(str(len(hole.vertices)) for hole in result.untriangulable)
+        changes.append(f"left {len(result.untriangulable)} hole(s) of {sizes} edges open: no triangulation of them "
+                       f"avoids the surface's own edges (or more than {MAXIMUM_LOOP_EDGES} edges)")
+    return trimesh.Trimesh(result.vertices, result.faces, process=False), changes
+
+
+def _fill_sentence(patches: list) -> str:
+    """'filled 1 hole of 20 edges (boundary 14.2 mm) with 38 triangles', listing up to three holes."""
+    edges = [len(patch.hole.vertices) for patch in patches]
+    lengths = [patch.hole.length for patch in patches]
+    triangles = [len(patch.faces) for patch in patches]
+    if len(patches) == 1:
+        return f"filled 1 hole of {edges[0]} edges (boundary {lengths[0]:.3g} mm) with {triangles[0]} triangles"
+    if len(patches) <= 3:
+        return (f"filled {len(patches)} holes of {', '.join(map(str, edges))} edges (boundaries "
+                f"{', '.join(f'{length:.3g}' for length in lengths)} mm) with {sum(triangles)} triangles")
+    return (f"filled {len(patches)} holes of {min(edges)} to {max(edges)} edges (boundaries {min(lengths):.3g} to "
+            f"{max(lengths):.3g} mm) with {sum(triangles)} triangles")
+
+
+def repaired(mesh: trimesh.Trimesh, max_hole: float | None = None, name: str = "mesh",
+             max_hole_option: str = "max_hole") -> trimesh.Trimesh:
     """A repaired copy of a mesh; ``metadata["repairs"]`` lists what changed, in words.
 
-    Degenerate faces are dropped, small holes (one missing triangle or quad,
-    trimesh's ``fill_holes``) filled and faces turned consistently outward.
-    A step that would leave more boundary or non-manifold edges than the mesh
-    had (dropping a sliver of a closed mesh opens it unless the hole fills) is
-    not kept, and the list says so.
+    Vertices closer than ``MERGE_RATIO`` of the diagonal are merged (scan
+    cracks), degenerate faces dropped, faces wound consistently, holes whose
+    boundary is at most ``max_hole`` long filled by :func:`kernel.hole_fill.fill_holes`
+    (triangulated, refined, faired), and faces turned outward. Dropping a
+    sliver that would leave the mesh more open than it was is not kept, and
+    the list says so.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    max_hole : float, mm, optional
+        Longest hole boundary filled; default ``HOLE_BOUNDARY_RATIO`` of the bounding-box diagonal.
+    name : str
+        The mesh's name in messages (its file name).
+    max_hole_option : str
+        How the caller spells ``max_hole`` (the CLI: ``"--max-hole"``).
+
+    Raises
+    ------
+    MeshError
+        A hole longer than the limit (its edges, length, the limit and the
+        option named), or a fill that would cross the surface.
     """
-    before = check_mesh(mesh.vertices, mesh.faces)
-    fixed, changes = mesh.copy(), []
+    if max_hole is not None and not (math.isfinite(max_hole) and max_hole > 0):
+        raise ValueError(f"{max_hole_option} = {max_hole!r}: must be a positive length in mm")
+    limit = hole_limit(mesh.vertices, max_hole)
+    fixed, changes = merged_close(mesh, MERGE_RATIO * _diagonal(mesh.vertices))
+    changes = [changes] if changes else []
+    before = check_mesh(fixed.vertices, fixed.faces)
     degenerate = int(np.count_nonzero(~fixed.nondegenerate_faces()))
     if degenerate:
         candidate = fixed.copy()
@@ -142,16 +270,11 @@ def repaired(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
         else:
             changes.append(f"kept {degenerate} degenerate faces: dropping them would open the mesh "
                            f"({after.boundary_edges} boundary edges)")
-    holes = check_mesh(fixed.vertices, fixed.faces).boundary_edges
-    if holes:
-        candidate = fixed.copy()
-        trimesh.repair.fill_holes(candidate)
-        left = check_mesh(candidate.vertices, candidate.faces)
-        if left.boundary_edges < holes and left.nonmanifold_edges <= before.nonmanifold_edges:
-            fixed = candidate
-            changes.append(f"filled small holes: boundary edges {holes} -> {left.boundary_edges}")
     oriented = check_mesh(fixed.vertices, fixed.faces)
     trimesh.repair.fix_winding(fixed)
+    if oriented.boundary_edges:
+        fixed, filled = _filled(fixed, limit, name, max_hole_option)
+        changes += filled
     trimesh.repair.fix_inversion(fixed)
     after = check_mesh(fixed.vertices, fixed.faces)
     if after.misoriented_edges < oriented.misoriented_edges:
@@ -246,7 +369,8 @@ def read_surface(path: str | Path) -> trimesh.Trimesh:
 
 
 def read_mesh(path: str | Path, repair: bool = False, *, refuse_self_intersections: bool = False,
-              repair_option: str = "repair=True") -> trimesh.Trimesh:
+              repair_option: str = "repair=True", max_hole: float | None = None,
+              max_hole_option: str = "max_hole") -> trimesh.Trimesh:
     """Read a cast from ``path``: merged by position, validated (repaired if asked).
 
     Parameters
@@ -254,14 +378,20 @@ def read_mesh(path: str | Path, repair: bool = False, *, refuse_self_intersectio
     path : str or Path
         OBJ, STL, PLY, OFF or 3MF file, in mm.
     repair : bool, default False
-        Drop degenerate faces, fill small holes and fix the orientation
-        before validating (and, with ``refuse_self_intersections``, join
+        Merge near-coincident vertices, drop degenerate faces, fill holes
+        up to ``max_hole`` and fix the orientation before validating
+        (:func:`repaired`; and, with ``refuse_self_intersections``, join
         overlapping closed parts). Without it a defective mesh is refused.
         ``metadata["repairs"]`` lists what changed.
     refuse_self_intersections : bool, default False
         Also refuse a surface whose faces cross (:func:`check_self_intersections`).
     repair_option : str, default ``"repair=True"``
         How the caller spells the repair, for the hints (the CLI: ``"--repair"``).
+    max_hole : float, mm, optional
+        Longest hole boundary the repair fills; default ``HOLE_BOUNDARY_RATIO``
+        of the bounding-box diagonal.
+    max_hole_option : str, default ``"max_hole"``
+        How the caller spells ``max_hole`` (the CLI: ``"--max-hole"``).
 
     Returns
     -------
@@ -273,19 +403,21 @@ def read_mesh(path: str | Path, repair: bool = False, *, refuse_self_intersectio
     MeshError
         Missing, empty, unreadable or unknown file; non-finite coordinates;
         a defect, named and counted (e.g. "not closed: 12 boundary edges");
+        a hole longer than the repair fills (its length, the limit, the option);
         or crossing faces ("self-intersects").
     """
     path = Path(path)
     mesh = read_surface(path)
     if repair:
-        mesh = repaired(mesh)
+        mesh = repaired(mesh, max_hole, path.name, max_hole_option)
     problems = check_mesh(mesh.vertices, mesh.faces).problems()
     if problems:
         if repair:
             done = "; ".join(mesh.metadata.get("repairs", [])) or "nothing it can fix"
             hint = f" ({repair_option} changed: {done})"
         else:
-            hint = f" ({repair_option} fixes orientation and small holes)"
+            hint = (f" ({repair_option} fixes orientation, merges near-coincident vertices and fills holes whose "
+                    f"boundary is up to {hole_limit(mesh.vertices, max_hole):.4g} mm long; {_part_size(mesh.vertices)})")
         raise MeshError(f"{path.name}: " + "; ".join(problems) + hint)
     if refuse_self_intersections:
         mesh = check_self_intersections(mesh, path.name, repair, repair_option)

@@ -9,6 +9,7 @@ import pytest
 import trimesh
 
 from conftest import shared_mesh_path
+from test_hole_fill import RADIUS, RING_DEGREES, capped_sphere
 from kernel.mesh_io import MESH_SUFFIXES, MeshError, check_mesh, read_mesh
 
 # (file, merged vertices, faces) from ../shared/meshes/README.md; of spot and fish, the
@@ -187,3 +188,99 @@ def test_repair_keeps_a_sliver_whose_removal_would_open_a_closed_mesh(tmp_path):
     assert after.boundary_edges == 0  # repair never opens a closed mesh
     changes = " ".join(fixed.metadata["repairs"])
     assert ("kept" in changes and "would open the mesh" in changes) or "dropped" in changes
+
+
+# --- scans: near-coincident vertices and holes up to a boundary length
+
+
+def _capped_sphere_file(tmp_path) -> tuple[Path, trimesh.Trimesh]:
+    """A 20-segment UV sphere of radius 10 mm with the cap above 37.9 degrees cut off (a 20-edge hole, 38.4 mm)."""
+
+    sphere, faces = capped_sphere(4)
+    return _write(trimesh.Trimesh(sphere.vertices, faces), tmp_path / "capped.stl"), sphere
+
+
+def _limit_and_size(path: Path) -> tuple[float, str]:
+    """The default hole limit (25 % of the diagonal, mm) and the size sentence of the mesh in ``path``."""
+    extent = np.ptp(trimesh.load(path).vertices, axis=0)
+    return 0.25 * float(np.linalg.norm(extent)), f"the part is {extent[0]:.4g} x {extent[1]:.4g} x {extent[2]:.4g} mm"
+
+
+def test_repair_fills_a_20_edge_hole_and_says_how(tmp_path):
+    path, sphere = _capped_sphere_file(tmp_path)
+    limit, size = _limit_and_size(path)
+    with pytest.raises(MeshError, match=rf"not closed: 20 boundary edges \(repair=True .*fills holes whose boundary is "
+                                        rf"up to {limit:.4g} mm long; {size}\)"):
+        read_mesh(path)
+    mesh = read_mesh(path, repair=True, max_hole=40.0, refuse_self_intersections=True)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert mesh.volume == pytest.approx(sphere.volume, rel=0.01)  # test_hole_fill: a flat fill loses 3.2 %
+    added = len(mesh.faces) - len(capped_sphere(4)[1])
+    [said] = [change for change in mesh.metadata["repairs"] if change.startswith("filled")]
+    assert said == f"filled 1 hole of 20 edges (boundary 38.4 mm) with {added} triangles"
+
+
+def test_a_hole_over_the_limit_is_refused_with_its_length_the_limit_and_the_option(tmp_path):
+    path, _ = _capped_sphere_file(tmp_path)
+    limit, size = _limit_and_size(path)
+    with pytest.raises(MeshError) as caught:
+        read_mesh(path, repair=True, repair_option="--repair", max_hole_option="--max-hole")
+    message = str(caught.value)
+    chords = 20 * 2 * RADIUS * np.sin(np.radians(4 * RING_DEGREES)) * np.sin(np.pi / 20)  # 38.43 mm
+    assert f"capped.stl: not closed: 1 hole(s) longer than the repair fills; the longest has 20 edges and a boundary " \
+           f"{chords:.4g} mm long, over the {limit:.4g} mm limit" in message
+    assert "set --max-hole to 39 mm" in message and size in message
+    assert "repair=True" not in message
+    assert "repair=True" not in message
+    with pytest.raises(ValueError, match=r"max_hole = -1\.0: must be a positive length in mm"):
+        read_mesh(path, repair=True, max_hole=-1.0)
+
+
+def test_repair_merges_a_crack_of_near_coincident_vertices(tmp_path):
+    """A sphere cut along its equator, the upper half's equator vertices moved by 1e-7 of the diagonal (a scan's crack)."""
+    sphere = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    sphere.vertices[:, 2] = np.where(np.abs(sphere.vertices[:, 2]) < 1.0, 0.0, sphere.vertices[:, 2])  # an equator at z = 0
+    sphere = trimesh.Trimesh(sphere.vertices, sphere.faces[sphere.nondegenerate_faces()], process=True)
+    equator = np.flatnonzero(sphere.vertices[:, 2] == 0.0)
+    upper = sphere.vertices[sphere.faces].mean(axis=1)[:, 2] > 0
+    copies = len(sphere.vertices) + np.arange(len(equator))
+    remap = np.arange(len(sphere.vertices))
+    remap[equator] = copies
+    faces = sphere.faces.copy()
+    faces[upper] = remap[faces[upper]]
+    diagonal = float(np.linalg.norm(np.ptp(sphere.vertices, axis=0)))
+    vertices = np.vstack([sphere.vertices, sphere.vertices[equator] + [1e-7 * diagonal, 0.0, 0.0]])
+    path = tmp_path / "cracked.obj"
+    trimesh.Trimesh(vertices, faces, process=False).export(path)
+    open_edges = check_mesh(vertices, faces).boundary_edges
+    assert open_edges >= 2 * len(equator)
+    with pytest.raises(MeshError, match=f"not closed: {open_edges} boundary edges"):
+        read_mesh(path)
+    mesh = read_mesh(path, repair=True)
+    assert mesh.is_watertight and len(mesh.vertices) == len(sphere.vertices)
+    assert mesh.volume == pytest.approx(sphere.volume, rel=1e-9)
+    assert mesh.metadata["repairs"][0].startswith(f"merged {len(equator)} near-coincident vertices (closer than")
+
+
+def test_repair_closes_a_hole_in_spot_without_crossings_closer_than_a_flat_fill():
+    """Spot (tests/data) without the 4-ring around its highest vertex: a 19-edge hole, 1.68 mm, over the
+    default limit (0.665 mm: the low-resolution Spot's edges are long), filled with ``max_hole``."""
+    from kernel.hole_fill import boundary_loops
+    from kernel.mesh_io import repaired
+    from kernel.self_intersection import self_intersections
+    from test_hole_fill import _flat_fill_volume
+
+    spot = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
+    ring = np.array([int(np.argmax(spot.vertices[:, 2]))])
+    for _ in range(3):
+        ring = np.unique(spot.faces[np.isin(spot.faces, ring).any(axis=1)])
+    opened = trimesh.Trimesh(spot.vertices, spot.faces[~np.isin(spot.faces, ring).any(axis=1)], process=False)
+    [hole] = boundary_loops(opened.vertices, opened.faces)
+    with pytest.raises(MeshError, match=f"the longest has 19 edges and a boundary {hole.length:.4g} mm long"):
+        repaired(opened, name="spot")
+    fixed = repaired(opened, max_hole=2.0, name="spot")
+    assert check_mesh(fixed.vertices, fixed.faces).problems() == []
+    assert len(self_intersections(fixed.vertices, fixed.faces)) == 0
+    flat = _flat_fill_volume(opened.vertices, opened.faces, hole.vertices)
+    assert abs(fixed.volume - spot.volume) < 0.5 * abs(flat - spot.volume)  # measured: 0.38
+    assert any(change.startswith("filled 1 hole of 19 edges (boundary 1.68 mm)") for change in fixed.metadata["repairs"])
