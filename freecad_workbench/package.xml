@@ -26,6 +26,7 @@
   <depend type="python" version_gte="3.0">networkx</depend>
   <depend type="python" version_gte="5.0">lxml</depend>
   <depend type="python" version_gte="0.61">numba</depend>
+  <depend type="python" version_gte="3.8">matplotlib</depend>
   <depend type="python" optional="true" version_gte="0.4.2" version_lt="0.5">pytetwild</depend>
   <depend type="python" optional="true" version_gte="0.48">pyvista</depend>
   <depend type="python" optional="true" version_gte="0.11">clarabel</depend>

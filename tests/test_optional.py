@@ -26,8 +26,9 @@ from kernel.optional import EXTRAS, MissingExtraError, import_optional, require_
 
 ROOT = Path(__file__).resolve().parents[1]
 OPTIONAL_MODULES = [module for extra in EXTRAS.values() for module in extra.modules]
-HEAVY_MODULES = [*OPTIONAL_MODULES, "vtk"]
-"""Modules no kernel module may import at import time (vtk: what pyvista brings)."""
+HEAVY_MODULES = [*OPTIONAL_MODULES, "vtk", "matplotlib"]
+"""Modules no kernel module may import at import time (vtk: what pyvista brings;
+matplotlib: only the pictures need it, once they are drawn)."""
 
 
 def _run_python(code: str, timeout: float = 600) -> subprocess.CompletedProcess:

@@ -1,4 +1,4 @@
-"""Renders and PNG files: valid PNG, the mesh where it should be, its colours."""
+"""Renders and PNG files: valid PNG, the mesh where it should be, its colours, the camera's up and scale."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from kernel.render import gauss_sphere_image, png_bytes, render_mesh, write_png
+from kernel.render import camera_basis, fit_view, png_bytes, render_mesh, render_view, write_png
 
 
 def _decode_png(data: bytes) -> np.ndarray:
@@ -50,10 +50,38 @@ def test_a_red_box_fills_the_middle_of_a_white_image():
     assert red.sum() == pytest.approx(0.9 * 80 * 0.9 * 80, rel=0.05)  # a square of 90 % of the height
 
 
-def test_gauss_sphere_marks_castable_green_and_the_rest_red():
-    image = gauss_sphere_image(np.array([[0, 0, 1.0], [1.0, 0, 0]]), np.array([True, False]), size=200)
-    assert image.shape == (200, 400, 3)
-    green = (image[:, :, 1] > 120) & (image[:, :, 0] < 80)
-    red = (image[:, :, 0] > 150) & (image[:, :, 1] < 60)
-    assert green[:, :200].any() and red.any()
-    assert png_bytes(image)[:4] == b"\x89PNG"
+@pytest.mark.parametrize("up", [(0.0, 0.0, 1.0), (1.0, 1.0, 0.0), (0.3, -0.8, 0.5)])
+def test_the_given_up_is_the_image_up_and_the_top_of_the_part_is_at_the_top(up):
+    """A 10 x 10 x 40 mm bar along ``up``, its top 4 mm marked red: red only in the top tenth of the bar's rows."""
+    up = np.asarray(up) / np.linalg.norm(up)
+    frame = np.linalg.svd(up[None])[2]  # rows: up, then two directions across it
+    bar = trimesh.creation.box(extents=(40.0, 10.0, 10.0))
+    vertices, faces = trimesh.remesh.subdivide_to_size(bar.vertices, bar.faces, 2.0)
+    vertices = vertices @ frame  # the box's x along up
+    heights = vertices[faces].mean(axis=1) @ up
+    colours = np.where((heights > 16.0)[:, None], (1.0, 0.0, 0.0), (0.2, 0.2, 0.9))
+    looking = frame[1] + 0.3 * frame[2]  # across the bar, oblique
+    view = fit_view(vertices, looking, 200, 300, up=up)
+    image = render_view(vertices, faces, colours, view)
+    rows = np.nonzero((image < 250).any(axis=2))[0]
+    red = np.nonzero((image[:, :, 0] > 60) & (image[:, :, 2] < 20))[0]
+    assert len(red) and (red - rows.min()).max() < 0.15 * (rows.max() - rows.min())
+    assert rows.max() - rows.min() + 1 == pytest.approx(40.0 * view.pixels_per_mm, abs=2)
+    basis = camera_basis(looking, up)
+    assert basis @ basis.T == pytest.approx(np.eye(3)) and np.linalg.det(basis) == pytest.approx(1.0)
+    assert basis[1] == pytest.approx(up)
+
+
+def test_view_pixels_map_millimetres_at_the_view_scale():
+    box = trimesh.creation.box(extents=(30.0, 10.0, 10.0))
+    view = fit_view(box.vertices, (0, 0, -1), 400, 300, up=(0, 1, 0))
+    left, right = view.pixels(np.array([[-15.0, 0, 0], [15.0, 0, 0]]))
+    assert right[0] - left[0] == pytest.approx(30.0 * view.pixels_per_mm)
+    assert right[0] - left[0] == pytest.approx(0.9 * 400)  # the width binds: 90 % of the image
+    top = view.pixels(np.array([[0, 5.0, 0]]))[0]
+    assert top[1] < view.height / 2  # +y (up) is above the middle row
+
+
+def test_an_up_along_the_line_of_sight_is_refused():
+    with pytest.raises(ValueError, match="up = "):
+        camera_basis((0.0, 0.0, -1.0), (0.0, 0.0, 2.0))
