@@ -560,6 +560,20 @@ def _faces_in_plane(local: np.ndarray, faces: np.ndarray) -> tuple[bool, bool]:
     return bool((facing < 0).any()), bool((facing > 0).any())
 
 
+def _through_the_plane(cavity: manifold3d.Manifold, side: int) -> manifold3d.Manifold:
+    """``cavity`` (frame coordinates) with each of its faces that lies in the plane
+    facing away from the half on ``side`` extruded :data:`EMBED` further that way (a
+    prism per triangle): cut from the half's side of the block, it then crosses the
+    block's face in the plane instead of lying in it."""
+    vertices, faces = to_arrays(cavity)
+    corners = vertices[faces]
+    lying = np.all(corners[:, :, 2] == 0.0, axis=1)
+    away = side * np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])[:, 2] < 0
+    shift = np.array([0.0, 0.0, -side * EMBED])
+    prisms = [manifold3d.Manifold.hull_points(np.vstack([triangle, triangle + shift])) for triangle in corners[lying & away]]
+    return union([cavity, *prisms])
+
+
 def _mold_half(low, high, side: int, joined: list, cuts: list, cavities: list, flat: bool, what: str) -> manifold3d.Manifold:
     """One half of the mold in frame coordinates (the plane is z = 0).
 
@@ -572,24 +586,16 @@ def _mold_half(low, high, side: int, joined: list, cuts: list, cavities: list, f
 
     ``flat``: some cast face lies in the plane facing away from this half
     (its outward normal is ``-side`` n), so it coincides with the half's face
-    there with the same orientation, and manifold3d would leave pinched
-    vertices along its rim. The half's block then reaches :data:`EMBED` past
-    the plane and is trimmed at the plane after the cavities are cut, where
-    those faces meet the trim's face with the opposite orientation, which
-    resolves cleanly; the features come after the trim (cut before it, a
-    channel's end meeting the rim of such a face pinches too).
+    there with the same orientation: manifold3d would leave pinched vertices
+    along its rim, or (trimmed at the plane afterwards) a sheet of no
+    thickness across it. Those faces are extruded past the plane first
+    (:func:`_through_the_plane`), so the cavity's cut goes through the face.
     """
-    reach = EMBED if flat else 0.0
-    if side > 0:
-        part = _block_solid(AXES, np.append(low[:2], -reach), high)
-    else:
-        part = _block_solid(AXES, low, np.append(high[:2], reach))
+    part = _block_solid(AXES, np.append(low[:2], 0.0), high) if side > 0 else _block_solid(AXES, low, np.append(high[:2], 0.0))
     if flat:
-        cut = manifold3d.Manifold.batch_boolean([part, *cavities], manifold3d.OpType.Subtract).trim_by_plane((0.0, 0.0, float(side)), 0.0)
-        half = manifold3d.Manifold.batch_boolean([union([cut, *joined]), *cuts], manifold3d.OpType.Subtract)
-    else:
-        featured = manifold3d.Manifold.batch_boolean([union([part, *joined]), *cuts], manifold3d.OpType.Subtract)
-        half = manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract)
+        cavities = [_through_the_plane(cavity, side) for cavity in cavities]
+    featured = manifold3d.Manifold.batch_boolean([union([part, *joined]), *cuts], manifold3d.OpType.Subtract)
+    half = manifold3d.Manifold.batch_boolean([featured, *cavities], manifold3d.OpType.Subtract)
     return _one_piece(half, what)
 
 

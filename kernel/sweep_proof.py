@@ -42,13 +42,6 @@ solid, so that their bottoms don't lie on the fixed solid's faces they touch
 (coincident faces made the booleans 2x slower). The prisms only grow: a
 moving wall thinner than this could count as interference, never hide it."""
 
-MEMBRANE_PROBE = 1e-7
-"""mm: a front face with no material this far behind its centroid (winding
-number 0) bounds no solid: a zero-thickness sheet, as booleans leave where a
-cast face lies in the cut plane (a dome's mold half 1 held its base as a
-sheet, 1,202 mm^2, whose prisms swept the whole dome). Its prism is left
-out: material thinner than 0.1 um is not material."""
-
 REACH_CELLS = 128
 """Cells across the grid of :func:`reaching` (a prism is kept when a fixed
 face turned against the path shares a cell with it): on Spot (90 mm, 1 mm
@@ -247,22 +240,13 @@ def _prisms(vertices: np.ndarray, faces: np.ndarray, direction: np.ndarray, trav
     return union([layer_sweep(start, faces[group], (travel + retreat) * direction) for group in groups])
 
 
-def bounding(solid: manifold3d.Manifold, corners: np.ndarray) -> np.ndarray:
-    """(k,) bool: which faces ``corners`` (k, 3, 3) of ``solid`` have its
-    material :data:`MEMBRANE_PROBE` behind their centroid (the others are sheets)."""
-    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    probes = corners.mean(axis=1) - MEMBRANE_PROBE * normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.asarray(solid.winding_number(np.ascontiguousarray(probes)), dtype=np.int64) != 0
-
-
 def swept_solid(moving: manifold3d.Manifold, direction, travel: float) -> manifold3d.Manifold:
     """The volume ``moving`` sweeps along ``travel`` mm of ``direction``:
-    ``moving`` and its front prisms (those below the floor, and sheets, left out)."""
+    ``moving`` and its front prisms (those below the floor left out)."""
     direction = unit_vector(direction, "direction")
     vertices, faces = to_arrays(moving)
     front, prisms = front_faces(vertices, faces, direction, travel)
     chosen = front[prisms > PRISM_VOLUME_FLOOR]
-    chosen = chosen[bounding(moving, vertices[faces[chosen]])]
     return union([moving, _prisms(vertices, faces[chosen], direction, travel)])
 
 
@@ -335,8 +319,7 @@ def swept_interference(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, 
     start pose shares: the volume of the front prisms inside ``fixed``.
 
     The solids are turned so the path runs up (+z); the prisms that can't
-    reach ``fixed`` (:func:`reaching`) or bound no material (:func:`bounding`)
-    are left out, the others start :data:`RETREAT` inside ``moving``. The start pose is not measured (a
+    reach ``fixed`` (:func:`reaching`) are left out, the others start :data:`RETREAT` inside ``moving``. The start pose is not measured (a
     mold's halves and casting are disjoint by construction and touch on the
     whole cavity: that boolean alone cost 0.25 s on Spot). Any pose then
     shares at most ``total`` mm^3 more than the start.
@@ -358,7 +341,6 @@ def swept_interference(moving: manifold3d.Manifold, fixed: manifold3d.Manifold, 
     reaches = reaching(vertices[faces[front]], fixed_vertices[fixed_faces])
     thick = volumes > PRISM_VOLUME_FLOOR
     chosen = front[reaches & thick]
-    chosen = chosen[bounding(moving, vertices[faces[chosen]])]
     prisms = _prisms(vertices, faces[chosen], up, travel, RETREAT)
     swept = (prisms ^ fixed).volume() if not prisms.is_empty() else 0.0
     return SweptInterference(travel, swept, float(volumes[reaches & ~thick].sum()))

@@ -243,20 +243,17 @@ def test_the_continuous_proof_agrees_with_the_stepped_one(built):
     assert opens == (name.startswith(("cube, no", "cube, keys and", "sphere", "dome"))), name
 
 
-def test_a_zero_thickness_sheet_in_a_half_sweeps_nothing():
-    """The dome's half 1 holds the cast's base as a sheet (16 faces up and some down at
-    z = 0, as the booleans leave it, 2026-12): no material behind its up faces, so their
-    prisms are left out (swept, they took the whole dome); every other front face has
-    material behind it."""
-    from kernel.sweep_proof import bounding, front_faces, swept_interference
-
+def test_a_cast_face_in_the_plane_leaves_no_sheet_in_the_half():
+    """The dome's base lies in the plane: half 1 is open there (its faces at z = 0 all face
+    down, the block's bottom around the base), not closed by a sheet of no thickness."""
     mold = MOLDS["dome, base in the plane"]()
     vertices, faces = to_arrays(mold.half_1)
-    front, _ = front_faces(vertices, faces, np.array([0.0, 0.0, 1.0]), 1.0)
-    corners = vertices[faces[front]]
-    sheet = np.all(np.abs(corners[:, :, 2]) < 1e-9, axis=1)
-    assert np.array_equal(~bounding(mold.half_1, corners), sheet)
-    assert swept_interference(mold.half_1, mold.casting, (0, 0, 1)).total <= TOLERANCES.interference_volume
+    corners = vertices[faces]
+    in_plane = np.all(np.abs(corners[:, :, 2]) < 1e-9, axis=1)
+    facing = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])[:, 2]
+    assert in_plane.any() and np.all(facing[in_plane] < 0)
+    base = 0.5 * np.abs(facing[in_plane]).sum()
+    assert base <= np.prod(mold.block_size[:2]) - 0.99 * np.pi * 20.0**2  # the block's bottom has the dome's base open
 
 
 def test_the_wrong_ways_lock_the_halves_in_the_casting():
