@@ -549,10 +549,9 @@ def _single_precision_problems(state: CastState) -> list[str]:
     (after merging vertices that meet) and, for a castable state, castability (after
     snapping onto the plane, as ``mold`` does when it reads the file)."""
     from kernel.castability import is_castable
-    from kernel.mesh_io import check_mesh, merged
+    from kernel.mesh_io import single_precision_problems
 
-    rounded = merged(state.vertices.astype(np.float32).astype(np.float64), state.faces)
-    problems = check_mesh(rounded.vertices, rounded.faces).problems()
+    rounded, problems = single_precision_problems(state.vertices, state.faces)
     if problems or not is_castable(state.with_(tolerance=0.0)):
         return problems
     snapped, _ = snap_to_plane(rounded.vertices, state.plane_normal, state.plane_offset)

@@ -23,7 +23,7 @@ import trimesh
 from kernel.booleans import GeometryError
 from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
-from kernel.mesh_io import check_mesh, merged
+from kernel.mesh_io import single_precision_problems
 from kernel.parameters import field_info
 from kernel.pour_box import PourBox, PourBoxSettings, pour_box, separation_traces, to_master
 
@@ -78,8 +78,7 @@ def _printable(solid, what: str) -> trimesh.Trimesh:
     """``solid`` as a mesh, checked to stay a closed manifold when STL and 3MF round it to
     single precision and readers merge vertices by position."""
     vertices, faces = to_arrays(solid)
-    rounded = merged(vertices.astype(np.float32).astype(np.float64), faces)
-    problems = check_mesh(rounded.vertices, rounded.faces).problems()
+    _, problems = single_precision_problems(vertices, faces)
     if problems:
         raise GeometryError(f"{what} does not survive single precision (STL, 3MF): {'; '.join(problems)}")
     return trimesh.Trimesh(vertices, faces, process=False)

@@ -157,6 +157,14 @@ def _rounded_up(value: float) -> float:
     return math.ceil(value / step * (1 - 1e-12)) * step
 
 
+def single_precision_problems(vertices: np.ndarray, faces: np.ndarray) -> tuple[trimesh.Trimesh, list[str]]:
+    """The mesh as a single-precision file (STL, 3MF) gives it back, its vertices rounded
+    to float32 and merged where they meet as readers merge them, and the defects that
+    rounding made (:func:`check_mesh`; empty when it stays closed and manifold)."""
+    rounded = merged(np.asarray(vertices, dtype=np.float64).astype(np.float32).astype(np.float64), faces)
+    return rounded, check_mesh(rounded.vertices, rounded.faces).problems()
+
+
 def merged_close(mesh: trimesh.Trimesh, tolerance: float) -> tuple[trimesh.Trimesh, str | None]:
     """The mesh with vertices closer than ``tolerance`` (mm) merged, and a sentence saying so (None: nothing merged).
 

@@ -20,7 +20,7 @@ from kernel.castability import castability_energy, face_geometry, violating_area
 from kernel.demolding import RemovalProof
 from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
-from kernel.mesh_io import check_mesh, merged
+from kernel.mesh_io import single_precision_problems
 from kernel.mold_box import Mold
 from kernel.tolerances import TOLERANCES
 
@@ -108,8 +108,7 @@ def _posed_mesh(mold: Mold, half: int) -> trimesh.Trimesh:
     vertices, faces = to_arrays(mold.half_1 if half == 1 else mold.half_2)
     transform = print_pose(mold, half)
     posed = vertices @ transform[:3, :3].T + transform[:3, 3]
-    rounded = merged(posed.astype(np.float32).astype(np.float64), faces)
-    problems = check_mesh(rounded.vertices, rounded.faces).problems()
+    _, problems = single_precision_problems(posed, faces)
     if problems:
         raise GeometryError(f"mold half {half} does not survive single precision (STL, 3MF): {'; '.join(problems)}")
     return trimesh.Trimesh(posed, faces, process=False)
