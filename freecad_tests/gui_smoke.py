@@ -971,7 +971,8 @@ class Smoke:
         energy = form.findChild(QtGui.QLabel, "Energy").text()
         runs = form.findChild(QtGui.QLabel, "Runs").text()
         require(status.startswith("Castable"), f"status after Run: {status!r}")
-        require(energy.startswith("0 mm"), f"energy label {energy!r}")
+        # Castable is an energy within rounding of 0 (kernel.castability.CASTABLE_ENERGY_RATIO of the area).
+        require(0.0 <= float(energy.split(" mm")[0]) <= 1e-6, f"energy label {energy!r}")
         require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 1, "no preview of the result")
         require(source.ViewObject.isVisible(), "the source is hidden while its result is previewed beside it")
         require(object_names(self.document) == before and not self.document.HasPendingTransaction, "Run changed the document")

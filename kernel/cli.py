@@ -544,34 +544,36 @@ SINGLE_PRECISION_SUFFIXES = (".stl", ".ply", ".3mf")
 """Formats that store coordinates as float32 (trimesh writes PLY in float32 too)."""
 
 
-def _single_precision_problems(state: CastState) -> list[str]:
-    """What rounding ``state``'s vertices to float32 breaks: closedness and manifoldness
-    (after merging vertices that meet) and, for a castable state, castability (after
-    snapping onto the plane, as ``mold`` does when it reads the file)."""
+def _single_precision_cast(state: CastState) -> tuple[trimesh.Trimesh, list[str]]:
+    """The cast as a single-precision file keeps it (:func:`kernel.mesh_io.single_precision_mesh`,
+    repaired before writing) and what rounding broke: closedness and manifoldness and,
+    for a castable state, castability (after snapping onto the plane, as ``mold`` does
+    when it reads the file)."""
     from kernel.castability import is_castable
-    from kernel.mesh_io import single_precision_problems
+    from kernel.mesh_io import single_precision_mesh
 
-    rounded, problems = single_precision_problems(state.vertices, state.faces)
+    rounded, problems = single_precision_mesh(state.vertices, state.faces)
     if problems or not is_castable(state.with_(tolerance=0.0)):
-        return problems
+        return rounded, problems
     snapped, _ = snap_to_plane(rounded.vertices, state.plane_normal, state.plane_offset)
     if not is_castable(state.with_(vertices=snapped, faces=rounded.faces, tolerance=0.0)):
-        return ["no longer castable: rounding turned faces against their removal direction"]
-    return []
+        return rounded, ["no longer castable: rounding turned faces against their removal direction"]
+    return rounded, []
 
 
 def _write_cast(path: Path, state: CastState) -> Path:
     """Write the cast of ``state`` to ``path`` (format by suffix): text formats at
-    :data:`FULL_PRECISION_DIGITS`, single-precision ones only if they keep the cast
-    closed, manifold and castable (GeometryError before anything is written otherwise)."""
+    :data:`FULL_PRECISION_DIGITS`, single-precision ones as they will be read back, and
+    only if that keeps the cast closed, manifold and castable (GeometryError before
+    anything is written otherwise)."""
     kind = path.suffix.lower()[1:]
-    mesh = trimesh.Trimesh(state.vertices, state.faces, process=False)
     if path.suffix.lower() in SINGLE_PRECISION_SUFFIXES:
-        problems = _single_precision_problems(state)
+        rounded, problems = _single_precision_cast(state)
         if problems:
             raise GeometryError(f"output {path}: the cast does not survive the single precision of {path.suffix} "
                                 f"({'; '.join(problems)}); write it as .obj or .off (full precision)")
-        return atomic_write(path, lambda temporary: mesh.export(temporary, file_type=kind))
+        return atomic_write(path, lambda temporary: rounded.export(temporary, file_type=kind))
+    mesh = trimesh.Trimesh(state.vertices, state.faces, process=False)
     return atomic_write(path, lambda temporary: mesh.export(temporary, file_type=kind, digits=FULL_PRECISION_DIGITS))
 
 

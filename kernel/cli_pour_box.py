@@ -23,7 +23,7 @@ import trimesh
 from kernel.booleans import GeometryError
 from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
-from kernel.mesh_io import single_precision_problems
+from kernel.mesh_io import single_precision_mesh
 from kernel.parameters import field_info
 from kernel.pour_box import PourBox, PourBoxSettings, pour_box, separation_traces, to_master
 
@@ -75,13 +75,13 @@ def _bodies(box: PourBox, rings: bool) -> dict:
 
 
 def _printable(solid, what: str) -> trimesh.Trimesh:
-    """``solid`` as a mesh, checked to stay a closed manifold when STL and 3MF round it to
-    single precision and readers merge vertices by position."""
+    """``solid`` as STL and 3MF keep it (single precision, repaired before writing:
+    :func:`kernel.mesh_io.single_precision_mesh`), checked to stay a closed manifold."""
     vertices, faces = to_arrays(solid)
-    _, problems = single_precision_problems(vertices, faces)
+    mesh, problems = single_precision_mesh(vertices, faces)
     if problems:
         raise GeometryError(f"{what} does not survive single precision (STL, 3MF): {'; '.join(problems)}")
-    return trimesh.Trimesh(vertices, faces, process=False)
+    return mesh
 
 
 def pour_box_report(box: PourBox, traces: dict) -> dict:

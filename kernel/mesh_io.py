@@ -157,12 +157,19 @@ def _rounded_up(value: float) -> float:
     return math.ceil(value / step * (1 - 1e-12)) * step
 
 
-def single_precision_problems(vertices: np.ndarray, faces: np.ndarray) -> tuple[trimesh.Trimesh, list[str]]:
-    """The mesh as a single-precision file (STL, 3MF) gives it back, its vertices rounded
-    to float32 and merged where they meet as readers merge them, and the defects that
-    rounding made (:func:`check_mesh`; empty when it stays closed and manifold)."""
+def single_precision_mesh(vertices: np.ndarray, faces: np.ndarray) -> tuple[trimesh.Trimesh, list[str]]:
+    """The mesh as a single-precision file (STL, 3MF) gives it back, repaired before it
+    is written, and the defects left (:func:`check_mesh`; empty when it is closed and
+    manifold). Its vertices are rounded to float32 and merged where they meet, as
+    readers merge them; a face whose corners rounding merged (a sliver at a seam) is
+    dropped, its edges staying shared by its neighbours. Write this mesh: it is what
+    the reader will see."""
     rounded = merged(np.asarray(vertices, dtype=np.float64).astype(np.float32).astype(np.float64), faces)
-    return rounded, check_mesh(rounded.vertices, rounded.faces).problems()
+    kept = rounded.faces
+    collapsed = (kept[:, 0] == kept[:, 1]) | (kept[:, 1] == kept[:, 2]) | (kept[:, 2] == kept[:, 0])
+    repaired = trimesh.Trimesh(rounded.vertices, kept[~collapsed], process=False)
+    repaired.remove_unreferenced_vertices()
+    return repaired, check_mesh(repaired.vertices, repaired.faces).problems()
 
 
 def merged_close(mesh: trimesh.Trimesh, tolerance: float) -> tuple[trimesh.Trimesh, str | None]:

@@ -46,7 +46,15 @@ from scipy.spatial import cKDTree
 
 from kernel.booleans import GeometryError
 from kernel.cavity_access import CavityAccess, cast_bodies, cavity_access, check_reachable, signed_volume
-from kernel.castability import CastState, castability_energy, face_geometry, is_castable, violating_area, violating_faces
+from kernel.castability import (
+    PLANE_SNAP_RATIO,
+    CastState,
+    castability_energy,
+    face_geometry,
+    is_castable,
+    violating_area,
+    violating_faces,
+)
 from kernel.manifold_mesh import checked, solid_pieces, to_arrays, to_manifold, translated, union
 from kernel.mold_features import (
     EMBED,
@@ -531,14 +539,19 @@ def _minimum_wall(cast_local: np.ndarray, offsets: np.ndarray, cavities: list, l
 
 
 def _snapped_to_plane(local: np.ndarray) -> np.ndarray:
-    """Frame coordinates (n, 3) mm with heights within :data:`IN_PLANE` of the plane set to 0.
+    """Frame coordinates (n, 3) mm with heights within rounding of the plane set to 0:
+    :data:`IN_PLANE`, or :data:`kernel.castability.PLANE_SNAP_RATIO` of the largest
+    coordinate if more.
 
     Rounding in the change of frame leaves a face lying in the plane a few
-    ulps off it; the booleans then see a sliver instead of a face in the
-    plane, which :func:`_mold_half` handles exactly.
+    ulps off it, and a cast read from a file (or deformed onto the plane) a
+    parting line up to single precision off it; the booleans then see a
+    sliver instead of a face or an edge in the plane, and the sliver's
+    corners merge when the half is written in single precision.
     """
     snapped = local.copy()
-    snapped[np.abs(snapped[:, 2]) <= IN_PLANE, 2] = 0.0
+    near = max(IN_PLANE, PLANE_SNAP_RATIO * float(np.abs(local).max(initial=0.0)))
+    snapped[np.abs(snapped[:, 2]) <= near, 2] = 0.0
     return snapped
 
 

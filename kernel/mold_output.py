@@ -20,7 +20,7 @@ from kernel.castability import castability_energy, face_geometry, violating_area
 from kernel.demolding import RemovalProof
 from kernel.export import all_or_none, atomic_write
 from kernel.manifold_mesh import to_arrays
-from kernel.mesh_io import single_precision_problems
+from kernel.mesh_io import single_precision_mesh
 from kernel.mold_box import Mold
 from kernel.tolerances import TOLERANCES
 
@@ -103,15 +103,16 @@ def mold_report(mold: Mold, demolding: dict[str, RemovalProof] | None = None) ->
 
 
 def _posed_mesh(mold: Mold, half: int) -> trimesh.Trimesh:
-    """Half 1 or 2 in its print pose, checked to stay a closed manifold when STL
-    and 3MF round it to single precision and readers merge vertices by position."""
+    """Half 1 or 2 in its print pose as STL and 3MF keep it (single precision, repaired
+    before writing: :func:`kernel.mesh_io.single_precision_mesh`), checked to stay a
+    closed manifold."""
     vertices, faces = to_arrays(mold.half_1 if half == 1 else mold.half_2)
     transform = print_pose(mold, half)
     posed = vertices @ transform[:3, :3].T + transform[:3, 3]
-    _, problems = single_precision_problems(posed, faces)
+    mesh, problems = single_precision_mesh(posed, faces)
     if problems:
         raise GeometryError(f"mold half {half} does not survive single precision (STL, 3MF): {'; '.join(problems)}")
-    return trimesh.Trimesh(posed, faces, process=False)
+    return mesh
 
 
 def _picture(mold: Mold, path: Path) -> Path:

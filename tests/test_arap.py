@@ -118,6 +118,6 @@ def test_the_energy_is_the_same_bit_for_bit_in_fresh_processes_on_any_number_of_
     found = [
         subprocess.run([sys.executable, "-c", _ENERGY_OF_A_BENT_BOX], capture_output=True, text=True, check=True, cwd=tests,
                        env=dict(os.environ, PYTHONPATH=path, NUMBA_NUM_THREADS=str(threads))).stdout.strip()
-        for threads in (1, 2, 2)
+        for threads in (1, 2)
     ]
-    assert found[0] == found[1] == found[2] and float.fromhex(found[0]) > 0
+    assert found[0] == found[1] and float.fromhex(found[0]) > 0

@@ -70,7 +70,7 @@ def test_castable_command_writes_mesh_report_and_picture(tmp_path, capsys):
     status = main(["castable", str(source), "-o", str(out), "--plane", "0,0,1,0", "--max-runs", "60"])
     report = json.loads((tmp_path / "bar_castable_castable.json").read_text())
     assert status == (0 if report["castable"] else 1)
-    assert ("castable: energy 0" in capsys.readouterr().out) == report["castable"]
+    assert capsys.readouterr().out.startswith("castable: energy " if report["castable"] else "NOT castable (best result written): energy ")
     assert (tmp_path / "bar_castable_displacement.png").stat().st_size > 0
     result = read_mesh(out)  # written either way, closed and manifold
     state = CastState(result.vertices, result.faces, (0, 0, 1), 0.0, report["direction_1"], report["direction_2"], report["tolerance"])

@@ -209,7 +209,7 @@ def test_the_meshing_stage_ticks_with_its_elapsed_time_and_stops_ticking_on_retu
     assert took > 0.05 and ticks  # the worker alone starts in more than a tick (it imports pytetwild)
     assert all(int(tick.group(1)) == len(sphere.faces) for tick in ticks)
     seconds = [int(tick.group(2)) for tick in ticks]
-    assert seconds == sorted(seconds) and seconds[-1] <= took
+    assert seconds == sorted(seconds) and seconds[-1] <= took + 0.5  # the ticks give whole seconds, rounded
     first_tick = next(index for index, (_, message) in enumerate(calls) if TICK.fullmatch(message))
     last_tick = max(index for index, (_, message) in enumerate(calls) if TICK.fullmatch(message))
     assert calls[first_tick - 1][1].startswith("fTetWild: tetrahedralizing") and calls[last_tick + 1][1].startswith("meshed in")
