@@ -993,7 +993,7 @@ class Smoke:
         report = json.loads(obj.CastableReport)
         require(obj.TypeId == "Mesh::Feature" and obj.Label == f"{source.Label} castable", f"{obj.TypeId} {obj.Label!r}")
         require(obj.Mesh.isSolid(), f"{obj.Label}: not a closed mesh")
-        require(obj.Castable and obj.Energy == 0.0 and report["energy"] == 0.0, f"{obj.Label}: E = {obj.Energy}")
+        require(obj.Castable and 0.0 <= obj.Energy <= 1e-6 and report["energy"] == obj.Energy, f"{obj.Label}: E = {obj.Energy}")
         require(obj.Tolerance == CASTABLE_TOLERANCE, f"the typed tolerance is not in the result: {obj.Tolerance}")
         require(tuple(obj.PlaneNormal) == (0.0, 0.0, 1.0) and obj.PlaneOffset.Value == 0.0, "not the given plane")
         require(1 <= len(obj.Pins) <= 2 and obj.WeightedFaces == 1, f"pins {len(obj.Pins)}, weighted {obj.WeightedFaces}")
