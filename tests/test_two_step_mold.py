@@ -77,8 +77,10 @@ def test_castable_writes_the_parting_line_on_the_plane(castable_bar):
     cast = read_mesh(folder / "bar_castable.obj")
     normal, offset = np.array(report["plane"]["normal"]), report["plane"]["offset"]
     heights = np.abs(cast.vertices @ normal - offset)
-    on_line = heights < 1e-6
-    # At trimesh's default 8 decimals these came back up to 5e-9 mm off the plane.
+    # The parting line's vertices: at trimesh's default 8 decimals they came back up to 5e-9 mm
+    # off the plane, so 1e-8 selects them either way; a vertex the deformation merely left near
+    # the plane (5.3e-7 mm on one run's tetrahedra) is not one of them.
+    on_line = heights < 1e-8
     assert on_line.sum() >= 3 and heights[on_line].max() <= 1e-13
     state = CastState(cast.vertices, cast.faces, normal, offset, report["direction_1"], report["direction_2"], report["tolerance"])
     assert castability_energy(state) <= castable_energy_limit(state)  # what was written is what was judged
