@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kernel.castability import CastState, energy_and_gradient
-from kernel.castability_search import optimal_directions, optimal_plane, sphere_directions
-from kernel.mesh_io import MeshError, read_mesh
-from kernel.parting import DEFAULT_RESOLUTION, DirectionTester
+from kernel.casting.analysis.castability import CastState, energy_and_gradient
+from kernel.casting.analysis.search import optimal_directions, optimal_plane, sphere_directions
+from kernel.mesh.io import MeshError, read_mesh
+from kernel.casting.analysis.visibility import DEFAULT_RESOLUTION, DirectionTester
 
 SEED_002_DIRECTIONS_PER_SECOND = 1040.0
 SEED_000_OPTIMAL_DIRECTIONS_SECONDS = 0.0529

@@ -6,7 +6,7 @@ Times, in one run on this machine, on ``../shared/meshes/spot/spot.obj``
   - the tetrahedral mesh (fTetWild through pytetwild), for scale;
   - the first elastoplastic step: one ARAP run with injected rotations
     from the undeformed pose until it stops making progress
-    (:func:`kernel.deform.make_castable` with ``max_runs=1``, less the
+    (:func:`kernel.casting.deformation.deform.make_castable` with ``max_runs=1``, less the
     directions search and post-processing, which are timed apart);
   - the removal-direction optimization of one step (seed 000 Table 1's
     "1st directions" column);
@@ -18,7 +18,7 @@ next to seed 000 Table 1 (2012 iMac): first ARAP step 2.62 s for a
 7,234-vertex hand. Target: at most 0.5 s on the 2 cores here.
 
 With ``--end-to-end`` it also runs spot, fish, goathead and hand_closed to
-the end with default settings and no pins (:func:`kernel.castable_job.deform_to_castable`,
+the end with default settings and no pins (:func:`kernel.casting.deformation.job.deform_to_castable`,
 optimal plane) and prints, for each, whether it became castable at
 tau = 0.02, the runs, the time, the two-sided Hausdorff distance over the
 bounding-box diagonal beside seed 000 Table C.2 (Spot 0.297, fish 1.032 and
@@ -46,15 +46,15 @@ import numpy as np
 
 from scipy.sparse.linalg import spsolve
 
-from kernel.arap import ARAPSolver, cotangent_weights
-from kernel.castability_search import best_state, optimal_directions
-from kernel.castable_job import deform_to_castable
-from kernel.demolding import mold_demolding
-from kernel.deform import DeformSettings, TetrahedralCast, _run, _surface_state
-from kernel.mesh_io import read_mesh
-from kernel.mold_box import build_mold
-from kernel.rotation_smoothing import face_neighbours
-from kernel.tet_mesh import tetrahedralize
+from kernel.casting.deformation.arap import ARAPSolver, cotangent_weights
+from kernel.casting.analysis.search import best_state, optimal_directions
+from kernel.casting.deformation.job import deform_to_castable
+from kernel.casting.mold.demolding import mold_demolding
+from kernel.casting.deformation.deform import DeformSettings, TetrahedralCast, _run, _surface_state
+from kernel.mesh.io import read_mesh
+from kernel.casting.mold.box import build_mold
+from kernel.casting.deformation.rotation_smoothing import face_neighbours
+from kernel.mesh.tetrahedra import tetrahedralize
 
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"
 SPOT = MESHES / "spot" / "spot.obj"

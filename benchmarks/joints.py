@@ -25,9 +25,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from kernel.export import write_bodies
-from kernel.joints import Hinge
-from kernel.scad import openscad_executable, render_stl, write_scad
+from kernel.brep.export import write_bodies
+from kernel.print_in_place.joint_solids import Hinge
+from kernel.print_in_place.openscad import openscad_executable, render_stl, write_scad
 
 HINGE = Hinge(radius=5.0, length=40.0, clearance=0.3)
 TARGET_RATIO_BOSL2 = 20.0

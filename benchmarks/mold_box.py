@@ -6,12 +6,12 @@ Times, in one run on this machine, for ``../shared/meshes/spot/spot.obj``
   - fabkernel: the complete mold (block aligned to the cut plane, cavity,
     drafted pour spout and vents, 2 wedge slits, 4 registration keys placed by exact
     distance queries, halves split and checked, minimum walls measured) with
-    :func:`kernel.mold_box.build_mold_unchecked` at Spot's optimal plane
+    :func:`kernel.casting.mold.box.build_mold_unchecked` at Spot's optimal plane
     (median of ``--repeat`` runs). Spot is not castable as it is (energy > 0,
     so ``fabkernel mold`` refuses it); the geometry is the same work;
   - the demolding proof of that mold: the continuous one (the volume each
-    half sweeps on its whole path, :mod:`kernel.sweep_proof`) and the flood
-    of the closed mold's empty space (:mod:`kernel.cavity_access`), beside
+    half sweeps on its whole path, :mod:`kernel.casting.mold.sweep_proof`) and the flood
+    of the closed mold's empty space (:mod:`kernel.casting.mold.cavity_access`), beside
     the build (target: within 10x of it), and the stepped one it replaced (0.5
     mm steps, 632 poses, 80x the build) as the old peer;
   - manifold3d's bare ``block - cast`` (the same block);
@@ -38,12 +38,12 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kernel.castability_search import best_state
-from kernel.demolding import mold_demolding, stepped_demolding
-from kernel.manifold_mesh import to_manifold
-from kernel.mesh_io import read_mesh
-from kernel.mold_box import MoldBox, build_mold_unchecked
-from kernel.scad import openscad_executable
+from kernel.casting.analysis.search import best_state
+from kernel.casting.mold.demolding import mold_demolding, stepped_demolding
+from kernel.mesh.manifold import to_manifold
+from kernel.mesh.io import read_mesh
+from kernel.casting.mold.box import MoldBox, build_mold_unchecked
+from kernel.print_in_place.openscad import openscad_executable
 
 SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spot.obj"
 SCALE = 50.0

@@ -1,6 +1,6 @@
 """Benchmark: the stress-optimal field of thesis 003 §3.6 against triangle count.
 
-Times, in one run on this machine, the field stage of :mod:`kernel.shell_field`
+Times, in one run on this machine, the field stage of :mod:`kernel.reinforcement.cross_field`
 on two families of shells of about 1k, 2.5k, 5k and 10k triangles:
 
   - a 100 x 100 mm plate clamped along its left edge (two columns of
@@ -39,7 +39,7 @@ import clarabel
 import numpy as np
 from scipy.sparse import csr_matrix, csc_matrix, vstack
 
-from kernel.shell_field import (
+from kernel.reinforcement.cross_field import (
     solver_settings,
     complete_cross_field,
     field_problem_operators,

@@ -1,8 +1,8 @@
 """Benchmark: the rib-layout pipeline (thesis 003 ch. 3, stages 1-3) on the samples, against Table 3.1.
 
 For the shelf (2,400 triangles), the bowl (4,704) and the pipe (10,368) of
-:mod:`kernel.shell_samples` at the thesis's sizes, and the cantilever plate
-(1,600), it times in one run :func:`kernel.shell_reinforce.reinforce`: the
+:mod:`kernel.samples.shells` at the thesis's sizes, and the cantilever plate
+(1,600), it times in one run :func:`kernel.reinforcement.pipeline.reinforce`: the
 field (cone program and completion), the cell network and the cell
 optimization, and prints the total next to thesis Table 3.1's ``t_solve``
 for the same model (Shelf 1.663 s for 2,400 triangles, Bowl 12.354 s for
@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import argparse
 
-from kernel import shell_samples
-from kernel.shell_plots import write_design_plots
-from kernel.shell_reinforce import reinforce
+from kernel.samples import shells as shell_samples
+from kernel.reinforcement.pictures import write_design_plots
+from kernel.reinforcement.pipeline import reinforce
 
 TABLE_3_1 = {"shelf": (2400, 1.663), "bowl": (4779, 12.354), "pipe": (10409, 80.226)}
 """Thesis Table 3.1: triangles and t_solve (s) of the models we have samples of."""

@@ -1,13 +1,13 @@
 """Benchmark: rib solids (thesis 003 §3.7 "Inflation") and their independent FEA check (Table 3.2).
 
-Part 1, construction. For the shelf and the bowl of :mod:`kernel.shell_samples`,
-after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
+Part 1, construction. For the shelf and the bowl of :mod:`kernel.samples.shells`,
+after :func:`kernel.reinforcement.pipeline.reinforce` (not timed here; see
 ``benchmarks/shell_opt.py``), in one run:
 
 - the B-rep: the pieces (one sewn solid per rib and the slab), then the
   batched ``BRepAlgoAPI_Fuse`` of the ribs, the fuse with the slab and the
-  volume check (:func:`kernel.rib_fuse.fuse_checked`), against its peer,
-  the same pieces fused one after another (:func:`kernel.rib_fuse.fuse_one_by_one`,
+  volume check (:func:`kernel.reinforcement.fuse.fuse_checked`), against its peer,
+  the same pieces fused one after another (:func:`kernel.reinforcement.fuse.fuse_one_by_one`,
   the loop CadQuery #183 warns about); both are finished and checked, and
   must give the same volume;
 - the mesh: the pieces (one sweep per rib and the slab), then the one
@@ -16,7 +16,7 @@ after :func:`kernel.shell_reinforce.reinforce` (not timed here; see
   operation until something asks for the result);
 - B-rep over mesh, and the two volumes' agreement (target 1 %).
 
-Part 2, ``c_eq / c`` (:func:`kernel.rib_fea.compliance_comparison`): the
+Part 2, ``c_eq / c`` (:func:`kernel.reinforcement.fea.rib_measure.compliance_comparison`): the
 reinforced solid (the mesh form, its ribs raised to the printer's
 ``--min-feature``, tet-meshed by fTetWild) and a constant-thickness shell of
 the same volume on the same surface (prisms cut into tetrahedra), solved by
@@ -28,7 +28,7 @@ at least 3 for the shelf, at least 1 for every sample. Without ``--fea``
 only the shelf is solved. The samples: ``shelf``, ``bowl`` (about 40 minutes
 and 1M DOF at edge 1 mm), ``pipe`` (larger still), ``cantilever`` (the plate
 loaded in its plane, about 6 minutes: ribs on one face are eccentric to the
-load, so ``--placement auto`` centres them, :mod:`kernel.rib_placement`) and
+load, so ``--placement auto`` centres them, :mod:`kernel.reinforcement.placement`) and
 ``cantilever_across`` (the same plate in bending, about 7 minutes).
 ``--load-scale`` makes the optimizer's ribs larger against the min feature's
 walls. The bowl's 10 N asks for 132 mm^3 of ribs, below what a printer
@@ -38,7 +38,7 @@ Table 3.2's bowl holds 4,084 mm^3 of ribs (its load is not given); 200
 times ours asks for 3,918 mm^3, whose solid
 (6,667 mm^3) is 411k tetrahedra and 2.06M DOF at edge 1.25 mm (fTetWild 23
 minutes), past SuperLU's memory here; ``--solver cholmod`` (the opt-in
-``fea-large`` extra, :mod:`kernel.solid_fea`) solves it: c_eq / c = 1.19
+``fea-large`` extra, :mod:`kernel.reinforcement.fea.solid`) solves it: c_eq / c = 1.19
 (ours 4,571 N mm, plain 5,433 N mm; 38 minutes, of which fTetWild 26 and
 the ribs' factorization 6; peak 20.7 GB of the machine's 23):
 
@@ -59,15 +59,15 @@ import time
 from dataclasses import replace
 from functools import partial
 
-from kernel import shell_samples
-from kernel.rib_brep import RIB_BREP_TOLERANCES, rib_brep_pieces
-from kernel.rib_fuse import finish, fuse_checked, fuse_one_by_one
-from kernel.rib_fea import compliance_comparison
-from kernel.rib_mesh import fuse, rib_pieces
-from kernel.rib_placement import PLACEMENTS, rib_placement, tension_share
-from kernel.rib_streams import rib_streams
-from kernel.shell_reinforce import reinforce
-from kernel.solid_fea import SOLVERS
+from kernel.samples import shells as shell_samples
+from kernel.reinforcement.brep import RIB_BREP_TOLERANCES, rib_brep_pieces
+from kernel.reinforcement.fuse import finish, fuse_checked, fuse_one_by_one
+from kernel.reinforcement.fea.rib_measure import compliance_comparison
+from kernel.reinforcement.mesh import fuse, rib_pieces
+from kernel.reinforcement.placement import PLACEMENTS, rib_placement, tension_share
+from kernel.reinforcement.streams import rib_streams
+from kernel.reinforcement.pipeline import reinforce
+from kernel.reinforcement.fea.solid import SOLVERS
 
 SAMPLES = {"shelf": shell_samples.shelf, "cantilever": shell_samples.cantilever_plate,
            "cantilever_across": partial(shell_samples.cantilever_plate, in_plane=False),
@@ -87,7 +87,7 @@ def timed(function, *arguments):
 
 
 def pairwise_union(solids):
-    """The peer of :func:`kernel.manifold_mesh.union`: one evaluated boolean per piece, in a loop."""
+    """The peer of :func:`kernel.mesh.manifold.union`: one evaluated boolean per piece, in a loop."""
     result = solids[0]
     for solid in solids[1:]:
         result = result + solid
@@ -159,7 +159,7 @@ def main() -> None:
     parser.add_argument("--min-feature", type=float, default=MIN_FEATURE,
                         help=f"smallest rib wall for the FEA solid, mm (default {MIN_FEATURE:g})")
     parser.add_argument("--placement", choices=PLACEMENTS, default="auto",
-                        help="where the ribs of the FEA solid sit across the shell (default auto, kernel.rib_placement)")
+                        help="where the ribs of the FEA solid sit across the shell (default auto, kernel.reinforcement.placement)")
     parser.add_argument("--solver", choices=SOLVERS, default="superlu",
                         help="direct solver (default superlu); cholmod needs the fea-large extra and solves the bowl "
                         "at --load-scale 200")

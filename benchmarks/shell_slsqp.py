@@ -1,11 +1,11 @@
 """Benchmark: the local-global cell optimization against a general solver, SciPy's SLSQP (thesis 003 Fig. 3.19).
 
-On a small cantilever of about 400 beams (:func:`kernel.shell_samples.cantilever_plate`
+On a small cantilever of about 400 beams (:func:`kernel.samples.shells.cantilever_plate`
 on its own 11 x 6 grid, 132 triangles, 396 blocks: one per triangle side, two
 per interior edge, §3.4.2), loaded in its plane and, separately, across it,
 it measures in one run:
 
-  - **ours**: :func:`kernel.shell_cells.optimize_cells` (the local-global
+  - **ours**: :func:`kernel.reinforcement.cells.optimize_cells` (the local-global
     iteration of §3.7.1 and its post-processing), its final volume (3.1)
     and wall time (after one warm-up call, so numba's compilation of the
     local step is not counted); it runs from two starts and keeps the
@@ -62,7 +62,7 @@ degrees of freedom,
 
 (a block's nodal force vector is ``l (N d^t + M d^b)`` with
 ``N = E w h d^t.u`` and ``M = E w h^3 / 6 d^b.u``, i.e. ``K^B u`` of (3.5),
-which the script checks against :func:`kernel.shell_beams.beam_stiffness`),
+which the script checks against :func:`kernel.reinforcement.beams.beam_stiffness`),
 and widths ``w_b >= (|N_b| / h_max + 6 |M_b| / h_max^2) / sigma_0``,
 ``w_b >= 1e-3 a_b``, ``sum_i w_i / a_i <= 1`` per cell, minimizing
 ``h_max sum_b l_b w_b``. With ``N = N+ - N-``, ``M = M+ - M-`` (all >= 0)
@@ -117,10 +117,10 @@ import scipy.sparse as sparse
 from scipy.optimize import Bounds, LinearConstraint, linprog, minimize
 from scipy.linalg import cho_factor, cho_solve
 
-from kernel.cell_local_step import cell_volume
-from kernel.shell_beams import beam_network, beam_stiffness, block_stress, shell_stiffness, solve_displacements
-from kernel.shell_cells import CellSettings, network_loads, network_supports, optimize_cells
-from kernel.shell_samples import cantilever_plate, grid_cell_network
+from kernel.reinforcement.cell_local_step import cell_volume
+from kernel.reinforcement.beams import beam_network, beam_stiffness, block_stress, shell_stiffness, solve_displacements
+from kernel.reinforcement.cells import CellSettings, network_loads, network_supports, optimize_cells
+from kernel.samples.shells import cantilever_plate, grid_cell_network
 
 RESOLUTION = 0.0784
 """cantilever_plate's resolution giving its 11 x 6 grid: 132 triangles, 396 blocks (Fig. 3.19: 408 beams)."""
@@ -310,7 +310,7 @@ PEERS = {"exact": volume_and_gradient, "average": average_volume_and_gradient}
 
 
 def exact_volume(model: Model, width: np.ndarray, thickness: np.ndarray) -> float:
-    """The summed (3.1) through :func:`kernel.cell_local_step.cell_volume`, mm^3."""
+    """The summed (3.1) through :func:`kernel.reinforcement.cell_local_step.cell_volume`, mm^3."""
     return float(cell_volume((width / model.side_height).reshape(-1, 3), thickness.reshape(-1, 3),
                              model.beams.area).sum())
 

@@ -751,7 +751,7 @@ class Smoke:
         """The sample figurine as a mesh at :data:`MOLD_FIGURINE_BASE` (added once)."""
         import Mesh
 
-        from kernel.figurine import figurine
+        from kernel.samples.figurine import figurine
 
         existing = self.document.getObject("MoldFigurine")
         if existing is not None:
@@ -781,8 +781,8 @@ class Smoke:
         return form
 
     def mold_preview_and_accept(self):
-        from kernel.mold_box import MoldBox
-        from kernel.parameters import field_info
+        from kernel.casting.mold.box import MoldBox
+        from kernel.core.parameters import field_info
 
         source = self.mold_figurine()
         form = self.open_mold_panel(source)
@@ -885,7 +885,7 @@ class Smoke:
         import manifold3d
         import Mesh
 
-        from kernel.manifold_mesh import to_arrays
+        from kernel.mesh.manifold import to_arrays
 
         existing = self.document.getObject("CastableBar")
         if existing is not None:
@@ -971,7 +971,7 @@ class Smoke:
         energy = form.findChild(QtGui.QLabel, "Energy").text()
         runs = form.findChild(QtGui.QLabel, "Runs").text()
         require(status.startswith("Castable"), f"status after Run: {status!r}")
-        # Castable is an energy within rounding of 0 (kernel.castability.CASTABLE_ENERGY_RATIO of the area).
+        # Castable is an energy within rounding of 0 (kernel.casting.analysis.castability.CASTABLE_ENERGY_RATIO of the area).
         require(0.0 <= float(energy.split(" mm")[0]) <= 1e-6, f"energy label {energy!r}")
         require(scene_nodes(castable_gui.PREVIEW_NODE_NAME) == 1, "no preview of the result")
         require(source.ViewObject.isVisible(), "the source is hidden while its result is previewed beside it")

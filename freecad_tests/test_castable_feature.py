@@ -13,12 +13,12 @@ import numpy as np
 import Part
 from freecad_case import FreshDocumentCase
 
-from kernel.castability import CastState, castability_energy, violating_faces
-from kernel.castability_search import best_state
-from kernel.deform import DeformSettings, ImpossibleCastError
-from kernel.manifold_mesh import to_arrays, union
-from kernel.parameters import ParameterError
-from kernel.tolerances import TOLERANCES
+from kernel.casting.analysis.castability import CastState, castability_energy, violating_faces
+from kernel.casting.analysis.search import best_state
+from kernel.casting.deformation.deform import DeformSettings, ImpossibleCastError
+from kernel.mesh.manifold import to_arrays, union
+from kernel.core.parameters import ParameterError
+from kernel.core.tolerances import TOLERANCES
 
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_analysis import SourceError, checked_triangles
@@ -140,7 +140,7 @@ class CastableBarTest(CastableCase):
         self.assertFalse(violating_faces(state, None, TOLERANCES.removability).any())
         self.assertLess(result.report["relative_hausdorff"], 0.1)
         # About -3 % when the parting line slides; up to about -20 % in the runs where it
-        # crossed itself and the post-processing held it instead (kernel.deform.postprocess).
+        # crossed itself and the post-processing held it instead (kernel.casting.deformation.deform.postprocess).
         self.assertLess(abs(result.report["volume_change"]), 0.3)
 
     def test_progress_runs_to_the_total_and_reports_the_energy_of_each_run(self):

@@ -13,11 +13,11 @@ import numpy as np
 import Part
 from freecad_case import FreshDocumentCase
 
-from kernel.castability_search import best_state
-from kernel.demolding import RemovalProof, mold_demolding
-from kernel.figurine import FIGURINE_PLANE, figurine
-from kernel.mold_box import MoldBox, NotCastableError, build_mold
-from kernel.parameters import ParameterError
+from kernel.casting.analysis.search import best_state
+from kernel.casting.mold.demolding import RemovalProof, mold_demolding
+from kernel.samples.figurine import FIGURINE_PLANE, figurine
+from kernel.casting.mold.box import MoldBox, NotCastableError, build_mold
+from kernel.core.parameters import ParameterError
 
 from fabkernel_freecad import mold_box_feature
 from fabkernel_freecad.castability_analysis import SourceError

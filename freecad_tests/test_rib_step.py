@@ -1,7 +1,7 @@
 """Round trip of issue 8: the reinforced shell's STEP, as ``fabkernel ribs`` writes it, opened by a real FreeCAD.
 
 The kernel builds the optimized shelf (thesis 003 Fig. 3.24) as a B-rep and
-writes it with :func:`kernel.rib_brep.write_step`; FreeCAD must read it back,
+writes it with :func:`kernel.reinforcement.brep.write_step`; FreeCAD must read it back,
 by ``Part.read`` and by ``Import.insert`` (File > Import), as one valid
 solid of the kernel's volume.
 """
@@ -15,9 +15,9 @@ import Import
 import Part
 from freecad_case import FreshDocumentCase
 
-from kernel.rib_brep import rib_solid_brep, write_step
-from kernel.shell_reinforce import reinforce
-from kernel.shell_samples import shelf
+from kernel.reinforcement.brep import rib_solid_brep, write_step
+from kernel.reinforcement.pipeline import reinforce
+from kernel.samples.shells import shelf
 
 SAMPLE_RESOLUTION = 0.5
 """The shelf at half the thesis's triangle count (1,224 triangles): the same layout, in a quarter of the time."""

@@ -14,11 +14,11 @@ import Part
 import numpy as np
 from freecad_case import FreshDocumentCase
 
-from kernel.rib_brep import rib_solid_brep
-from kernel.shell_plots import colour_ramp
-from kernel.shell_problem import STANDARD_GRAVITY, vertex_areas
-from kernel.shell_reinforce import reinforce
-from kernel.shell_samples import shelf
+from kernel.reinforcement.brep import rib_solid_brep
+from kernel.reinforcement.pictures import colour_ramp
+from kernel.reinforcement.problem import STANDARD_GRAVITY, vertex_areas
+from kernel.reinforcement.pipeline import reinforce
+from kernel.samples.shells import shelf
 
 from fabkernel_freecad import shell_ribs_feature
 from fabkernel_freecad.shell_ribs_feature import (
@@ -42,7 +42,7 @@ from fabkernel_freecad.shell_ribs_feature import (
 )
 
 SHELF = (80.0, 38.0)
-"""mm: the shelf of thesis Fig. 3.24 (kernel.shell_samples.shelf), on its two short ends."""
+"""mm: the shelf of thesis Fig. 3.24 (kernel.samples.shells.shelf), on its two short ends."""
 SHELF_LOAD = 20.0
 """N, downwards: the sample's total load."""
 SHELL_THICKNESS = 0.5

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from kernel.command import main
+from kernel.cli.command import main
 
 raise SystemExit(main())

@@ -12,7 +12,7 @@ bash "$ROOT/scripts/install_freecad.sh"
 cd "$ROOT"
 status=0
 .venv/bin/python -m pytest -q "$@" || status=$?
-.venv-cadquery/bin/python -m pytest -q -m cadquery tests/test_interop.py || status=$?
+.venv-cadquery/bin/python -m pytest -q -m cadquery tests/brep/test_interop.py || status=$?
 mkdir -p test-output
 if ! timeout 1200 freecadcmd freecad_tests/run_app_tests.py > test-output/freecad_app_tests.log 2>&1; then
     status=1

@@ -49,7 +49,7 @@ part = "both"; // [both, A, B]
 // render time of part A (about 20 s at 96) for 0.1 %.
 $fn = 96; // facets per full circle
 
-// Two lengths closer than this are equal (TOLERANCES.distance in kernel/tolerances.py)
+// Two lengths closer than this are equal (TOLERANCES.distance in kernel/core/tolerances.py)
 tolerance_distance = 1e-6; // mm
 
 // ---- validation of the direct parameters (BallSocket.__post_init__) ----
@@ -109,7 +109,7 @@ _check_angles =
             "theta_1 - theta_0 must be < ", 2 * (widest_captive_half_angle - pin_rim_angle), " deg")))
     true;
 
-// ---- validation helpers (kernel/parameters.py) ----
+// ---- validation helpers (kernel/core/parameters.py) ----
 function rule(name, value, text) = str(name, " = ", value, ": ", text);
 function check_number(name, value) =
     assert(is_num(value), rule(name, value, "must be a number"))

@@ -16,8 +16,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from kernel.clearance import minimum_distance
-from kernel.export import write_bodies
+from kernel.print_in_place.clearance import minimum_distance
+from kernel.brep.export import write_bodies
 from kernel.joints import Hinge
 
 RADII = (3.0, 5.0, 8.0)

@@ -149,7 +149,7 @@ pocket_spans = [for (i = [0 : knuckle_count - 2])
 // within r + c, so the result is the same solid without coplanar faces.
 eps = min(0.01, clearance / 4);
 
-// ---- validation helpers (kernel/parameters.py) ----
+// ---- validation helpers (kernel/core/parameters.py) ----
 function rule(name, value, text) = str(name, " = ", value, ": ", text);
 function check_number(name, value) =
     assert(is_num(value), rule(name, value, "must be a number"))

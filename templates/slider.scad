@@ -92,7 +92,7 @@ _check_travel =
             str("must be within [c, L - 2d - L_s - c] = [", clearance, ", ", travel_room - clearance, "] mm")))
     true;
 
-// ---- validation helpers (kernel/parameters.py) ----
+// ---- validation helpers (kernel/core/parameters.py) ----
 function rule(name, value, text) = str(name, " = ", value, ": ", text);
 function check_number(name, value) =
     assert(is_num(value), rule(name, value, "must be a number"))

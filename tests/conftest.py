@@ -25,7 +25,7 @@ settings.load_profile("fabkernel")
 
 @pytest.fixture(scope="session", autouse=True)
 def tetrahedra_cache(tmp_path_factory):
-    """A folder of cached fTetWild results for this session (``kernel.tet_cache``), also for the
+    """A folder of cached fTetWild results for this session (``kernel.mesh.tet_cache``), also for the
     command lines the tests run: the user's cache stays untouched and every session starts cold."""
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("FABKERNEL_CACHE_DIR", str(tmp_path_factory.mktemp("tetrahedra_cache")))
@@ -107,3 +107,19 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
     if count:
         tests = "test" if count == 1 else "tests"
         terminalreporter.write_line(f"{count} {tests} skipped: CC-BY meshes not shipped (../shared/meshes absent)")
+
+
+@pytest.fixture(scope="session")
+def shared_mesh():
+    """:func:`shared_mesh_path` as a fixture: ``shared_mesh("spot", "spot_low.obj")`` is the mesh's path,
+    or the calling test skips (a CC-BY mesh without ../shared/meshes)."""
+    return shared_mesh_path
+
+
+@pytest.fixture(scope="session")
+def box_cast():
+    """``box_cast(size, divisions, centre)``: a box of size (3,) mm cut into divisions (3,) cubes of
+    six tetrahedra each, as a :class:`kernel.casting.deformation.deform.TetrahedralCast` (``tests/tet_grids.py``)."""
+    from tet_grids import box_cast as build
+
+    return build

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernel.deform import TetrahedralCast
-from kernel.tet_mesh import boundary_of
+from kernel.casting.deformation.deform import TetrahedralCast
+from kernel.mesh.tetrahedra import boundary_of
 
 # Six tetrahedra per cube around its main diagonal 0-7 (Kuhn subdivision): the
 # cubes' faces match across the grid, and every tetrahedron is positive.

@@ -6,9 +6,9 @@ it installed may lack some. The workbench still loads: each command belongs to
 a capability whose packages are checked, without importing them, when the
 command is registered and run; a command whose packages are missing says which
 and how to install them (:func:`missing_message`) instead of failing.
-App side, free of the kernel's geometry: ``kernel.optional`` names the extras,
+App side, free of the kernel's geometry: ``kernel.core.optional`` names the extras,
 and the workbench's ``package.xml`` (kept equal to ``pyproject.toml`` by
-``tests/test_packaging.py``) gives each package's version bounds, which an
+``tests/cli/test_packaging.py``) gives each package's version bounds, which an
 installed package must meet too (FreeCAD 1.1's Addon Manager pins build123d 0.11.1).
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from kernel.optional import EXTRAS
+from kernel.core.optional import EXTRAS
 
 PACKAGE_XML = Path(__file__).resolve().parent.parent / "package.xml"
 """The workbench's own package metadata, which ships with it in every install."""
@@ -52,7 +52,7 @@ class Capability:
 MESH_MODULES = ("numpy", "scipy", "trimesh", "numba")
 """What the castability analysis needs: all on the Addon Manager's allow-list."""
 MOLD_MODULES = (*MESH_MODULES, "manifold3d", "build123d")
-"""Molds are meshes, but kernel.booleans (imported by kernel.manifold_mesh) imports build123d."""
+"""Molds are meshes, but kernel.brep.booleans (imported by kernel.mesh.manifold) imports build123d."""
 CAPABILITIES = {
     "joints": Capability("print-in-place joints", ("build123d",)),
     "analysis": Capability("the castability analysis", MESH_MODULES),

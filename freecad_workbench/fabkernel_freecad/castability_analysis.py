@@ -1,9 +1,9 @@
 """Castability of a mesh or solid for a two-piece mold, as FeaturePython objects.
 
 App side only (never imports FreeCADGui). Implements the state and energy of
-seed ``000_4a6205648933b786`` §3-4 through :mod:`kernel.castability`, the
+seed ``000_4a6205648933b786`` §3-4 through :mod:`kernel.casting.analysis.castability`, the
 optimal directions (§5.1) and the optimal plane (§6.3) through
-:mod:`kernel.castability_search`.
+:mod:`kernel.casting.analysis.search`.
 
 ``FabCastabilityAnalysis`` (a ``Part::FeaturePython``) links a ``Source``
 (a ``Mesh::Feature`` or any object with a Part shape) and holds a state's
@@ -11,7 +11,7 @@ inputs: the cut plane ``PlaneNormal . x = PlaneOffset`` (mm), the removal
 directions ``Direction1`` (side ``n . x >= o``) and ``Direction2`` (the
 other side) and the tolerance tau of N.d >= tau. ``execute()`` triangulates
 the source, checks that it is a closed, outward-oriented surface
-(:func:`kernel.mesh_io.check_mesh`), evaluates the state and fills the
+(:func:`kernel.mesh.io.check_mesh`), evaluates the state and fills the
 read-only "Result" group: the energy E of (2) (mm^2, zero exactly when the
 state is castable), the violating share of the area, the violating faces and
 one class per triangle (:data:`REMOVABLE_1`, :data:`REMOVABLE_2`,
@@ -20,7 +20,7 @@ square face of the plane and the two directions as arrows.
 
 ``FabCastabilityColours`` (a ``Mesh::FeaturePython``) is the analysed
 triangle mesh with one colour per triangle (``FaceColors``, the colours of
-:mod:`kernel.cast_analysis`), recomputed after its analysis; FreeCAD's mesh
+:mod:`kernel.casting.analysis.report`), recomputed after its analysis; FreeCAD's mesh
 view provider draws it per face when its ``Coloring`` is on.
 
 If the kernel raises, ``execute()`` reports the message and raises, so
@@ -37,14 +37,14 @@ import Mesh
 import numpy as np
 import Part
 
-from kernel.castability import CastState, castability_energy, face_geometry, face_sides, violating_area, violating_faces
-from kernel.castability_search import SearchResult, optimal_directions, optimal_plane
-from kernel.mesh_io import check_mesh, merged
-from kernel.tolerances import TOLERANCES
+from kernel.casting.analysis.castability import CastState, castability_energy, face_geometry, face_sides, violating_area, violating_faces
+from kernel.casting.analysis.search import SearchResult, optimal_directions, optimal_plane
+from kernel.mesh.io import check_mesh, merged
+from kernel.core.tolerances import TOLERANCES
 
 from fabkernel_freecad.stateless import StatelessProxy
+from kernel.core.progress import Progress
 
-Progress = Callable[[int, int, str], None]
 
 INPUT_GROUP = "Castability"
 RESULT_GROUP = "Result"
@@ -164,7 +164,7 @@ def checked_triangles(source) -> tuple[np.ndarray, np.ndarray]:
     SourceError
         As :func:`source_triangles`, or the mesh is not closed, not manifold,
         inconsistently oriented, has degenerate faces or points inward; the
-        message names each defect (:meth:`kernel.mesh_io.MeshCheck.problems`).
+        message names each defect (:meth:`kernel.mesh.io.MeshCheck.problems`).
     """
     vertices, faces = source_triangles(source)
     problems = check_mesh(vertices, faces).problems()
@@ -228,10 +228,10 @@ def face_classes(state: CastState, geometry=None) -> np.ndarray:
 
 
 def class_colours() -> dict[int, tuple[float, float, float]]:
-    """Colour (r, g, b in 0..1) of each face class: those of :mod:`kernel.cast_analysis`."""
-    # Imported here, not at the top: kernel.cast_analysis loads the renderer and the
+    """Colour (r, g, b in 0..1) of each face class: those of :mod:`kernel.casting.analysis.report`."""
+    # Imported here, not at the top: kernel.casting.analysis.report loads the renderer and the
     # compiled visibility test (about 2 s), which opening a document need not wait for.
-    from kernel.cast_analysis import SIDE_COLOURS, VIOLATION_COLOUR
+    from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR
 
     return {
         REMOVABLE_1: SIDE_COLOURS[1],
@@ -242,7 +242,7 @@ def class_colours() -> dict[int, tuple[float, float, float]]:
 
 
 def face_colours(classes) -> list[tuple[float, float, float]]:
-    """One colour per face class (as :func:`kernel.cast_analysis.removability_colours`)."""
+    """One colour per face class (as :func:`kernel.casting.analysis.report.removability_colours`)."""
     colours = class_colours()
     return [colours[int(value)] for value in classes]
 

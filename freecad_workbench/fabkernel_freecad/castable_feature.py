@@ -3,8 +3,8 @@
 App side only (never imports FreeCADGui). Implements seed
 ``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1 (volumetric elastoplastic
 ARAP with injected rotations, pins to the cut plane, importance weights and
-the tau post-processing) through :mod:`kernel.castable_job` and
-:mod:`kernel.deform`, on the optimal cut plane of §6.3 or a given one, and
+the tau post-processing) through :mod:`kernel.casting.deformation.job` and
+:mod:`kernel.casting.deformation.deform`, on the optimal cut plane of §6.3 or a given one, and
 the §7.1 limitations (linked parts refused, the others reported).
 
 :func:`castable_mesh` computes (no document change): it triangulates the
@@ -17,12 +17,12 @@ points, :func:`interior_pin` for the ray-midpoint rule of §6.1,
 (:func:`marked_triangles` turns picked solid faces, mesh facets or points
 picked on a mesh into triangle indices). ``stop`` ends the elastoplastic
 loop between runs; the post-processing still runs. Until
-:func:`kernel.castable_job.deform_to_castable` takes ``stop``, the job is
+:func:`kernel.casting.deformation.job.deform_to_castable` takes ``stop``, the job is
 run from the kernel's own pieces in that function's order (:func:`_run_job`).
 
 :func:`add_castable_object` adds a castable result to a document: a
 ``Mesh::Feature`` labelled ``"<source> castable"`` carrying the kernel's
-JSON report (:meth:`kernel.castable_job.CastableJob.report`, with the
+JSON report (:meth:`kernel.casting.deformation.job.CastableJob.report`, with the
 source, the triangle counts and whether the loop was stopped) in the
 read-only string property ``CastableReport`` and its key figures as typed
 read-only properties (group "Castable report"). It refuses a result that is
@@ -43,15 +43,15 @@ import FreeCAD
 import Mesh
 import numpy as np
 
-from kernel.castable_limits import linked_parts
-from kernel.deform import DeformSettings, ImpossibleCastError
-from kernel.manifold_mesh import to_manifold
-from kernel.pin_suggestions import ray_midpoint, suggested_pins
+from kernel.casting.deformation.limits import linked_parts
+from kernel.casting.deformation.deform import DeformSettings, ImpossibleCastError
+from kernel.mesh.manifold import to_manifold
+from kernel.casting.deformation.pins import ray_midpoint, suggested_pins
 
 from fabkernel_freecad.castability_analysis import TESSELLATION_DEFLECTION, checked_triangles, is_mesh_object
 from fabkernel_freecad.mold_box_feature import _array, _vector, add_read_only_properties, can_make_mold
+from kernel.core.progress import Progress, stage
 
-Progress = Callable[[int, int, str], None]
 Stop = Callable[[], bool]
 
 REPORT_GROUP = "Castable report"
@@ -66,7 +66,7 @@ the budget) and the post-processing with the measurements."""
 ENERGY_PREFIX = "E = "
 """Progress messages of the elastoplastic loop start with this, then the castability energy (mm^2)."""
 DEFAULT_SUGGESTIONS = 5
-"""Suggested pins asked for by default (:func:`kernel.pin_suggestions.suggested_pins`)."""
+"""Suggested pins asked for by default (:func:`kernel.casting.deformation.pins.suggested_pins`)."""
 RAY_START_FACTOR = 1e-3
 """The ray of an interior pin starts this many bounding-box diagonals before the picked
 surface point (on the eye's side, so outside the solid) and reaches 3 diagonals."""
@@ -90,14 +90,14 @@ class CastableResult:
     Attributes
     ----------
     source_label : str
-    job : kernel.castable_job.CastableJob
+    job : kernel.casting.deformation.job.CastableJob
         ``job.deformation.state`` is the deformed surface with its plane,
         directions and the post-processing tolerance.
     stopped : bool
         ``stop`` ended the elastoplastic loop before it finished or stalled.
     report : dict
         JSON-ready: ``source``, ``vertices``, ``faces`` (the source's triangles),
-        ``stopped`` and :meth:`kernel.castable_job.CastableJob.report`.
+        ``stopped`` and :meth:`kernel.casting.deformation.job.CastableJob.report`.
     """
 
     source_label: str
@@ -139,16 +139,6 @@ def can_make_castable(obj) -> bool:
     """True for a mesh or solid to deform: what the two-piece mold accepts (not a mold half)."""
     return can_make_mold(obj)
 
-
-def _stage(progress: Progress | None, start: float, end: float) -> Progress:
-    """A kernel progress callback mapped onto [start, end] of :data:`PROGRESS_TOTAL`, messages unchanged."""
-
-    def report(done: int, total: int, message: str) -> None:
-        if progress is not None:
-            share = done / total if total else 1.0
-            progress(int(round(PROGRESS_TOTAL * (start + (end - start) * min(max(share, 0.0), 1.0)))), PROGRESS_TOTAL, message)
-
-    return report
 
 
 def _points(points, name: str) -> np.ndarray:
@@ -199,21 +189,21 @@ class _JobProgress:
         if plane_given:
             shares["loop"] += shares.pop("search")
             shares["search"] = 0.0
-        self.before_loop = _stage(progress, 0.0, shares["search"])
+        self.before_loop = stage(progress, 0.0, shares["search"], PROGRESS_TOTAL)
         loop_start = shares["search"] + shares["tetrahedra"]
-        self.loop = _stage(progress, loop_start, loop_start + shares["loop"])
-        self.after_loop = _stage(progress, loop_start + shares["loop"], 1.0)
+        self.loop = stage(progress, loop_start, loop_start + shares["loop"], PROGRESS_TOTAL)
+        self.after_loop = stage(progress, loop_start + shares["loop"], 1.0, PROGRESS_TOTAL)
 
     def __call__(self, done: int, total: int, message: str) -> None:
         (self.loop if message.startswith(ENERGY_PREFIX) else self.before_loop)(done, total, message)
 
 
 def _run_job(vertices, faces, plane, pins, marks, settings, progress: _JobProgress, stop: Stop):
-    """:func:`kernel.castable_job.deform_to_castable` with ``stop`` passed to the loop;
-    returns a :class:`kernel.castable_job.CastableJob`."""
+    """:func:`kernel.casting.deformation.job.deform_to_castable` with ``stop`` passed to the loop;
+    returns a :class:`kernel.casting.deformation.job.CastableJob`."""
     # Imported here: the job's measures load numba, the mesher and the renderer,
     # which starting the workbench need not wait for.
-    from kernel.castable_job import deform_to_castable
+    from kernel.casting.deformation.job import deform_to_castable
 
     return deform_to_castable(vertices, faces, plane, pins if len(pins) else None, marks, settings, progress, stop=stop)
 
@@ -243,7 +233,7 @@ def castable_mesh(
     face_marks : (m,) int, optional
         Importance marks per source triangle, in :func:`checked_triangles` order
         (§6.2: each mark doubles the weight of its tetrahedra once).
-    settings : kernel.deform.DeformSettings, optional
+    settings : kernel.casting.deformation.deform.DeformSettings, optional
     progress : callable, optional
         ``progress(done, total, message)`` with total :data:`PROGRESS_TOTAL`; during
         the elastoplastic loop the message is :data:`ENERGY_PREFIX` and the
@@ -266,7 +256,7 @@ def castable_mesh(
     plane_values = _array(plane, "plane", 4)
     pin_points = _points(pins, "pins")
     settings = settings or DeformSettings()
-    _stage(progress, 0.0, 0.0)(0, 1, "triangulating the source")
+    stage(progress, 0.0, 0.0, PROGRESS_TOTAL)(0, 1, "triangulating the source")
     vertices, faces = checked_triangles(source)
     marks = _marks(face_marks, len(faces), label)
     _refuse_linked(label, vertices, faces)
@@ -291,7 +281,7 @@ def castable_mesh(
         "stopped": bool(stopped),
         **job.report(),
     }
-    _stage(progress, 1.0, 1.0)(1, 1, "done")
+    stage(progress, 1.0, 1.0, PROGRESS_TOTAL)(1, 1, "done")
     return CastableResult(label, job, bool(stopped), report)
 
 
@@ -302,7 +292,7 @@ def source_arrays(source) -> tuple[np.ndarray, np.ndarray]:
 
 def suggested_pin_points(source, count: int = DEFAULT_SUGGESTIONS) -> np.ndarray:
     """Up to ``count`` interior points (k, 3) mm to pin: the centres of the largest
-    inscribed balls, largest first (:func:`kernel.pin_suggestions.suggested_pins`)."""
+    inscribed balls, largest first (:func:`kernel.casting.deformation.pins.suggested_pins`)."""
     if not isinstance(count, int) or count < 1:
         raise ValueError(f"count = {count!r}: must be a whole number >= 1")
     vertices, faces = checked_triangles(source)
@@ -351,7 +341,7 @@ def _triangle_keys(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def triangles_near(vertices: np.ndarray, faces: np.ndarray, points, reach: float = 0.0) -> np.ndarray:
     """Indices (k,) int64 of the triangles within ``reach`` (mm) of any of ``points`` (p, 3) mm;
     with ``reach`` 0, the one nearest each point (the triangle a pick on the surface hit)."""
-    from kernel.shape_distance import point_triangle_distance
+    from kernel.mesh.distance import point_triangle_distance
 
     points = _points(points, "picked points")
     if not len(points):

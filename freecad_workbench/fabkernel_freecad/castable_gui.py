@@ -6,7 +6,7 @@ selected, the command opens a task panel with
 
 - the cut plane: the optimal plane search (default) or a given plane
   ``n.x = o`` with its optimal directions;
-- the settings of :class:`kernel.deform.DeformSettings` a designer tunes: the
+- the settings of :class:`kernel.casting.deformation.deform.DeformSettings` a designer tunes: the
   budget of runs, the rotation smoothing (gamma and passes) and the tolerance
   tau of the post-processing;
 - the pins (§6.1), each a point held on the plane: "Add picked point" takes
@@ -47,8 +47,8 @@ import FreeCADGui
 import numpy as np
 from PySide import QtCore, QtGui
 
-from kernel.booleans import GeometryError
-from kernel.deform import DeformSettings
+from kernel.core.errors import GeometryError
+from kernel.casting.deformation.deform import DeformSettings
 
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_gui import TOLERANCE_RANGE

@@ -91,6 +91,6 @@ def check_kernel() -> None:
     only the commands that need it.
     """
     try:
-        import kernel.optional  # noqa: F401
+        import kernel.core.optional  # noqa: F401
     except ImportError as err:
         raise ImportError(f"fabkernel: the kernel is not importable in FreeCAD ({err}); {INSTALL_HINT}") from err

@@ -2,7 +2,7 @@
 
 ``FabJoinedPart`` holds links to a joint feature, the user's part it joins and
 the other part, and the side ("A" or "B"). Its ``execute()`` asks the kernel
-(:func:`kernel.joint_attach.joined_part`) to fuse that joint half into the
+(:func:`kernel.print_in_place.attach.joined_part`) to fuse that joint half into the
 part and carve the part clear of the other half by the clearance c (thesis
 §2.7, static carve). Editing the joint or a part recomputes the joined parts.
 """
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import FreeCAD
 
-from kernel.joint_attach import SIDES, joined_part
-from kernel.joint_placement import place_joint
+from kernel.print_in_place.attach import SIDES, joined_part
+from kernel.print_in_place.placement import place_joint
 
 from fabkernel_freecad.joint_features import kernel_joint, make_joint
 from fabkernel_freecad.stateless import StatelessProxy

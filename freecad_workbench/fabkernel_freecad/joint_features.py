@@ -4,7 +4,7 @@ App side only (never imports FreeCADGui). Each feature's properties are the
 kernel joint's parameters (``App::PropertyLength`` for lengths,
 ``App::PropertyAngle`` for angles, so units and expressions work); the
 derived values of the thesis tables appear read-only in the "Derived" group.
-``execute()`` builds the joint with :mod:`kernel.joints` and sets ``Shape``
+``execute()`` builds the joint with :mod:`kernel.print_in_place.joint_solids` and sets ``Shape``
 to the compound of body A and body B; ``Placement`` positions the joint.
 
 If the kernel rejects a value, ``execute()`` reports the kernel's message and
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import build123d as bd
 import FreeCAD
 
-from kernel.joints import BallSocket, Hinge, JointResult, Slider
-from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH
+from kernel.print_in_place.joint_solids import BallSocket, Hinge, JointResult, Slider
+from kernel.core.parameters import UNIT_ANGLE, UNIT_LENGTH
 
 from fabkernel_freecad import preferences
 from fabkernel_freecad.stateless import StatelessProxy

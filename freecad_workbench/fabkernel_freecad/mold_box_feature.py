@@ -2,10 +2,10 @@
 
 App side only (never imports FreeCADGui). Implements the mold boxes of seed
 ``000_4a6205648933b786`` §7 (a block minus the cast, cut at the plane, with
-spouts, vents, wedge slits and keys) through :mod:`kernel.mold_box`, on the
+spouts, vents, wedge slits and keys) through :mod:`kernel.casting.mold.box`, on the
 optimal plane of §6.3 or a given one with its optimal directions of §5.1
-(:func:`kernel.castability_search.best_state`), and proves that it opens by
-translation (:mod:`kernel.demolding`) before anything is added.
+(:func:`kernel.casting.analysis.search.best_state`), and proves that it opens by
+translation (:mod:`kernel.casting.mold.demolding`) before anything is added.
 
 :func:`two_piece_mold` computes (no document change): it triangulates the
 source with the castability analysis's helpers
@@ -18,7 +18,7 @@ is not castable, and any mold whose proof is not clear.
 halves in the assembled pose (the source's coordinates), labelled
 ``"<source> mold half 1"`` and ``"... 2"``, in an ``App::DocumentObjectGroup``
 ``"<source> mold"``. Each half carries the kernel's JSON report
-(:func:`kernel.mold_output.mold_report`) in the read-only string property
+(:func:`kernel.casting.mold.output.mold_report`) in the read-only string property
 ``MoldReport`` and its key figures as typed read-only properties (group
 "Mold report"). The halves are final meshes, not parametric features: to
 change the mold, make a new one.
@@ -37,18 +37,18 @@ import FreeCAD
 import Mesh
 import numpy as np
 
-from kernel.booleans import GeometryError
-from kernel.castability import face_geometry, violating_faces
-from kernel.castability_search import SearchResult, best_state
-from kernel.demolding import RemovalProof, mold_demolding
-from kernel.manifold_mesh import to_arrays
-from kernel.mold_box import Mold, MoldBox, NotCastableError, build_mold
-from kernel.mold_output import mold_report
-from kernel.tolerances import TOLERANCES
+from kernel.core.errors import GeometryError
+from kernel.casting.analysis.castability import face_geometry, violating_faces
+from kernel.casting.analysis.search import SearchResult, best_state
+from kernel.casting.mold.demolding import RemovalProof, mold_demolding
+from kernel.mesh.manifold import to_arrays
+from kernel.casting.mold.box import Mold, MoldBox, NotCastableError, build_mold
+from kernel.casting.mold.output import mold_report
+from kernel.core.tolerances import TOLERANCES
 
 from fabkernel_freecad.castability_analysis import READ_ONLY, can_analyse, checked_triangles, rounded_if_no_worse
+from kernel.core.progress import Progress, stage
 
-Progress = Callable[[int, int, str], None]
 
 REPORT_GROUP = "Mold report"
 GROUP_NAME = "TwoPieceMold"
@@ -67,7 +67,7 @@ block's thickness across the plane."""
 class MoldNotCastableError(NotCastableError):
     """The source can't be cast in a two-piece mold with the plane: nothing is built.
 
-    Attributes as :class:`kernel.mold_box.NotCastableError` (``energy`` in mm^2,
+    Attributes as :class:`kernel.casting.mold.box.NotCastableError` (``energy`` in mm^2,
     ``violating_area_fraction`` in 0..1), and ``faces``, the violating triangles.
     """
 
@@ -116,16 +116,6 @@ def can_make_mold(obj) -> bool:
     return can_analyse(obj) and not is_mold_half(obj)
 
 
-def _stage(progress: Progress | None, start: float, end: float) -> Progress:
-    """A kernel progress callback mapped onto [start, end] of :data:`PROGRESS_TOTAL`."""
-
-    def report(done: int, total: int, message: str) -> None:
-        if progress is not None:
-            share = done / total if total else 1.0
-            progress(int(round(PROGRESS_TOTAL * (start + (end - start) * min(max(share, 0.0), 1.0)))), PROGRESS_TOTAL, message)
-
-    return report
-
 
 @dataclass(frozen=True)
 class MoldResult:
@@ -138,12 +128,12 @@ class MoldResult:
         The kernel's search (plane and removal directions); the mold is built
         for its state rounded by :func:`~fabkernel_freecad.castability_analysis.rounded_if_no_worse`
         (``mold.state``, shrinkage-scaled).
-    mold : kernel.mold_box.Mold
+    mold : kernel.casting.mold.box.Mold
     traces : dict of str to RemovalProof
-        :func:`kernel.demolding.mold_demolding` (continuous); every one clear.
+        :func:`kernel.casting.mold.demolding.mold_demolding` (continuous); every one clear.
     report : dict
         JSON-ready: ``source``, ``vertices``, ``faces`` (the triangles cast) and
-        :func:`kernel.mold_output.mold_report`.
+        :func:`kernel.casting.mold.output.mold_report`.
     """
 
     source_label: str
@@ -198,14 +188,14 @@ def two_piece_mold(
     ----------
     source : Mesh::Feature or an object with a Part shape
         A closed, outward-oriented surface (mm); its placement is applied.
-    box : kernel.mold_box.MoldBox, optional
+    box : kernel.casting.mold.box.MoldBox, optional
         The mold's parameters; default ``MoldBox()``.
     plane : (4,) float, optional
         Cut plane ``(nx, ny, nz, offset)``, ``n.x = offset`` (mm), with its optimal
         directions; default: the globally optimal plane (seconds).
     up : (3,) float or FreeCAD.Vector, optional
         Pour direction (projected on the plane); default the kernel's
-        (:func:`kernel.parting_line.default_up`).
+        (:func:`kernel.casting.mold.frame.default_up`).
     spout_at : (3,) float or FreeCAD.Vector, optional
         Point (mm) near which the spout leaves the parting line; default its highest point.
     progress : callable, optional
@@ -235,18 +225,18 @@ def two_piece_mold(
         shares["search"] = 0.0
     search_end = shares["search"]
     build_end = search_end + shares["build"]
-    _stage(progress, 0.0, 0.0)(0, 1, "triangulating the source")
+    stage(progress, 0.0, 0.0, PROGRESS_TOTAL)(0, 1, "triangulating the source")
     vertices, faces = checked_triangles(source)
     plane_tuple = None if plane_values is None else tuple(plane_values)
-    search = best_state(vertices, faces, plane_tuple, progress=_stage(progress, 0.0, search_end))
+    search = best_state(vertices, faces, plane_tuple, progress=stage(progress, 0.0, search_end, PROGRESS_TOTAL))
     state = rounded_if_no_worse(search.state, with_plane=plane_values is None)
     try:
-        mold = build_mold(state, box, up=up_values, spout_at=spout_values, progress=_stage(progress, search_end, build_end))
+        mold = build_mold(state, box, up=up_values, spout_at=spout_values, progress=stage(progress, search_end, build_end, PROGRESS_TOTAL))
     except NotCastableError as err:
         checked = state.with_(tolerance=0.0)
         count = int(np.count_nonzero(violating_faces(checked, face_geometry(checked), TOLERANCES.removability)))
         raise MoldNotCastableError(label, err.energy, err.violating_area_fraction, count, plane_values is None) from err
-    _stage(progress, build_end, 1.0)(0, 1, "demolding proof")
+    stage(progress, build_end, 1.0, PROGRESS_TOTAL)(0, 1, "demolding proof")
     traces = mold_demolding(mold)
     locked = [name for name, trace in traces.items() if not trace.clear]
     if locked:
@@ -256,7 +246,7 @@ def two_piece_mold(
             "nothing created. Try fewer keys, a larger key_taper or another pour direction"
         )
     report = {"source": label, "vertices": int(len(vertices)), "faces": int(len(faces)), **mold_report(mold, traces)}
-    _stage(progress, 1.0, 1.0)(1, 1, "done")
+    stage(progress, 1.0, 1.0, PROGRESS_TOTAL)(1, 1, "done")
     return MoldResult(label, search, mold, traces, report)
 
 

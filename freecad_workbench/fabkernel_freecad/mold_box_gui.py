@@ -3,7 +3,7 @@
 Gui side of :mod:`fabkernel_freecad.mold_box_feature` (seed
 000_4a6205648933b786 §7, on the plane of §6.3 or a given one). With one mesh
 or solid selected, the command opens a task panel with the parameters of
-:class:`kernel.mold_box.MoldBox` (one field per parameter, read from its
+:class:`kernel.casting.mold.box.MoldBox` (one field per parameter, read from its
 field declarations, grouped: block and cavities, spout and vents, wedge
 slits, registration keys), the cut plane (default: the optimal plane search)
 and the pour direction (default: the kernel's).
@@ -26,9 +26,9 @@ import FreeCAD
 import FreeCADGui
 from PySide import QtGui
 
-from kernel.booleans import GeometryError
-from kernel.mold_box import MoldBox
-from kernel.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
+from kernel.core.errors import GeometryError
+from kernel.casting.mold.box import MoldBox
+from kernel.core.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
 
 from fabkernel_freecad import castability_analysis, mold_box_feature
 from fabkernel_freecad.castability_gui import ProgressBar

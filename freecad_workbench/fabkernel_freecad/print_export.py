@@ -1,7 +1,7 @@
 """Export for print: one STL holding both bodies of every selected joint (App side).
 
 Also registered with FreeCAD's File > Export ("fabkernel joints, print in
-place"). The mesh comes from the kernel (:func:`kernel.export.write_stl`):
+place"). The mesh comes from the kernel (:func:`kernel.brep.export.write_stl`):
 watertight, written to a temporary file and renamed.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from kernel.export import write_stl
+from kernel.brep.export import write_stl
 
 from fabkernel_freecad.shape_bridge import from_part_shape
 

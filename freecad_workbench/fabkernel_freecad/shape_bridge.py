@@ -1,6 +1,6 @@
 """Kernel shapes <-> FreeCAD ``Part.Shape``, placements <-> locations.
 
-Shapes cross as in-memory BREP text (:mod:`kernel.brep_text`): FreeCAD's OCCT
+Shapes cross as in-memory BREP text (:mod:`kernel.brep.occt_text`): FreeCAD's OCCT
 and OCP's OCCT are separate libraries in one process.
 """
 
@@ -12,7 +12,7 @@ import build123d as bd
 import FreeCAD
 import Part
 
-from kernel.brep_text import from_brep_text, to_brep_text
+from kernel.brep.occt_text import from_brep_text, to_brep_text
 
 
 def to_part_shape(shape: bd.Shape) -> Part.Shape:

@@ -2,9 +2,9 @@
 
 App side only (never imports FreeCADGui). Implements thesis
 ``003_f7a2dd4ed5d9d5f1`` ch. 3 through the kernel: the problem of §3.4.1
-(:class:`kernel.shell_problem.ShellProblem`), the field, the cell network and
-the cell optimization of §3.5-3.7 (:func:`kernel.shell_reinforce.reinforce`)
-and the solid of §3.7 "Inflation" (:func:`kernel.rib_brep.rib_solid_brep`).
+(:class:`kernel.reinforcement.problem.ShellProblem`), the field, the cell network and
+the cell optimization of §3.5-3.7 (:func:`kernel.reinforcement.pipeline.reinforce`)
+and the solid of §3.7 "Inflation" (:func:`kernel.reinforcement.brep.rib_solid_brep`).
 
 The shell is a ``Mesh::Feature`` (its facets, placement applied) or faces of
 a Part shape (the listed faces, or all of them), meshed by FreeCAD's
@@ -18,10 +18,10 @@ Supports are vertex sets of that mesh, the union of
   (``SupportElements``: within :data:`SELECTION_TOLERANCE`, by FreeCAD's
   ``distToShape``), e.g. the short edges of a shelf;
 - the boundary (``SupportBoundary``), or the boundary loop nearest to each of
-  ``SupportLoopPoints`` (:func:`kernel.shell_problem.boundary_loop_vertices`);
+  ``SupportLoopPoints`` (:func:`kernel.reinforcement.problem.boundary_loop_vertices`);
 - the vertices within ``SupportPlaneTolerance`` of planes through
   ``SupportPlanePoints`` with ``SupportPlaneNormals``
-  (:func:`kernel.shell_problem.vertices_near_plane`).
+  (:func:`kernel.reinforcement.problem.vertices_near_plane`).
 
 The loops and planes are the selectors of a mesh source: FreeCAD 0.20
 reports a click on a mesh as the whole object with the point, not a facet.
@@ -30,10 +30,10 @@ The load (``LoadKind``) acts on the faces of the source listed in
 ``LoadElements`` (a Part source; none listed, or a mesh: the whole shell):
 a total force ``TotalForce`` (N) or a load per area ``ForcePerArea`` (N/mm^2)
 spread uniformly along ``LoadDirection``, or a pressure ``ForcePerArea``
-along the vertex normals (:func:`kernel.shell_problem.area_load`); a
+along the vertex normals (:func:`kernel.reinforcement.problem.area_load`); a
 ``GravityDensity`` (kg/m^3) above 0 adds the weight of a layer of
 ``GravityThickness`` (the shell thickness by default) over the whole shell
-(:func:`kernel.shell_problem.gravity_load`).
+(:func:`kernel.reinforcement.problem.gravity_load`).
 
 ``FabShellRibs`` (a ``Part::FeaturePython``) holds all of this as typed
 properties; ``execute()`` meshes the source, builds the problem, runs the
@@ -43,15 +43,15 @@ group, and the cell network drawn as block strips coloured by thickness to
 the hidden ``NetworkMesh`` / ``NetworkColours``. If the kernel raises, the
 message goes to the report view and the feature keeps its last good shape.
 ``RibPlacement`` stands the ribs on the shell, centres them across it, or
-picks by the design (:mod:`kernel.rib_placement`); a document saved before a
+picks by the design (:mod:`kernel.reinforcement.placement`); a document saved before a
 property existed gets it, at its default, when it is opened.
 
 ``FabShellRibsNetwork`` (a ``Mesh::FeaturePython``) shows that network: every
 block of the design wider than the minimum width as its strip of its cell
-triangle (the trapezoid of §3.4.1, :func:`kernel.shell_plots.block_strips`),
+triangle (the trapezoid of §3.4.1, :func:`kernel.reinforcement.pictures.block_strips`),
 a cap just above the top of its rib, coloured by its thickness on a log scale
 up to ``h_max`` along the design picture's ramp
-(:func:`kernel.shell_plots.colour_ramp`, Fig. 3.28; red: at ``h_max``). The
+(:func:`kernel.reinforcement.pictures.colour_ramp`, Fig. 3.28; red: at ``h_max``). The
 colours are one per facet in its ``FaceColors``, which FreeCAD 0.20's own
 mesh view draws per face when its ``Coloring`` is on (the castability colours
 do the same). It copies its linked ``Ribs`` feature's network on recompute.
@@ -81,10 +81,10 @@ import Mesh
 import numpy as np
 import Part
 
-from kernel.rib_placement import PLACEMENTS
-from kernel.rib_streams import PRINTABLE_WALL
-from kernel.shell_cells import CellSettings
-from kernel.shell_problem import (
+from kernel.reinforcement.placement import PLACEMENTS
+from kernel.reinforcement.streams import PRINTABLE_WALL
+from kernel.reinforcement.cells import CellSettings
+from kernel.reinforcement.problem import (
     Material,
     ShellProblem,
     area_load,
@@ -93,13 +93,13 @@ from kernel.shell_problem import (
     vertex_areas,
     vertices_near_plane,
 )
-from kernel.shell_plots import VISIBLE_WIDTH, block_strips, colour_ramp
-from kernel.shell_reinforce import Reinforcement, reinforce
+from kernel.reinforcement.pictures import VISIBLE_WIDTH, block_strips, colour_ramp
+from kernel.reinforcement.pipeline import Reinforcement, reinforce
 
 from fabkernel_freecad.shape_bridge import to_part_shape
 from fabkernel_freecad.stateless import StatelessProxy
+from kernel.core.progress import Progress, stage
 
-Progress = Callable[[int, int, str], None]
 
 OBJECT_NAME = "FabShellRibs"
 NETWORK_SUFFIX = "_network"
@@ -174,7 +174,7 @@ class ShellRibsInputs:
     youngs_modulus, allowed_stress : float, MPa
     shell_thickness, max_thickness, min_thickness, cell_size, min_feature : float, mm
     rib_placement : str
-        One of :data:`kernel.rib_placement.PLACEMENTS`: where the ribs sit across the shell.
+        One of :data:`kernel.reinforcement.placement.PLACEMENTS`: where the ribs sit across the shell.
     iterations : int
         Largest number of local-global iterations of the cell optimization.
     """
@@ -354,7 +354,7 @@ def shell_mesh(source, shell_faces=(), mesh_size: float = 1.0) -> tuple[np.ndarr
     ShellSourceError
         No source, no facets or faces, a listed face that is not one of the shape's.
     """
-    from kernel.mesh_io import merged
+    from kernel.mesh.io import merged
 
     if source is None:
         raise ShellSourceError("no Source: link a mesh, a shell or faces of a Part shape to reinforce")
@@ -473,8 +473,8 @@ def loaded_triangles(inputs: ShellRibsInputs, vertices: np.ndarray, faces: np.nd
 
 
 def shell_loads(inputs: ShellRibsInputs, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """(n, 3) float, N: the forces on the shell's vertices (:func:`kernel.shell_problem.area_load`,
-    :func:`kernel.shell_problem.gravity_load`).
+    """(n, 3) float, N: the forces on the shell's vertices (:func:`kernel.reinforcement.problem.area_load`,
+    :func:`kernel.reinforcement.problem.gravity_load`).
 
     Raises
     ------
@@ -511,7 +511,7 @@ def shell_problem(inputs: ShellRibsInputs) -> ShellProblem:
     ------
     ShellSourceError, ValueError
         As :func:`shell_mesh`, :func:`support_vertices`, :func:`shell_loads`, and the
-        kernel's rules (:class:`kernel.shell_problem.ShellProblem`: no supports, thicknesses, cell size).
+        kernel's rules (:class:`kernel.reinforcement.problem.ShellProblem`: no supports, thicknesses, cell size).
     """
     vertices, faces = shell_mesh(inputs.source, inputs.shell_faces, inputs.meshing_size)
     supports = support_vertices(inputs, vertices, faces)
@@ -524,27 +524,17 @@ def shell_problem(inputs: ShellRibsInputs) -> ShellProblem:
 # --- running the kernel ----------------------------------------------------------------------
 
 
-def _stage(progress: Progress | None, start: float, end: float) -> Progress:
-    """A kernel progress callback mapped onto [start, end] of :data:`PROGRESS_TOTAL`, messages unchanged."""
-
-    def report(done: int, total: int, message: str) -> None:
-        if progress is not None:
-            share = done / total if total else 1.0
-            progress(int(round(PROGRESS_TOTAL * (start + (end - start) * min(max(share, 0.0), 1.0)))), PROGRESS_TOTAL, message)
-
-    return report
-
 
 def network_strips(reinforcement: Reinforcement) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The cell network's blocks as coloured caps on the ribs, for a mesh object (Fig. 3.28).
 
-    Every block wider than :data:`kernel.shell_plots.VISIBLE_WIDTH` times the design's
+    Every block wider than :data:`kernel.reinforcement.pictures.VISIBLE_WIDTH` times the design's
     narrowest (all of positive width when they are equal), as in the design picture, is
-    its strip of its triangle (:func:`kernel.shell_plots.block_strips`, two facets: the
+    its strip of its triangle (:func:`kernel.reinforcement.pictures.block_strips`, two facets: the
     rib's footprint on that side of its stream), moved along the triangle's normal to
     the top of its rib, ``h_s`` plus its thickness, and :data:`NETWORK_GAP_SHARE` of
     ``h_max`` above it. Its colour is its thickness on a log scale from the thinnest
-    shown block to ``h_max`` (:func:`kernel.shell_plots.colour_ramp`): red is a rib at
+    shown block to ``h_max`` (:func:`kernel.reinforcement.pictures.colour_ramp`): red is a rib at
     the largest thickness (all of them when every block is, as on the shelf).
 
     Returns
@@ -595,7 +585,7 @@ class RibSolid:
         The kernel's volume of it.
     shell_volume : float, mm^3
     kernel_solid : object
-        The kernel's result (:class:`kernel.rib_brep.RibBrep`).
+        The kernel's result (:class:`kernel.reinforcement.brep.RibBrep`).
     """
 
     shape: Part.Shape
@@ -606,7 +596,7 @@ class RibSolid:
 
 def rib_solid(problem: ShellProblem, reinforcement: Reinforcement, min_feature: float,
               placement: str = "auto") -> RibSolid:
-    """The B-rep solid of a reinforcement (:func:`kernel.rib_brep.rib_solid_brep`) as a Part shape.
+    """The B-rep solid of a reinforcement (:func:`kernel.reinforcement.brep.rib_solid_brep`) as a Part shape.
 
     Raises
     ------
@@ -615,7 +605,7 @@ def rib_solid(problem: ShellProblem, reinforcement: Reinforcement, min_feature: 
     GeometryError
         A rib or the union is invalid (the kernel's message).
     """
-    from kernel.rib_brep import rib_solid_brep  # here: it loads OCP's booleans, which opening a document need not wait for
+    from kernel.reinforcement.brep import rib_solid_brep  # here: it loads OCP's booleans, which opening a document need not wait for
 
     brep = rib_solid_brep(problem, reinforcement.network, reinforcement.design, min_feature=min_feature,
                           placement=placement)
@@ -629,8 +619,8 @@ class ShellRibsResult:
     Attributes
     ----------
     inputs : ShellRibsInputs
-    problem : kernel.shell_problem.ShellProblem
-    reinforcement : kernel.shell_reinforce.Reinforcement
+    problem : kernel.reinforcement.problem.ShellProblem
+    reinforcement : kernel.reinforcement.pipeline.Reinforcement
     solid : RibSolid
     network : (V, F, colours)
         :func:`network_strips`.
@@ -695,20 +685,20 @@ def reinforce_shell(inputs: ShellRibsInputs, progress: Progress | None = None) -
     start = time.perf_counter()
     shares = PROGRESS_SHARES
     kernel_start, solid_start = shares["mesh"], shares["mesh"] + shares["kernel"]
-    _stage(progress, 0.0, 0.0)(0, 1, "meshing the shell")
+    stage(progress, 0.0, 0.0, PROGRESS_TOTAL)(0, 1, "meshing the shell")
     problem = shell_problem(inputs)
-    _stage(progress, 0.0, kernel_start)(1, 1, f"{len(problem.faces)} triangles, {len(problem.supports)} supported vertices")
+    stage(progress, 0.0, kernel_start, PROGRESS_TOTAL)(1, 1, f"{len(problem.faces)} triangles, {len(problem.supports)} supported vertices")
     settings = replace(CellSettings(), iterations=int(inputs.iterations))
     try:
-        reinforcement = reinforce(problem, settings, progress=_stage(progress, kernel_start, solid_start))
+        reinforcement = reinforce(problem, settings, progress=stage(progress, kernel_start, solid_start, PROGRESS_TOTAL))
     except ImportError as err:
         if "tbb" not in str(err).lower():
             raise
         raise ImportError(TBB_CLASH_HINT + f" ({err})") from err
-    _stage(progress, solid_start, 1.0)(0, 1, "solid: sweeping and fusing the ribs")
+    stage(progress, solid_start, 1.0, PROGRESS_TOTAL)(0, 1, "solid: sweeping and fusing the ribs")
     solid = rib_solid(problem, reinforcement, inputs.min_feature, inputs.rib_placement)
     network = network_strips(reinforcement)
-    _stage(progress, solid_start, 1.0)(1, 1, "done")
+    stage(progress, solid_start, 1.0, PROGRESS_TOTAL)(1, 1, "done")
     return ShellRibsResult(inputs, problem, reinforcement, solid, network, time.perf_counter() - start)
 
 

@@ -45,8 +45,8 @@ import FreeCADGui
 import numpy as np
 from PySide import QtGui
 
-from kernel.booleans import GeometryError
-from kernel.rib_placement import PLACEMENTS
+from kernel.core.errors import GeometryError
+from kernel.reinforcement.placement import PLACEMENTS
 
 from fabkernel_freecad import shell_ribs_feature
 from fabkernel_freecad.castability_gui import FaceColoursViewProvider

@@ -1,0 +1,4 @@
+"""The kernel's foundations, used by every capability: errors, tolerances,
+validated parameters, limits on a request, optional extras, progress.
+Nothing here imports a geometry library.
+"""
