@@ -43,17 +43,17 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from scipy.sparse.linalg import spsolve
 
-from kernel.casting.deformation.arap import ARAPSolver, cotangent_weights
 from kernel.casting.analysis.search import best_state, optimal_directions
+from kernel.casting.deformation.arap import ARAPSolver, cotangent_weights
+from kernel.casting.deformation.deform import TetrahedralCast, _run, _surface_state
 from kernel.casting.deformation.job import deform_to_castable
-from kernel.casting.mold.demolding import mold_demolding
-from kernel.casting.deformation.deform import DeformSettings, TetrahedralCast, _run, _surface_state
-from kernel.mesh.io import read_mesh
-from kernel.casting.mold.box import build_mold
 from kernel.casting.deformation.rotation_smoothing import face_neighbours
+from kernel.casting.deformation.settings import DeformSettings
+from kernel.casting.mold.box import build_mold
+from kernel.casting.mold.demolding import mold_demolding
+from kernel.mesh.io import read_mesh
 from kernel.mesh.tetrahedra import tetrahedralize
 
 MESHES = Path(__file__).resolve().parents[2] / "shared" / "meshes"

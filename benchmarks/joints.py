@@ -25,8 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from kernel.brep.export import write_bodies
-from kernel.print_in_place.joint_solids import Hinge
+from kernel.joints import Hinge, write_joint
 from kernel.print_in_place.openscad import openscad_executable, render_stl, write_scad
 
 HINGE = Hinge(radius=5.0, length=40.0, clearance=0.3)
@@ -58,8 +57,8 @@ def time_kernel(folder: Path, repeat: int) -> float:
     for index in range(repeat):
         start = time.perf_counter()
         result = HINGE.build()
-        write_bodies(folder / f"kernel_{index}.step", result.bodies(), "hinge")
-        write_bodies(folder / f"kernel_{index}.stl", result.bodies(), "hinge")
+        write_joint(folder / f"kernel_{index}.step", "hinge", HINGE, result)
+        write_joint(folder / f"kernel_{index}.stl", "hinge", HINGE, result)
         samples.append(time.perf_counter() - start)
     return statistics.median(samples)
 

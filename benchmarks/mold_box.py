@@ -16,7 +16,10 @@ Times, in one run on this machine, for ``../shared/meshes/spot/spot.obj``
     mm steps, 632 poses, 80x the build) as the old peer;
   - manifold3d's bare ``block - cast`` (the same block);
   - OpenSCAD 2021 rendering ``difference(){ cube(...); import("spot.stl"); }``
-    with the same block, to STL.
+    with the same block, to STL;
+  - the whole chain a user runs, :func:`kernel.casting.mold.pipeline.make_mold`
+    (plane search, build, demolding proof), on the castable sample figurine
+    (7,896 faces), with the share of each stage.
 
 and prints OpenSCAD's time over the complete mold's. Target: at least 50x.
 The proofs' interference is not zero: Spot is not castable at this plane.
@@ -39,11 +42,14 @@ import numpy as np
 import trimesh
 
 from kernel.casting.analysis.search import best_state
+from kernel.casting.mold.box import build_mold_unchecked
 from kernel.casting.mold.demolding import mold_demolding, stepped_demolding
-from kernel.mesh.manifold import to_manifold
+from kernel.casting.mold.pipeline import make_mold
+from kernel.casting.mold.settings import MoldBox
 from kernel.mesh.io import read_mesh
-from kernel.casting.mold.box import MoldBox, build_mold_unchecked
+from kernel.mesh.manifold import to_manifold
 from kernel.print_in_place.openscad import openscad_executable
+from kernel.samples.figurine import figurine
 
 SPOT = Path(__file__).resolve().parents[2] / "shared" / "meshes" / "spot" / "spot.obj"
 SCALE = 50.0
@@ -71,6 +77,23 @@ def _openscad_difference(cast_stl: Path, low: np.ndarray, size: np.ndarray, out_
     start = time.perf_counter()
     subprocess.run([openscad_executable(), "-o", str(out_dir / "spot_difference.stl"), str(scad)], check=True, capture_output=True)
     return time.perf_counter() - start
+
+
+def _staged_make_mold() -> tuple[float, dict[str, float]]:
+    """Seconds of one :func:`make_mold` of the figurine, and of each stage by its first message."""
+    vertices, faces = figurine()
+    marks: list[tuple[float, str]] = []
+    start = time.perf_counter()
+    make_mold(vertices, faces, MoldBox(), progress=lambda done, total, message: marks.append((time.perf_counter(), message)))
+    end = time.perf_counter()
+    starts = {"search": start}
+    for moment, message in marks:
+        if message == "demolding proof" and "proof" not in starts:
+            starts["proof"] = moment
+        elif message == "layout" and "build" not in starts:
+            starts["build"] = moment
+    bounds = [*sorted(starts.items(), key=lambda item: item[1]), ("end", end)]
+    return end - start, {name: bounds[index + 1][1] - moment for index, (name, moment) in enumerate(bounds[:-1])}
 
 
 def main() -> None:
@@ -117,6 +140,9 @@ def main() -> None:
     ratio = openscad_time / mold_time
     print(f"  OpenSCAD bare difference / fabkernel complete mold: {ratio:.1f}x (target >= {TARGET_RATIO:g}x: "
           f"{'met' if ratio >= TARGET_RATIO else 'NOT met'})")
+    total, stages = _staged_make_mold()
+    print(f"figurine: make_mold (search, build, proof) {total:.2f} s: "
+          + ", ".join(f"{name} {seconds:.2f} s" for name, seconds in stages.items()))
 
 
 if __name__ == "__main__":

@@ -64,7 +64,8 @@ from kernel.reinforcement.brep import RIB_BREP_TOLERANCES, rib_brep_pieces
 from kernel.reinforcement.fuse import finish, fuse_checked, fuse_one_by_one
 from kernel.reinforcement.fea.rib_measure import compliance_comparison
 from kernel.reinforcement.mesh import fuse, rib_pieces
-from kernel.reinforcement.placement import PLACEMENTS, rib_placement, tension_share
+from kernel.reinforcement.placement import rib_placement, tension_share
+from kernel.reinforcement.settings import PLACEMENTS
 from kernel.reinforcement.streams import rib_streams
 from kernel.reinforcement.pipeline import reinforce
 from kernel.reinforcement.fea.solid import SOLVERS

@@ -119,7 +119,8 @@ from scipy.linalg import cho_factor, cho_solve
 
 from kernel.reinforcement.cell_local_step import cell_volume
 from kernel.reinforcement.beams import beam_network, beam_stiffness, block_stress, shell_stiffness, solve_displacements
-from kernel.reinforcement.cells import CellSettings, network_loads, network_supports, optimize_cells
+from kernel.reinforcement.cells import network_loads, network_supports, optimize_cells
+from kernel.reinforcement.settings import CellSettings
 from kernel.samples.shells import cantilever_plate, grid_cell_network
 
 RESOLUTION = 0.0784
@@ -552,7 +553,7 @@ def report_slsqp(peer: str, problem, model: Model, lp_width: np.ndarray, our_vol
           f"{result.status} ({result.message}), {result.nit} iterations, {slsqp.evaluations} global solves; largest "
           f"stress ratio {ratio:.4f} ({'feasible' if feasible else 'INFEASIBLE'}); "
           f"{describe(model, width, thickness)}")
-    print(f"            exact volume (3.1) along the iterations: "
+    print("            exact volume (3.1) along the iterations: "
           + ", ".join(f"{trace[i]:.1f} (it. {i + 1})" for i in picks))
     quotient = our_volume / slsqp_volume
     verdict = "met" if quotient <= TARGET_RATIO and feasible else "NOT met"

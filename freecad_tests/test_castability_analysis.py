@@ -12,8 +12,8 @@ import numpy as np
 import Part
 from freecad_case import FreshDocumentCase
 
-from kernel.casting.analysis.report import removability_colours
 from kernel.casting.analysis.castability import CastState, castability_energy
+from kernel.casting.analysis.report import removability_colours
 
 from fabkernel_freecad import castability_analysis
 from fabkernel_freecad.castability_analysis import (

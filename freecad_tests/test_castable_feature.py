@@ -15,10 +15,11 @@ from freecad_case import FreshDocumentCase
 
 from kernel.casting.analysis.castability import CastState, castability_energy, violating_faces
 from kernel.casting.analysis.search import best_state
-from kernel.casting.deformation.deform import DeformSettings, ImpossibleCastError
-from kernel.mesh.manifold import to_arrays, union
+from kernel.casting.deformation.deform import ImpossibleCastError
+from kernel.casting.deformation.settings import DeformSettings
 from kernel.core.parameters import ParameterError
 from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import to_arrays, union
 
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_analysis import SourceError, checked_triangles

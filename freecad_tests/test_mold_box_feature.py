@@ -14,10 +14,11 @@ import Part
 from freecad_case import FreshDocumentCase
 
 from kernel.casting.analysis.search import best_state
+from kernel.casting.mold.box import NotCastableError, build_mold
 from kernel.casting.mold.demolding import RemovalProof, mold_demolding
-from kernel.samples.figurine import FIGURINE_PLANE, figurine
-from kernel.casting.mold.box import MoldBox, NotCastableError, build_mold
+from kernel.casting.mold.settings import MoldBox
 from kernel.core.parameters import ParameterError
+from kernel.samples.figurine import FIGURINE_PLANE, figurine
 
 from fabkernel_freecad import mold_box_feature
 from fabkernel_freecad.castability_analysis import SourceError

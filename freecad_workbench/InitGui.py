@@ -18,16 +18,14 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
     )
 
     def __init__(self):
-        import os
+        from fabkernel_freecad import common_gui
 
-        import fabkernel_freecad
-
-        workbench_dir = os.path.dirname(os.path.dirname(os.path.abspath(fabkernel_freecad.__file__)))
-        self.__class__.Icon = os.path.join(workbench_dir, "Resources", "icons", "FabKernel.svg")
+        self.__class__.Icon = common_gui.icon_path("FabKernel")
 
     def Initialize(self):
         import FreeCADGui
-        from fabkernel_freecad import command_registry_gui, environment, resources
+
+        from fabkernel_freecad import command_registry_gui, common_gui, environment
 
         environment.check_kernel()  # the kernel itself must be there; a missing package only disables its commands
         command_registry_gui.register_commands()
@@ -51,8 +49,8 @@ class FabKernelWorkbench(FreeCADGui.Workbench):
         ]
         self.appendToolbar("FabKernel", commands)
         self.appendMenu("FabKernel", commands)
-        FreeCADGui.addIcon("preferences-fabkernel", resources.icon_path("FabKernel"))
-        FreeCADGui.addPreferencePage(resources.resource_path("ui", "preferences.ui"), "FabKernel")
+        FreeCADGui.addIcon("preferences-fabkernel", common_gui.icon_path("FabKernel"))
+        FreeCADGui.addPreferencePage(common_gui.resource_path("ui", "preferences.ui"), "FabKernel")
 
     def GetClassName(self):
         return "Gui::PythonWorkbench"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Set everything up, then run the whole test suite:
+#   0. the linter (ruff, the rules in pyproject.toml) over the whole tree;
 #   1. the kernel tests in .venv (build123d 0.13), pytest;
 #   2. the CadQuery interop test in .venv-cadquery (build123d 0.12 + CadQuery 2.8);
 #   3. the FreeCAD workbench tests headless under freecadcmd (unittest);
@@ -11,6 +12,7 @@ bash "$ROOT/scripts/setup.sh" --cadquery
 bash "$ROOT/scripts/install_freecad.sh"
 cd "$ROOT"
 status=0
+.venv/bin/ruff check . || status=$?
 .venv/bin/python -m pytest -q "$@" || status=$?
 .venv-cadquery/bin/python -m pytest -q -m cadquery tests/brep/test_interop.py || status=$?
 mkdir -p test-output

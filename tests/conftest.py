@@ -123,3 +123,13 @@ def box_cast():
     from tet_grids import box_cast as build
 
     return build
+
+
+@pytest.fixture(scope="session")
+def network_case():
+    """``network_case(name)``: (vertices, faces, directions, network) of a case of ``network_cases.CASES``,
+    the network built once per session (``tests/reinforcement/network_cases.py``, on the path of the
+    reinforcement tests that use it)."""
+    from network_cases import built
+
+    return built

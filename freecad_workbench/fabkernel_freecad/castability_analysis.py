@@ -1,35 +1,21 @@
 """Castability of a mesh or solid for a two-piece mold, as FeaturePython objects.
 
-App side only (never imports FreeCADGui). Implements the state and energy of
-seed ``000_4a6205648933b786`` §3-4 through :mod:`kernel.casting.analysis.castability`, the
-optimal directions (§5.1) and the optimal plane (§6.3) through
-:mod:`kernel.casting.analysis.search`.
-
-``FabCastabilityAnalysis`` (a ``Part::FeaturePython``) links a ``Source``
-(a ``Mesh::Feature`` or any object with a Part shape) and holds a state's
-inputs: the cut plane ``PlaneNormal . x = PlaneOffset`` (mm), the removal
-directions ``Direction1`` (side ``n . x >= o``) and ``Direction2`` (the
-other side) and the tolerance tau of N.d >= tau. ``execute()`` triangulates
-the source, checks that it is a closed, outward-oriented surface
-(:func:`kernel.mesh.io.check_mesh`), evaluates the state and fills the
-read-only "Result" group: the energy E of (2) (mm^2, zero exactly when the
-state is castable), the violating share of the area, the violating faces and
-one class per triangle (:data:`REMOVABLE_1`, :data:`REMOVABLE_2`,
-:data:`CUT_BY_PLANE`, :data:`VIOLATING`). Its own shape shows the state: a
-square face of the plane and the two directions as arrows.
-
-``FabCastabilityColours`` (a ``Mesh::FeaturePython``) is the analysed
-triangle mesh with one colour per triangle (``FaceColors``, the colours of
-:mod:`kernel.casting.analysis.report`), recomputed after its analysis; FreeCAD's mesh
-view provider draws it per face when its ``Coloring`` is on.
-
-If the kernel raises, ``execute()`` reports the message and raises, so
-FreeCAD marks the feature as failed and it keeps its last shape and results.
+App side only (never imports FreeCADGui). The state and energy of seed
+``000_4a6205648933b786`` §3-4, the optimal directions (§5.1) and plane (§6.3)
+through :mod:`kernel.casting.analysis` (internals, not the :mod:`kernel.mold_box`
+façade: the analysis must work without manifold3d, which the façade's molds need).
+``FabCastabilityAnalysis`` (a ``Part::FeaturePython``) links a ``Source`` and
+holds a state's inputs (cut plane, directions d1/d2, tolerance tau); ``execute()``
+checks the source is a closed outward surface, evaluates the state and fills the
+read-only "Result" group (energy, violating area and faces, one class per
+triangle); its shape shows the plane and the two directions.
+``FabCastabilityColours`` (a ``Mesh::FeaturePython``) is the analysed mesh with
+one colour per triangle. If the kernel raises, ``execute()`` reports and raises,
+so the feature is marked failed and keeps its last shape and results.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import FreeCAD
@@ -39,26 +25,23 @@ import Part
 
 from kernel.casting.analysis.castability import CastState, castability_energy, face_geometry, face_sides, violating_area, violating_faces
 from kernel.casting.analysis.search import SearchResult, optimal_directions, optimal_plane
-from kernel.mesh.io import check_mesh, merged
-from kernel.core.tolerances import TOLERANCES
-
-from fabkernel_freecad.stateless import StatelessProxy
 from kernel.core.progress import Progress
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.io import check_mesh, merged
 
+from fabkernel_freecad.properties import HIDDEN, READ_ONLY, freecad_vector, number, point_array, vector_array
+from fabkernel_freecad.stateless import StatelessProxy
 
 INPUT_GROUP = "Castability"
 RESULT_GROUP = "Result"
-READ_ONLY = 1
-HIDDEN = 2
 
 REMOVABLE_1, REMOVABLE_2, CUT_BY_PLANE, VIOLATING = 1, 2, 0, -1
 """``FaceClasses`` values: removable towards d1 (all on the side n.x >= o), towards d2,
 cut by the plane (removable on both its parts), breaking N.d >= tau on a side."""
 
 TESSELLATION_DEFLECTION = 0.1
-"""Largest distance (mm) between the triangles of a Part shape and its surface.
-``Part.makeTorus(20, 5)`` gives 31,752 triangles in 0.3 s (0.02 s once OCCT
-has cached the triangulation), which the analysis evaluates in ~0.2 s."""
+"""Largest distance (mm) between the triangles of a Part shape and its surface
+(fine enough for a torus, fast enough for a live panel: docs/notes/workbench.md)."""
 SEARCH_DECIMALS = 6
 """The plane and directions a search finds are written back rounded to this many
 decimals (unit-vector components; the offset in mm, i.e. to 1e-6 mm, the kernel's distance tolerance)
@@ -79,14 +62,6 @@ COLOURS_SUFFIX = "_colours"
 
 class SourceError(ValueError):
     """The source can't be analysed: no triangles, or not a closed outward surface."""
-
-
-def _vector_array(vector) -> np.ndarray:
-    return np.array([vector.x, vector.y, vector.z], dtype=np.float64)
-
-
-def _value(quantity_or_number) -> float:
-    return float(getattr(quantity_or_number, "Value", quantity_or_number))
 
 
 def is_mesh_object(obj) -> bool:
@@ -148,7 +123,7 @@ def source_triangles(source) -> tuple[np.ndarray, np.ndarray]:
         from_shape = True
     if not triangles:
         raise SourceError(f"{source.Label}: has no triangles to analyse")
-    vertices = np.array([(point.x, point.y, point.z) for point in points], dtype=np.float64)
+    vertices = point_array(points)
     mesh = merged(vertices, np.asarray(triangles, dtype=np.int64).reshape(-1, 3))
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if from_shape:
@@ -180,10 +155,10 @@ def plane_and_directions(obj) -> dict[str, object]:
     """The state's inputs read from the properties: plane_normal, plane_offset (mm),
     direction_1, direction_2 (3,) float arrays, tolerance (a cosine)."""
     return {
-        "plane_normal": _vector_array(obj.PlaneNormal),
-        "plane_offset": _value(obj.PlaneOffset),
-        "direction_1": _vector_array(obj.Direction1),
-        "direction_2": _vector_array(obj.Direction2),
+        "plane_normal": vector_array(obj.PlaneNormal),
+        "plane_offset": number(obj.PlaneOffset),
+        "direction_1": vector_array(obj.Direction1),
+        "direction_2": vector_array(obj.Direction2),
         "tolerance": float(obj.Tolerance),
     }
 
@@ -230,7 +205,7 @@ def face_classes(state: CastState, geometry=None) -> np.ndarray:
 def class_colours() -> dict[int, tuple[float, float, float]]:
     """Colour (r, g, b in 0..1) of each face class: those of :mod:`kernel.casting.analysis.report`."""
     # Imported here, not at the top: kernel.casting.analysis.report loads the renderer and the
-    # compiled visibility test (about 2 s), which opening a document need not wait for.
+    # compiled visibility test, which opening a document need not wait for.
     from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR
 
     return {
@@ -254,19 +229,15 @@ def _perpendicular(vector: np.ndarray) -> np.ndarray:
     return across / np.linalg.norm(across)
 
 
-def _point(array) -> FreeCAD.Vector:
-    return FreeCAD.Vector(*(float(value) for value in array))
-
-
 def _arrow(start: np.ndarray, direction: np.ndarray, length: float, side: np.ndarray) -> list:
     """Shaft and two head strokes (Part edges) of an arrow from ``start`` along the unit ``direction``."""
     tip = start + length * direction
     head_length, head_width = (factor * length for factor in ARROW_HEAD_FACTOR)
     across = side - np.dot(side, direction) * direction
     across = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-9 else _perpendicular(direction)
-    edges = [Part.makeLine(_point(start), _point(tip))]
+    edges = [Part.makeLine(freecad_vector(start), freecad_vector(tip))]
     for sign in (1.0, -1.0):
-        edges.append(Part.makeLine(_point(tip), _point(tip - head_length * direction + sign * head_width * across)))
+        edges.append(Part.makeLine(freecad_vector(tip), freecad_vector(tip - head_length * direction + sign * head_width * across)))
     return edges
 
 
@@ -284,7 +255,7 @@ def state_visual(state: CastState) -> Part.Shape:
     half_side = PLANE_SIZE_FACTOR * diagonal / 2
     signs = ((1, 1), (-1, 1), (-1, -1), (1, -1))
     corners = [plane_centre + half_side * (first * first_axis + second * second_axis) for first, second in signs]
-    square = Part.Face(Part.makePolygon([_point(corner) for corner in corners + corners[:1]]))
+    square = Part.Face(Part.makePolygon([freecad_vector(corner) for corner in corners + corners[:1]]))
     length = ARROW_LENGTH_FACTOR * diagonal
     arrows = _arrow(plane_centre, state.direction_1, length, first_axis)
     arrows += _arrow(plane_centre, state.direction_2, length, first_axis)
@@ -486,14 +457,14 @@ def colour_meshes(analysis) -> list:
 
 
 def _write_state(obj, state: CastState) -> None:
-    obj.PlaneNormal = _point(state.plane_normal)
+    obj.PlaneNormal = freecad_vector(state.plane_normal)
     obj.PlaneOffset = float(state.plane_offset)
     _write_directions(obj, state)
 
 
 def _write_directions(obj, state: CastState) -> None:
-    obj.Direction1 = _point(state.direction_1)
-    obj.Direction2 = _point(state.direction_2)
+    obj.Direction1 = freecad_vector(state.direction_1)
+    obj.Direction2 = freecad_vector(state.direction_2)
 
 
 def find_optimal_plane(obj, progress: Progress | None = None) -> SearchResult:

@@ -1,21 +1,13 @@
 """Castability in the GUI: view providers, the task panel and the Analyze castability command.
 
 Gui side of :mod:`fabkernel_freecad.castability_analysis` (seed
-000_4a6205648933b786 §3-5.1, §6.3). The analysis draws its cut plane
-translucent with the d1 and d2 arrows in the colours of their sides; its
-colours mesh draws the analysed triangles one colour per face class (blue:
-removable towards d1, green: towards d2, yellow: cut by the plane, red:
-violating), through FreeCAD's own per-face mesh colouring (a
-``PropertyColorList`` on the mesh object and the view's ``Coloring``), which
-recolours a 20k-triangle mesh in a few hundredths of a second.
-
-The task panel edits the plane, the directions and the tolerance with a live
-recompute, runs the optimal plane (§6.3) and optimal directions (§5.1)
-searches, and shows the energy, the violating area and whether the state is
-castable. OK commits the transaction the panel runs in; Cancel aborts it, so
-a new analysis disappears and an edited one gets its old values back.
-
-No geometry here: states, classes and shapes come from the App side.
+000_4a6205648933b786 §3-5.1, §6.3). The analysis draws its cut plane with the
+d1 and d2 arrows in the colours of their sides; its colours mesh draws one
+colour per face class through FreeCAD's own per-face mesh colouring
+(:class:`~fabkernel_freecad.common_gui.FaceColoursViewProvider`). The task panel
+edits the state with a live recompute and runs the searches; OK commits the
+transaction it runs in, Cancel aborts it. No geometry here: states, classes and
+shapes come from the App side.
 """
 
 from __future__ import annotations
@@ -26,13 +18,19 @@ from PySide import QtCore, QtGui
 
 from fabkernel_freecad import castability_analysis
 from fabkernel_freecad.command_registry_gui import add_command
-from fabkernel_freecad.feedback_gui import report_error, wait_cursor
-from fabkernel_freecad.resources import icon_path
+from fabkernel_freecad.common_gui import FaceColoursViewProvider, ProgressBar, icon_path, log_error, report_error, wait_cursor
 from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel, single_selection
 from fabkernel_freecad.panel_widgets_gui import (
-    AXES, OFFSET_RANGE, VECTOR_DECIMALS, compact_form, panel_form, push_button, quantity_box, results_box, vector_row,
+    AXES,
+    OFFSET_RANGE,
+    VECTOR_DECIMALS,
+    compact_form,
+    panel_form,
+    push_button,
+    quantity_box,
+    results_box,
+    vector_row,
 )
-from fabkernel_freecad.stateless import StatelessProxy
 
 COMMAND_NAME = "FabKernel_AnalyzeCastability"
 PANEL_NAME = "CastabilityTaskPanel"
@@ -150,47 +148,6 @@ class ViewProviderCastabilityAnalysis(EditableViewProvider):
         return True
 
 
-class FaceColoursViewProvider(StatelessProxy):
-    """View provider proxy of a mesh drawn by FreeCAD's mesh view with per-face colouring
-    from its ``FaceColors``; a double click opens the task panel of the object it shows.
-
-    Subclasses set :attr:`owner_property` and :attr:`edit_owner` and implement ``getIcon``.
-    """
-
-    owner_property = None
-    """Name of the mesh's link property to the object a double click edits."""
-    edit_owner = None
-    """``edit_owner(obj)``: opens the task panel of that object (a staticmethod in subclasses)."""
-
-    def __init__(self, view_object):
-        view_object.Proxy = self
-        view_object.Coloring = True
-        view_object.Lighting = "Two side"
-
-    def attach(self, view_object):
-        self.Object = view_object.Object
-        # A reopened document restores Coloring before the mesh is drawn, so the
-        # colours would not show: apply them once the restore is over.
-        obj = view_object.Object
-        QtCore.QTimer.singleShot(0, lambda: refresh_face_colours(obj.Document.Name, obj.Name))
-
-    def getDisplayModes(self, view_object):
-        return []  # the mesh view provider's own
-
-    def getDefaultDisplayMode(self):
-        return "Shaded"
-
-    def updateData(self, obj, property_name):
-        if property_name in ("FaceColors", "Mesh"):
-            apply_face_colours(obj.ViewObject)
-
-    def doubleClicked(self, view_object):
-        owner = getattr(view_object.Object, self.owner_property)
-        if owner is not None and owner.ViewObject is not None:
-            self.edit_owner(owner)
-        return True
-
-
 class ViewProviderCastabilityColours(FaceColoursViewProvider):
     """View provider proxy of FabCastabilityColours: a double click edits its analysis."""
 
@@ -201,27 +158,6 @@ class ViewProviderCastabilityColours(FaceColoursViewProvider):
         return icon_path(COMMAND_NAME)
 
 
-def apply_face_colours(view_object) -> None:
-    """Draw a colours mesh with its ``FaceColors`` (one per facet).
-
-    FreeCAD's mesh view reads the colour list when ``Coloring`` turns on, not
-    when the list changes, so it is switched off and on again.
-    """
-    obj = view_object.Object
-    if len(obj.FaceColors) != obj.Mesh.CountFacets:
-        return
-    view_object.Coloring = False
-    view_object.Coloring = True
-
-
-def refresh_face_colours(document_name: str, object_name: str) -> None:
-    """:func:`apply_face_colours` of a colours mesh, if it still exists."""
-    document = FreeCAD.listDocuments().get(document_name)
-    obj = document.getObject(object_name) if document is not None else None
-    if obj is not None and obj.ViewObject is not None and hasattr(obj, "FaceColors"):
-        apply_face_colours(obj.ViewObject)
-
-
 def attach_analysis_view_provider(view_object) -> ViewProviderCastabilityAnalysis:
     """Give an analysis's view object its proxy (called by ``make_castability_analysis``)."""
     return ViewProviderCastabilityAnalysis(view_object)
@@ -230,27 +166,6 @@ def attach_analysis_view_provider(view_object) -> ViewProviderCastabilityAnalysi
 def attach_colours_view_provider(view_object) -> ViewProviderCastabilityColours:
     """Give a colours mesh's view object its proxy (called by ``make_colour_mesh``)."""
     return ViewProviderCastabilityColours(view_object)
-
-
-class ProgressBar:
-    """A kernel ``progress(done, total, message)`` callback driving FreeCAD's status-bar progress."""
-
-    def __init__(self):
-        self.indicator = None
-        self.done = 0
-
-    def __call__(self, done: int, total: int, message: str) -> None:
-        if self.indicator is None:
-            self.indicator = FreeCAD.Base.ProgressIndicator()
-            self.indicator.start(f"Castability: {message}", total)
-        for _ in range(done - self.done):
-            self.indicator.next()
-        self.done = done
-
-    def stop(self) -> None:
-        if self.indicator is not None:
-            self.indicator.stop()
-            self.indicator = None
 
 
 class CastabilityTaskPanel(TransactionTaskPanel):
@@ -392,12 +307,12 @@ class CastabilityTaskPanel(TransactionTaskPanel):
     def _run_search(self, title: str, search) -> None:
         """Run a search with the wait cursor, write its state back (the App function
         does), recompute and show the result; a kernel error goes to the panel."""
-        progress = ProgressBar()
+        progress = ProgressBar("Castability")
         try:
             with wait_cursor():
                 search(progress)
         except ValueError as error:
-            FreeCAD.Console.PrintError(f"{title}: {error}\n")
+            log_error(title, error)
             self.error_label.setText(f"{title}: {error}")
             self.error_label.setVisible(True)
             return

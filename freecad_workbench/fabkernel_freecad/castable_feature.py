@@ -1,36 +1,15 @@
 """Make a mesh or solid castable: the deformed shape as a mesh object with its report.
 
-App side only (never imports FreeCADGui). Implements seed
-``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1 (volumetric elastoplastic
-ARAP with injected rotations, pins to the cut plane, importance weights and
-the tau post-processing) through :mod:`kernel.casting.deformation.job` and
-:mod:`kernel.casting.deformation.deform`, on the optimal cut plane of §6.3 or a given one, and
-the §7.1 limitations (linked parts refused, the others reported).
-
-:func:`castable_mesh` computes (no document change): it triangulates the
-source with the castability analysis's helpers
-(:func:`fabkernel_freecad.castability_analysis.checked_triangles`), refuses
-linked parts at once (before the plane search and the tetrahedral mesh),
-and runs the job. Pins are points (mm) held on the plane (picked surface
-points, :func:`interior_pin` for the ray-midpoint rule of §6.1,
-:func:`suggested_pin_points`); weights are marks per source triangle
-(:func:`marked_triangles` turns picked solid faces, mesh facets or points
-picked on a mesh into triangle indices). ``stop`` ends the elastoplastic
-loop between runs; the post-processing still runs. Until
-:func:`kernel.casting.deformation.job.deform_to_castable` takes ``stop``, the job is
-run from the kernel's own pieces in that function's order (:func:`_run_job`).
-
-:func:`add_castable_object` adds a castable result to a document: a
-``Mesh::Feature`` labelled ``"<source> castable"`` carrying the kernel's
-JSON report (:meth:`kernel.casting.deformation.job.CastableJob.report`, with the
-source, the triangle counts and whether the loop was stopped) in the
-read-only string property ``CastableReport`` and its key figures as typed
-read-only properties (group "Castable report"). It refuses a result that is
-not castable (:class:`NotCastableResultError`). The mesh is final, not a
-parametric feature: to change it, make a new one from the source.
-
-:func:`make_castable_mesh` does both: on any error the document is left
-exactly as it was.
+App side only (never imports FreeCADGui). Seed ``000_4a6205648933b786``
+§5.2-§6.2 and Algorithm 1 (volumetric elastoplastic ARAP, pins, importance
+weights, the tau post-processing) through :mod:`kernel.mold_box`, on the optimal
+cut plane or a given one, with the §7.1 limitations (linked parts refused at
+once, the others reported). :func:`castable_mesh` computes without touching a
+document (pins are points held on the plane, weights marks per source triangle;
+``stop`` ends the loop between runs); :func:`add_castable_object` adds a
+castable result as a final ``Mesh::Feature`` with the kernel's JSON report and
+its key figures as read-only properties; :func:`make_castable_mesh` does both
+and leaves the document unchanged on any error.
 """
 
 from __future__ import annotations
@@ -39,18 +18,18 @@ import json
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import FreeCAD
 import Mesh
 import numpy as np
 
 from kernel.casting.deformation.limits import linked_parts
-from kernel.casting.deformation.deform import DeformSettings, ImpossibleCastError
+from kernel.casting.deformation.pins import ray_midpoint
+from kernel.core.progress import Progress, stage
 from kernel.mesh.manifold import to_manifold
-from kernel.casting.deformation.pins import ray_midpoint, suggested_pins
+from kernel.mold_box import CastableJob, DeformSettings, ImpossibleCastError, deform_to_castable, suggested_pins
 
 from fabkernel_freecad.castability_analysis import TESSELLATION_DEFLECTION, checked_triangles, is_mesh_object
-from fabkernel_freecad.mold_box_feature import _array, _vector, add_read_only_properties, can_make_mold
-from kernel.core.progress import Progress, stage
+from fabkernel_freecad.mold_box_feature import can_make_mold
+from fabkernel_freecad.properties import add_read_only_properties, checked_array, checked_points, freecad_mesh, freecad_vector, point_array
 
 Stop = Callable[[], bool]
 
@@ -127,7 +106,7 @@ class CastableResult:
     def mesh(self) -> Mesh.Mesh:
         """The castable surface as a FreeCAD mesh (its points are float32, FreeCAD's precision)."""
         vertices, faces = self.arrays()
-        return Mesh.Mesh(([FreeCAD.Vector(*row) for row in vertices.tolist()], [tuple(row) for row in faces.tolist()]))
+        return freecad_mesh(vertices, faces)
 
 
 def is_castable_result(obj) -> bool:
@@ -139,17 +118,6 @@ def can_make_castable(obj) -> bool:
     """True for a mesh or solid to deform: what the two-piece mold accepts (not a mold half)."""
     return can_make_mold(obj)
 
-
-
-def _points(points, name: str) -> np.ndarray:
-    """``points`` (FreeCAD.Vectors or (p, 3) numbers) as a (p, 3) float array; None gives (0, 3)."""
-    if points is None:
-        return np.zeros((0, 3))
-    rows = [(point.x, point.y, point.z) if isinstance(point, FreeCAD.Vector) else point for point in points]
-    values = np.asarray(rows, dtype=np.float64).reshape(-1, 3) if len(rows) else np.zeros((0, 3))
-    if not np.all(np.isfinite(values)):
-        raise ValueError(f"{name}: every point must be 3 finite numbers (mm)")
-    return values
 
 
 def _marks(face_marks, faces: int, label: str) -> np.ndarray | None:
@@ -201,10 +169,6 @@ class _JobProgress:
 def _run_job(vertices, faces, plane, pins, marks, settings, progress: _JobProgress, stop: Stop):
     """:func:`kernel.casting.deformation.job.deform_to_castable` with ``stop`` passed to the loop;
     returns a :class:`kernel.casting.deformation.job.CastableJob`."""
-    # Imported here: the job's measures load numba, the mesher and the renderer,
-    # which starting the workbench need not wait for.
-    from kernel.casting.deformation.job import deform_to_castable
-
     return deform_to_castable(vertices, faces, plane, pins if len(pins) else None, marks, settings, progress, stop=stop)
 
 
@@ -233,7 +197,7 @@ def castable_mesh(
     face_marks : (m,) int, optional
         Importance marks per source triangle, in :func:`checked_triangles` order
         (§6.2: each mark doubles the weight of its tetrahedra once).
-    settings : kernel.casting.deformation.deform.DeformSettings, optional
+    settings : kernel.casting.deformation.settings.DeformSettings, optional
     progress : callable, optional
         ``progress(done, total, message)`` with total :data:`PROGRESS_TOTAL`; during
         the elastoplastic loop the message is :data:`ENERGY_PREFIX` and the
@@ -253,8 +217,8 @@ def castable_mesh(
         ``plane`` is not 4 finite numbers, a pin not 3, marks not one per triangle.
     """
     label = source.Label if source is not None else "no source"
-    plane_values = _array(plane, "plane", 4)
-    pin_points = _points(pins, "pins")
+    plane_values = checked_array(plane, "plane", 4)
+    pin_points = checked_points(pins, "pins")
     settings = settings or DeformSettings()
     stage(progress, 0.0, 0.0, PROGRESS_TOTAL)(0, 1, "triangulating the source")
     vertices, faces = checked_triangles(source)
@@ -317,7 +281,7 @@ def interior_pin(source, picked, view_direction) -> np.ndarray:
         The ray through the point misses the solid (the point is not on its
         surface as seen along ``view_direction``), or a vector is not 3 finite numbers.
     """
-    point, direction = _array(picked, "picked point"), _array(view_direction, "view direction")
+    point, direction = checked_array(picked, "picked point"), checked_array(view_direction, "view direction")
     length = float(np.linalg.norm(direction))
     if length == 0.0:
         raise ValueError("view direction: must not be zero")
@@ -343,7 +307,7 @@ def triangles_near(vertices: np.ndarray, faces: np.ndarray, points, reach: float
     with ``reach`` 0, the one nearest each point (the triangle a pick on the surface hit)."""
     from kernel.mesh.distance import point_triangle_distance
 
-    points = _points(points, "picked points")
+    points = checked_points(points, "picked points")
     if not len(points):
         return np.zeros(0, dtype=np.int64)
     if not (np.isfinite(reach) and reach >= 0.0):
@@ -405,7 +369,7 @@ def marked_triangles(source, element_names=(), picked_points=(), reach: float = 
         points, triangles = shape.Faces[number - 1].tessellate(TESSELLATION_DEFLECTION)
         if not triangles:
             continue
-        face_vertices = np.array([(point.x, point.y, point.z) for point in points], dtype=np.float64)
+        face_vertices = point_array(points)
         distances, indices = centroids.query(_triangle_keys(face_vertices, np.asarray(triangles, dtype=np.int64)))
         chosen.append(indices[distances <= tolerance])
     return np.unique(np.concatenate(chosen)).astype(np.int64) if chosen else np.zeros(0, dtype=np.int64)
@@ -447,11 +411,11 @@ def write_report(obj, result: CastableResult) -> None:
     obj.RelativeHausdorff = float(report["relative_hausdorff"])
     obj.VolumeChange = float(report["volume_change"])
     obj.LargestDisplacement = float(report.get("largest_displacement_mm", 0.0))
-    obj.PlaneNormal = _vector(report["plane"]["normal"])
+    obj.PlaneNormal = freecad_vector(report["plane"]["normal"])
     obj.PlaneOffset = float(report["plane"]["offset"])
-    obj.Direction1 = _vector(report["direction_1"])
-    obj.Direction2 = _vector(report["direction_2"])
-    obj.Pins = [_vector(point) for point in report["pins"]]
+    obj.Direction1 = freecad_vector(report["direction_1"])
+    obj.Direction2 = freecad_vector(report["direction_2"])
+    obj.Pins = [freecad_vector(point) for point in report["pins"]]
     obj.WeightedFaces = int(report["weighted_faces"])
     obj.Limitations = [str(text) for text in report["limitations"]]
 

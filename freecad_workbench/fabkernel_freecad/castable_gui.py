@@ -1,41 +1,13 @@
 """The Make castable command: its task panel, pin markers and the preview of the result.
 
-Gui side of :mod:`fabkernel_freecad.castable_feature` (seed
-000_4a6205648933b786 §5.2-§6.2, Algorithm 1). With one mesh or solid
-selected, the command opens a task panel with
-
-- the cut plane: the optimal plane search (default) or a given plane
-  ``n.x = o`` with its optimal directions;
-- the settings of :class:`kernel.casting.deformation.deform.DeformSettings` a designer tunes: the
-  budget of runs, the rotation smoothing (gamma and passes) and the tolerance
-  tau of the post-processing;
-- the pins (§6.1), each a point held on the plane: "Add picked point" takes
-  the points picked on the source in the 3D view (the surface point, or with
-  "Interior" the midpoint of the view ray's chord through the solid);
-  "Add suggested pins" adds the kernel's medial points. Every pin shows as a
-  small sphere drawn on top of the shape (suggested ones orange, picked ones
-  magenta);
-- the importance weights (§6.2): "Weight selected faces" marks the selected
-  faces of a solid, or on a mesh the triangles under the points clicked on it
-  (within the brush radius of each; FreeCAD 0.20 reports a click on a mesh
-  as the whole object with the point, not a facet) and the facets selected
-  with FreeCAD's mesh tools, once more each time it is pressed.
-
-"Run" runs the deformation; the panel's progress bar and the energy label
-follow it run by run (Qt events are processed in the progress callback, so
-the panel stays live) and "Stop" ends the loop after the current run (the
-post-processing still runs). The loop does not use FreeCAD's status-bar
-progress indicator: while that runs, FreeCAD filters out mouse presses
-(only Esc aborts), which would make Stop unclickable. The result is then
-previewed beside the source as a temporary Coin mesh (the source stays
-pickable, for more pins), with its figures (castable, energy,
-Hausdorff distance, volume change, limitations). OK adds the result (the
-previewed one, or a new run if an input changed) in the transaction "Make
-castable" and hides the source; a result that is not castable is refused with
-its energy. Cancel removes the markers and the preview and leaves the
-document as it was.
-
-No geometry here: pins, marks, the deformation and its figures come from the App side.
+Gui side of :mod:`fabkernel_freecad.castable_feature` (seed 000 §5.2-§6.2,
+Algorithm 1). The panel sets the cut plane, the deformation settings, the pins
+(picked, interior or suggested, drawn as small spheres) and the importance
+weights; "Run" deforms with a live progress (:class:`~fabkernel_freecad.common_gui.LiveProgress`:
+FreeCAD's status-bar indicator would block the Stop button) and previews the
+result beside the source as temporary Coin nodes. OK adds the result in one
+transaction; Cancel leaves the document as it was. What each control does:
+docs/notes/workbench.md. No geometry here: it all comes from the App side.
 """
 
 from __future__ import annotations
@@ -45,21 +17,33 @@ from dataclasses import replace
 import FreeCAD
 import FreeCADGui
 import numpy as np
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
 from kernel.core.errors import GeometryError
-from kernel.casting.deformation.deform import DeformSettings
+from kernel.mold_box import DeformSettings
 
 from fabkernel_freecad import castable_feature
 from fabkernel_freecad.castability_gui import TOLERANCE_RANGE
 from fabkernel_freecad.command_registry_gui import add_command
-from fabkernel_freecad.feedback_gui import report_error
+from fabkernel_freecad.common_gui import LiveProgress, icon_path, log_error, report_error, wait_cursor
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.mold_box_gui import initial_plane
 from fabkernel_freecad.panel_widgets_gui import (
-    OFFSET_RANGE, LiveProgress, SceneNodes, chosen_plane, clear_results, compact_form, entry_list, mesh_node,
-    panel_form, plane_box, progress_bar, push_button, quantity_box, remove_selected, results_box, show_status,
+    OFFSET_RANGE,
+    SceneNodes,
+    chosen_plane,
+    clear_results,
+    compact_form,
+    entry_list,
+    mesh_node,
+    panel_form,
+    plane_box,
+    progress_bar,
+    push_button,
+    quantity_box,
+    remove_selected,
+    results_box,
+    show_status,
     status_label,
 )
 
@@ -149,7 +133,7 @@ class EnergyProgress(LiveProgress):
     """The App side's ``progress(done, total, message)`` as :class:`LiveProgress` shows it, but
     the energy a run ends with goes to the panel's energy label, with the count of runs."""
 
-    def __init__(self, panel: "MakeCastableTaskPanel"):
+    def __init__(self, panel: MakeCastableTaskPanel):
         super().__init__(panel, TITLE)
         self.runs = 0
 
@@ -386,7 +370,7 @@ class MakeCastableTaskPanel:
                 else:
                     added.append((point, "surface"))
         except ValueError as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            log_error(TITLE, error)
             self.show_status(str(error), error=True)
             return
         self._add_pins(added)
@@ -394,15 +378,13 @@ class MakeCastableTaskPanel:
 
     def add_suggested_pins(self) -> None:
         """Compute the suggested pins, show them as spheres and add them."""
-        QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
-            points = castable_feature.suggested_pin_points(self.source, self.suggestion_count.value())
+            with wait_cursor():
+                points = castable_feature.suggested_pin_points(self.source, self.suggestion_count.value())
         except (ValueError, GeometryError) as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            log_error(TITLE, error)
             self.show_status(str(error), error=True)
             return
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
         known = self.pin_points()
         new = [point for point in points if not len(known) or np.linalg.norm(known - point, axis=1).min() > 0.0]
         self._add_pins([(point, "suggested") for point in new])
@@ -454,7 +436,7 @@ class MakeCastableTaskPanel:
             if self.marks is None:
                 self.marks = np.zeros(len(castable_feature.source_arrays(self.source)[1]), dtype=np.int64)
         except ValueError as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            log_error(TITLE, error)
             self.show_status(str(error), error=True)
             return
         if not len(triangles):

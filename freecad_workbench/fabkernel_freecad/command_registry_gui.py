@@ -18,8 +18,7 @@ import FreeCAD
 import FreeCADGui
 
 from fabkernel_freecad import capabilities
-from fabkernel_freecad.feedback_gui import report_error
-from fabkernel_freecad.resources import icon_path
+from fabkernel_freecad.common_gui import icon_path, log_error, report_error
 
 UNAVAILABLE_TOOLTIP = "Not available"
 """Heads the tooltip of a command whose packages are missing, before the message."""
@@ -114,7 +113,7 @@ def register_commands() -> list[str]:
                 FreeCADGui.addCommand(name, UnavailableCommand(name, unavailable_reason(name, error)))
             stand_ins.extend(names)
             if capabilities.missing_message(names[0]) is None:  # not a missing package: a broken install or a bug
-                FreeCAD.Console.PrintError(f"FabKernel: {unavailable_reason(names[0], error)}\n")
+                log_error("FabKernel", unavailable_reason(names[0], error))
             continue
         module.register_commands()
     for line in capabilities.unavailable_summary():

@@ -21,9 +21,9 @@ from PySide import QtGui
 
 from fabkernel_freecad import joined_parts, joint_features, print_export, split_bodies
 from fabkernel_freecad.command_registry_gui import add_command
-from fabkernel_freecad.feedback_gui import NO_DIALOGS_VARIABLE, dialogs_enabled, report_error, wait_cursor  # noqa: F401 (names kept here)
+from fabkernel_freecad.common_gui import icon_path, report_error, wait_cursor
 from fabkernel_freecad.joint_gui import JOINT_NOUNS
-from fabkernel_freecad.resources import icon_path
+
 
 def has_solid(obj) -> bool:
     """True if ``obj`` has a shape holding at least one solid."""

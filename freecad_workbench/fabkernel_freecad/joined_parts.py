@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import FreeCAD
 
-from kernel.print_in_place.attach import SIDES, joined_part
-from kernel.print_in_place.placement import place_joint
+from kernel.joints import joined_part, place_joint
+from kernel.print_in_place.attach import SIDES
 
 from fabkernel_freecad.joint_features import kernel_joint, make_joint
-from fabkernel_freecad.stateless import StatelessProxy
 from fabkernel_freecad.shape_bridge import placement_from_matrix, placement_to_location, single_solid, to_part_shape
+from fabkernel_freecad.stateless import StatelessProxy
 
 
 class JoinedPartFeature(StatelessProxy):

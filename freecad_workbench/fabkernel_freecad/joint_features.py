@@ -4,7 +4,7 @@ App side only (never imports FreeCADGui). Each feature's properties are the
 kernel joint's parameters (``App::PropertyLength`` for lengths,
 ``App::PropertyAngle`` for angles, so units and expressions work); the
 derived values of the thesis tables appear read-only in the "Derived" group.
-``execute()`` builds the joint with :mod:`kernel.print_in_place.joint_solids` and sets ``Shape``
+``execute()`` builds the joint with :mod:`kernel.joints` and sets ``Shape``
 to the compound of body A and body B; ``Placement`` positions the joint.
 
 If the kernel rejects a value, ``execute()`` reports the kernel's message and
@@ -19,16 +19,16 @@ from dataclasses import dataclass
 import build123d as bd
 import FreeCAD
 
-from kernel.print_in_place.joint_solids import BallSocket, Hinge, JointResult, Slider
 from kernel.core.parameters import UNIT_ANGLE, UNIT_LENGTH
+from kernel.joints import BallSocket, Hinge, JointResult, Slider
 
 from fabkernel_freecad import preferences
-from fabkernel_freecad.stateless import StatelessProxy
+from fabkernel_freecad.properties import READ_ONLY, number
 from fabkernel_freecad.shape_bridge import to_part_shape
+from fabkernel_freecad.stateless import StatelessProxy
 
 PROPERTY_TYPES = {UNIT_LENGTH: "App::PropertyLength", UNIT_ANGLE: "App::PropertyAngle"}
 DERIVED_GROUP = "Derived"
-READ_ONLY = 1
 
 
 @dataclass(frozen=True)
@@ -194,10 +194,6 @@ def update_editor_modes(obj, spec: JointSpec) -> None:
             obj.setEditorMode(property_name, 0 if enabled else READ_ONLY)
 
 
-def _value(quantity_or_number) -> float:
-    return float(getattr(quantity_or_number, "Value", quantity_or_number))
-
-
 def kernel_values(obj, spec: JointSpec) -> dict[str, object]:
     """Kernel field values read from the properties of ``obj`` (mm, degrees)."""
     switched_off = ()
@@ -205,7 +201,7 @@ def kernel_values(obj, spec: JointSpec) -> dict[str, object]:
         switched_off = spec.limit_switch[1]
     values = {}
     for property_name, field_name in spec.inputs:
-        value = _value(getattr(obj, property_name))
+        value = number(getattr(obj, property_name))
         unset_by_zero = _field(spec, field_name).default is None and field_name not in spec.unset_angles
         values[field_name] = None if field_name in switched_off or (unset_by_zero and value == 0.0) else value
     return values

@@ -22,9 +22,9 @@ from PySide import QtGui
 
 from fabkernel_freecad import joint_features
 from fabkernel_freecad.command_registry_gui import add_command
+from fabkernel_freecad.common_gui import icon_path
 from fabkernel_freecad.editing_gui import EditableViewProvider, TransactionTaskPanel
 from fabkernel_freecad.panel_widgets_gui import compact_form, panel_form, quantity_box, selectable
-from fabkernel_freecad.resources import RESOURCES_DIR, icon_path, resource_path  # noqa: F401 (names kept here)
 
 JOINT_COMMANDS = {"hinge": "FabKernel_Hinge", "ball_socket": "FabKernel_BallSocket", "slider": "FabKernel_Slider"}
 JOINT_NOUNS = {"hinge": "hinge", "ball_socket": "ball and socket", "slider": "slider"}

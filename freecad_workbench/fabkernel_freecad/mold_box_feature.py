@@ -1,54 +1,34 @@
 """Two-piece mold boxes of a mesh or solid, as two mesh objects with their report.
 
-App side only (never imports FreeCADGui). Implements the mold boxes of seed
-``000_4a6205648933b786`` §7 (a block minus the cast, cut at the plane, with
-spouts, vents, wedge slits and keys) through :mod:`kernel.casting.mold.box`, on the
-optimal plane of §6.3 or a given one with its optimal directions of §5.1
-(:func:`kernel.casting.analysis.search.best_state`), and proves that it opens by
-translation (:mod:`kernel.casting.mold.demolding`) before anything is added.
-
+App side only (never imports FreeCADGui). Seed ``000_4a6205648933b786`` §7
+through :mod:`kernel.mold_box`, on the optimal plane of §6.3 or a given one.
 :func:`two_piece_mold` computes (no document change): it triangulates the
-source with the castability analysis's helpers
-(:func:`fabkernel_freecad.castability_analysis.checked_triangles`), searches
-the state, builds the mold and runs the demolding proof. It refuses, with
-the energy and the violating share of the area in the message, a state that
-is not castable, and any mold whose proof is not clear.
-
-:func:`add_mold_objects` adds the result to a document: two ``Mesh::Feature``
-halves in the assembled pose (the source's coordinates), labelled
-``"<source> mold half 1"`` and ``"... 2"``, in an ``App::DocumentObjectGroup``
-``"<source> mold"``. Each half carries the kernel's JSON report
-(:func:`kernel.casting.mold.output.mold_report`) in the read-only string property
-``MoldReport`` and its key figures as typed read-only properties (group
-"Mold report"). The halves are final meshes, not parametric features: to
-change the mold, make a new one.
-
-:func:`make_two_piece_mold` does both: on any error the document is left
-exactly as it was.
+source, searches the state, builds the mold and runs the demolding proof,
+refusing a state that is not castable and a mold that does not open.
+:func:`add_mold_objects` adds the two halves as final ``Mesh::Feature`` objects
+in the assembled pose, in a group, each with the kernel's JSON report and its
+key figures as read-only properties; :func:`make_two_piece_mold` does both and
+leaves the document unchanged on any error.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import FreeCAD
 import Mesh
 import numpy as np
 
-from kernel.core.errors import GeometryError
 from kernel.casting.analysis.castability import face_geometry, violating_faces
-from kernel.casting.analysis.search import SearchResult, best_state
-from kernel.casting.mold.demolding import RemovalProof, mold_demolding
-from kernel.mesh.manifold import to_arrays
-from kernel.casting.mold.box import Mold, MoldBox, NotCastableError, build_mold
-from kernel.casting.mold.output import mold_report
-from kernel.core.tolerances import TOLERANCES
-
-from fabkernel_freecad.castability_analysis import READ_ONLY, can_analyse, checked_triangles, rounded_if_no_worse
+from kernel.core.errors import GeometryError
 from kernel.core.progress import Progress, stage
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import to_arrays
+from kernel.mold_box import Mold, MoldBox, NotCastableError, RemovalProof, SearchResult, best_state, build_mold, mold_demolding, mold_report
 
+from fabkernel_freecad.castability_analysis import can_analyse, checked_triangles, rounded_if_no_worse
+from fabkernel_freecad.properties import add_read_only_properties, checked_array, freecad_mesh, freecad_vector
 
 REPORT_GROUP = "Mold report"
 GROUP_NAME = "TwoPieceMold"
@@ -57,8 +37,8 @@ HALVES = (1, 2)
 PROGRESS_TOTAL = 100
 """The combined progress of a mold runs from 0 to this."""
 PROGRESS_SHARES = {"search": 0.7, "build": 0.1, "demolding": 0.2}
-"""Shares of the progress bar when the optimal plane is searched (about 9 s of 10 s
-on the 7,896-triangle figurine); with a given plane the search's share goes to the others."""
+"""Shares of the progress bar when the optimal plane is searched (the search is most of
+the work: docs/notes/workbench.md); with a given plane the search's share goes to the others."""
 OPENING_FACTOR = 0.6
 """A preview opens each half along its removal direction by this many times the
 block's thickness across the plane."""
@@ -88,22 +68,6 @@ class MoldNotCastableError(NotCastableError):
 
 class DemoldingError(GeometryError):
     """The demolding proof of a built mold found interference: nothing is added."""
-
-
-def _array(vector, name: str, length: int = 3) -> np.ndarray | None:
-    """``vector`` (a FreeCAD.Vector or a sequence) as a (length,) float array; None stays None."""
-    if vector is None:
-        return None
-    if isinstance(vector, FreeCAD.Vector):
-        vector = (vector.x, vector.y, vector.z)
-    values = np.asarray(vector, dtype=np.float64).reshape(-1)
-    if values.shape != (length,) or not np.all(np.isfinite(values)):
-        raise ValueError(f"{name} = {vector!r}: must be {length} finite numbers")
-    return values
-
-
-def _vector(values) -> FreeCAD.Vector:
-    return FreeCAD.Vector(*(float(value) for value in values))
 
 
 def is_mold_half(obj) -> bool:
@@ -149,7 +113,7 @@ class MoldResult:
     def half_mesh(self, half: int) -> Mesh.Mesh:
         """Half 1 or 2 as a FreeCAD mesh (its points are float32, FreeCAD's precision)."""
         vertices, faces = self.half_arrays(half)
-        return Mesh.Mesh(([FreeCAD.Vector(*row) for row in vertices.tolist()], [tuple(row) for row in faces.tolist()]))
+        return freecad_mesh(vertices, faces)
 
     def removal_direction(self, half: int) -> np.ndarray:
         """(3,) unit vector: d1 for half 1, d2 for half 2."""
@@ -188,7 +152,7 @@ def two_piece_mold(
     ----------
     source : Mesh::Feature or an object with a Part shape
         A closed, outward-oriented surface (mm); its placement is applied.
-    box : kernel.casting.mold.box.MoldBox, optional
+    box : kernel.casting.mold.settings.MoldBox, optional
         The mold's parameters; default ``MoldBox()``.
     plane : (4,) float, optional
         Cut plane ``(nx, ny, nz, offset)``, ``n.x = offset`` (mm), with its optimal
@@ -216,8 +180,8 @@ def two_piece_mold(
         ``plane``, ``up`` or ``spout_at`` is not 4 / 3 finite numbers.
     """
     box = box if box is not None else MoldBox()
-    plane_values = _array(plane, "plane", 4)
-    up_values, spout_values = _array(up, "up"), _array(spout_at, "spout_at")
+    plane_values = checked_array(plane, "plane", 4)
+    up_values, spout_values = checked_array(up, "up"), checked_array(spout_at, "spout_at")
     label = source.Label if source is not None else "no source"
     shares = dict(PROGRESS_SHARES)
     if plane_values is not None:
@@ -275,13 +239,6 @@ REPORT_PROPERTIES = (
 )
 
 
-def add_read_only_properties(obj, properties, group: str) -> None:
-    """Add ``properties`` ((type, name, tooltip) triples) to ``obj`` in ``group``, read-only."""
-    for property_type, name, tooltip in properties:
-        obj.addProperty(property_type, name, group, tooltip)
-        obj.setEditorMode(name, READ_ONLY)
-
-
 def write_report(obj, result: MoldResult, half: int) -> None:
     """Fill the "Mold report" properties of half ``half`` (1 or 2) from ``result``."""
     report, mold = result.report, result.mold
@@ -291,12 +248,12 @@ def write_report(obj, result: MoldResult, half: int) -> None:
     obj.Half = half
     obj.Energy = float(report["energy"])
     obj.ViolatingAreaFraction = float(report["violating_area_fraction"])
-    obj.PlaneNormal = _vector(report["plane"]["normal"])
+    obj.PlaneNormal = freecad_vector(report["plane"]["normal"])
     obj.PlaneOffset = float(report["plane"]["offset"])
-    obj.RemovalDirection = _vector(result.removal_direction(half))
-    obj.PourDirection = _vector(report["frame"]["up"])
+    obj.RemovalDirection = freecad_vector(result.removal_direction(half))
+    obj.PourDirection = freecad_vector(report["frame"]["up"])
     obj.MinimumWall = float(report["minimum_wall_mm"])
-    obj.BlockSize = _vector(report["block_size_mm"])
+    obj.BlockSize = freecad_vector(report["block_size_mm"])
     obj.BlockVolume = float(volumes["block"])
     obj.HalfVolume = float(volumes[f"half_{half}"])
     obj.CavityVolume = float(volumes["cavities"])

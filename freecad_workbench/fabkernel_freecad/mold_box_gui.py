@@ -1,23 +1,12 @@
 """The Make two-piece mold command: its task panel, preview and the look of the halves.
 
-Gui side of :mod:`fabkernel_freecad.mold_box_feature` (seed
-000_4a6205648933b786 §7, on the plane of §6.3 or a given one). With one mesh
-or solid selected, the command opens a task panel with the parameters of
-:class:`kernel.casting.mold.box.MoldBox` (one field per parameter, read from its
-field declarations, grouped: block and cavities, spout and vents, wedge
-slits, registration keys), the cut plane (default: the optimal plane search)
-and the pour direction (default: the kernel's).
-
-"Preview" builds the mold and proves that it opens, then shows the two halves
-opened apart along their removal directions as temporary Coin nodes in the 3D
-view (no document object), with the energy, the walls, the volumes and the
-demolding result; a refused state shows its message instead. OK adds the
-halves (the previewed mold, or a new build if an input changed) inside the
-transaction "Make two-piece mold"; Cancel removes the preview and leaves the
-document as it was. Builds run with the wait cursor and FreeCAD's progress
-bar (about 10 s with the optimal plane search on a 7,896-triangle mesh).
-
-No geometry here: the mold, its figures and the preview's offsets come from the App side.
+Gui side of :mod:`fabkernel_freecad.mold_box_feature` (seed 000 §7). The panel
+has one field per :class:`kernel.mold_box.MoldBox` parameter (read from its
+field declarations, in groups), the cut plane and the pour direction.
+"Preview" builds and proves the mold and shows the halves opened apart as
+temporary Coin nodes with its figures; OK adds the halves in one transaction,
+Cancel leaves the document as it was. Builds run with the wait cursor and
+FreeCAD's progress bar. No geometry here: it all comes from the App side.
 """
 
 from __future__ import annotations
@@ -27,18 +16,27 @@ import FreeCADGui
 from PySide import QtGui
 
 from kernel.core.errors import GeometryError
-from kernel.casting.mold.box import MoldBox
 from kernel.core.parameters import UNIT_ANGLE, UNIT_LENGTH, field_info
+from kernel.mold_box import MoldBox
 
 from fabkernel_freecad import castability_analysis, mold_box_feature
-from fabkernel_freecad.castability_gui import ProgressBar
 from fabkernel_freecad.command_registry_gui import add_command
-from fabkernel_freecad.feedback_gui import report_error, wait_cursor
+from fabkernel_freecad.common_gui import ProgressBar, icon_path, log_error, report_error, wait_cursor
 from fabkernel_freecad.editing_gui import single_selection
-from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.panel_widgets_gui import (
-    SceneNodes, chosen_plane, clear_results, compact_form, mesh_node, panel_form, plane_box, push_button,
-    quantity_box, results_box, show_status, status_label, vector_row,
+    SceneNodes,
+    chosen_plane,
+    clear_results,
+    compact_form,
+    mesh_node,
+    panel_form,
+    plane_box,
+    push_button,
+    quantity_box,
+    results_box,
+    show_status,
+    status_label,
+    vector_row,
 )
 
 COMMAND_NAME = "FabKernel_TwoPieceMold"
@@ -102,21 +100,6 @@ def parameter_group(field_name: str) -> str:
         if field_name.startswith(prefixes):
             return title
     return PARAMETER_GROUPS[0][0]
-
-
-class StagedProgress:
-    """The App side's ``progress(done, total, message)``: FreeCAD's progress bar, and the stage in the status bar."""
-
-    def __init__(self):
-        self.bar = ProgressBar()
-
-    def __call__(self, done: int, total: int, message: str) -> None:
-        self.bar(done, total, message)
-        FreeCADGui.getMainWindow().statusBar().showMessage(f"{TITLE}: {message}")
-
-    def stop(self) -> None:
-        self.bar.stop()
-        FreeCADGui.getMainWindow().statusBar().clearMessage()
 
 
 def initial_plane(source) -> tuple[tuple[float, float, float], float]:
@@ -271,7 +254,7 @@ class TwoPieceMoldTaskPanel:
     def build(self) -> mold_box_feature.MoldResult | None:
         """Build and prove the mold of the current inputs (progress bar, wait cursor);
         None, with the message in the panel and the report view, if it is refused."""
-        progress = StagedProgress()
+        progress = ProgressBar(TITLE, show_stage=True)
         try:
             with wait_cursor():
                 box = MoldBox(**self.parameter_values())
@@ -279,7 +262,7 @@ class TwoPieceMoldTaskPanel:
                     self.source, box, plane=self.plane(), up=self.pour_direction(), progress=progress
                 )
         except (ValueError, GeometryError) as error:
-            FreeCAD.Console.PrintError(f"{TITLE}: {error}\n")
+            log_error(TITLE, error)
             self._show_status(str(error), error=True)
             return None
         finally:

@@ -1,4 +1,4 @@
-"""Widgets, progress and preview nodes the FabKernel task panels share (Gui side).
+"""Widgets and preview nodes the FabKernel task panels share (Gui side).
 
 Each function builds one piece that the joint, castability, two-piece mold,
 make castable and reinforce shell panels lay out alike: the panel's form,
@@ -6,15 +6,14 @@ compact form layouts (the task view is narrow), push buttons, status and
 error labels, the "Result" group of read-only figures, lists of entries,
 quantity and vector fields, the cut plane that can be searched. Every widget
 gets the object name it is given: the GUI smoke test finds widgets by it.
-:class:`LiveProgress` runs the kernel from a panel that stays live, and
-:class:`SceneNodes`, :func:`mesh_node` and :func:`face_set` draw previews.
+:class:`SceneNodes`, :func:`mesh_node` and :func:`face_set` draw previews
+(the progress of a panel's run is :class:`~fabkernel_freecad.common_gui.LiveProgress`).
 
 No geometry here: the panels and the App side own it.
 """
 
 from __future__ import annotations
 
-import FreeCAD
 import FreeCADGui
 from PySide import QtCore, QtGui
 
@@ -28,8 +27,6 @@ VECTOR_RANGE = 1.0e3
 VECTOR_DECIMALS = 4
 OFFSET_RANGE = 1.0e5
 """Largest |offset| (mm) an offset field accepts."""
-RUNNING_CURSOR = QtCore.Qt.BusyCursor
-"""Arrow with an hourglass: busy, but the panel (Stop) can still be clicked."""
 
 
 def panel_form(name: str, title: str, icon: str) -> tuple[QtGui.QWidget, QtGui.QVBoxLayout]:
@@ -217,53 +214,6 @@ def chosen_plane(optimal: QtGui.QCheckBox, normal_boxes, offset_box) -> tuple[fl
     if optimal.isChecked():
         return None
     return (*(box.value() for box in normal_boxes), float(offset_box.property("rawValue")))
-
-
-class LiveProgress:
-    """A kernel ``progress(done, total, message)`` callback of a panel that runs the kernel
-    itself, and the run: the panel's :func:`progress_bar` and status line, the main window's
-    status bar; then Qt events are processed so the panel stays live (it repaints, and Stop
-    can be clicked). FreeCAD's status-bar progress indicator is not used: while it runs,
-    FreeCAD filters out mouse presses.
-
-    ``panel`` has ``progress_bar``, ``show_status(text, error=False)`` and ``set_running(running)``;
-    ``title`` (the command's) prefixes the status-bar and report-view messages.
-    """
-
-    def __init__(self, panel, title: str):
-        self.panel = panel
-        self.title = title
-
-    def __call__(self, done: int, total: int, message: str) -> None:
-        self.panel.progress_bar.setRange(0, total)
-        self.panel.progress_bar.setValue(done)
-        self.show_stage(message)
-        FreeCADGui.getMainWindow().statusBar().showMessage(f"{self.title}: {message}")
-        QtGui.QApplication.processEvents()
-
-    def show_stage(self, message: str) -> None:
-        """Show the stage ``message`` in the panel's status line."""
-        self.panel.show_status(f"Running: {message}\u2026")
-
-    def stop(self) -> None:
-        """Clear the status-bar message."""
-        FreeCADGui.getMainWindow().statusBar().clearMessage()
-
-    def run(self, compute, errors: tuple):
-        """``compute(self)`` with the panel set running and :data:`RUNNING_CURSOR`; its result, or
-        None on one of ``errors``, whose message goes to the report view and the status line."""
-        self.panel.set_running(True)
-        QtGui.QApplication.setOverrideCursor(RUNNING_CURSOR)
-        try:
-            return compute(self)
-        except errors as error:
-            FreeCAD.Console.PrintError(f"{self.title}: {error}\n")
-            self.panel.show_status(str(error), error=True)
-            return None
-        finally:
-            QtGui.QApplication.restoreOverrideCursor()
-            self.stop()
-            self.panel.set_running(False)
 
 
 class SceneNodes:

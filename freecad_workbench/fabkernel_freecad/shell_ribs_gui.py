@@ -1,41 +1,13 @@
 """The Reinforce shell command: its task panel, preview and the view providers of the result.
 
-Gui side of :mod:`fabkernel_freecad.shell_ribs_feature` (thesis
-003_f7a2dd4ed5d9d5f1 ch. 3). With one mesh, shell or Part object selected
-(faces picked on it make the shell; none: all its faces), the command opens
-a task panel with
-
-- the supports: "Add selected" takes the edges, faces and vertices selected
-  in the 3D view (of any Part object: the shell's vertices on them are
-  fixed); for a mesh, whose clicks FreeCAD 0.20 reports as the whole object
-  with the point, "Add loop at picked point" fixes the boundary loop nearest
-  to each point picked on it, "Add plane" the vertices near a plane (point,
-  normal, tolerance), and "Whole boundary" every boundary vertex;
-- the load: a total force (N) or a force per area (N/mm^2) along a
-  direction, or a pressure along the normals, on the faces picked with "Use
-  selected faces" (a Part source) or the whole shell; and the weight of a
-  layer (density, thickness) as gravity;
-- the material (E, sigma_0), the shell thickness h_s, the largest and
-  smallest rib thickness, the cell size H, the smallest feature the printer
-  makes and the budget of iterations.
-
-"Run" runs the kernel with a live progress bar and stage label (Qt events are
-processed in the progress callback, so the panel repaints), then shows the
-figures (rib volume, largest stress over sigma_0, cells, time) and a preview:
-the reinforced solid with the cell network's blocks as caps on its ribs, coloured by thickness (log scale, blue thin to red at
-the largest thickness), as temporary Coin nodes. OK adds the
-result (the previewed one, or a new run if an input changed) in one
-transaction "Reinforce shell": the FabShellRibs solid and its
-FabShellRibsNetwork mesh; the source is hidden. Cancel removes the preview and
-leaves the document as it was. Double-clicking a FabShellRibs opens the same
-panel on it; OK then writes the inputs and the new result in the transaction
-"Edit <label>".
-
-The network mesh is drawn by FreeCAD 0.20's own mesh view provider, per face,
-from the ``FaceColors`` colour list (``Coloring`` on), as the castability
-colours are; no Coin node is needed for the document object.
-
-No geometry here: the problem, the solid, the strips and their colours come from the App side.
+Gui side of :mod:`fabkernel_freecad.shell_ribs_feature` (thesis 003 ch. 3). The
+panel picks the supports (elements of Part objects; loops, planes or the whole
+boundary for a mesh), the load, the material and the rib settings; "Run" runs
+the kernel with a live progress and previews the solid with the network's caps
+coloured by thickness as temporary Coin nodes. OK adds (or, editing a
+FabShellRibs, rewrites) the feature and its network mesh in one transaction;
+Cancel leaves the document as it was. The network mesh is drawn by FreeCAD's
+own mesh view, per face. What each control does: docs/notes/workbench.md.
 """
 
 from __future__ import annotations
@@ -46,19 +18,30 @@ import numpy as np
 from PySide import QtGui
 
 from kernel.core.errors import GeometryError
-from kernel.reinforcement.placement import PLACEMENTS
+from kernel.reinforcement.settings import PLACEMENTS
 
-from fabkernel_freecad import shell_ribs_feature
-from fabkernel_freecad.castability_gui import FaceColoursViewProvider
+from fabkernel_freecad import shell_ribs_feature, shell_ribs_inputs, shell_ribs_mesh, shell_ribs_pipeline
 from fabkernel_freecad.command_registry_gui import add_command
-from fabkernel_freecad.feedback_gui import report_error
+from fabkernel_freecad.common_gui import FaceColoursViewProvider, LiveProgress, icon_path, report_error
 from fabkernel_freecad.editing_gui import EditableViewProvider, single_selection
-from fabkernel_freecad.resources import icon_path
 from fabkernel_freecad.panel_widgets_gui import (
-    VECTOR_RANGE, LiveProgress, SceneNodes, clear_results, compact_form, entry_list, face_set, panel_form,
-    progress_bar, push_button, quantity_box, remove_selected, results_box, show_status, status_label, vector_row,
+    VECTOR_RANGE,
+    SceneNodes,
+    clear_results,
+    compact_form,
+    entry_list,
+    face_set,
+    panel_form,
+    progress_bar,
+    push_button,
+    quantity_box,
+    remove_selected,
+    results_box,
+    show_status,
+    status_label,
+    vector_row,
 )
-from fabkernel_freecad.shell_ribs_feature import LOAD_KINDS, ShellRibsInputs
+from fabkernel_freecad.shell_ribs_inputs import LOAD_KINDS, ShellRibsInputs
 
 COMMAND_NAME = "FabKernel_ReinforceShell"
 PANEL_NAME = "ReinforceShellTaskPanel"
@@ -186,7 +169,7 @@ def attach_network_view_provider(view_object) -> ViewProviderShellRibsNetwork:
 # --- preview -----------------------------------------------------------------------------
 
 
-def preview_node(result: shell_ribs_feature.ShellRibsResult):
+def preview_node(result: shell_ribs_pipeline.ShellRibsResult):
     """A separator drawing the solid and the network strips on its ribs, one colour per facet."""
     from pivy import coin
 
@@ -258,7 +241,7 @@ class ReinforceShellTaskPanel:
         layout.addWidget(results_box(RESULT_ROWS, self.result_labels))
         self.status_label = status_label("ShellRibsStatus")
         layout.addWidget(self.status_label)
-        self.progress_bar = progress_bar(shell_ribs_feature.PROGRESS_TOTAL)
+        self.progress_bar = progress_bar(shell_ribs_pipeline.PROGRESS_TOTAL)
         layout.addWidget(self.progress_bar)
         self.run_button = push_button("Run", "Run", "Run the field, the cell network, the cell optimization and the solid", self.run)
         layout.addWidget(self.run_button)
@@ -423,10 +406,10 @@ class ReinforceShellTaskPanel:
 
     def _enable_load_fields(self) -> None:
         kind = self.load_kind.currentText()
-        self.field("TotalForce").setEnabled(kind == shell_ribs_feature.TOTAL_FORCE)
-        self.field("ForcePerArea").setEnabled(kind in (shell_ribs_feature.FORCE_PER_AREA, shell_ribs_feature.PRESSURE))
+        self.field("TotalForce").setEnabled(kind == shell_ribs_inputs.TOTAL_FORCE)
+        self.field("ForcePerArea").setEnabled(kind in (shell_ribs_inputs.FORCE_PER_AREA, shell_ribs_inputs.PRESSURE))
         for widget in self.direction_boxes:
-            widget.setEnabled(kind in (shell_ribs_feature.TOTAL_FORCE, shell_ribs_feature.FORCE_PER_AREA))
+            widget.setEnabled(kind in (shell_ribs_inputs.TOTAL_FORCE, shell_ribs_inputs.FORCE_PER_AREA))
 
     def inputs(self) -> ShellRibsInputs:
         """The panel's inputs."""
@@ -546,7 +529,7 @@ class ReinforceShellTaskPanel:
     def use_selected_load_faces(self) -> None:
         names = [
             name for item in self._selection() if item.Object.Name == self.source.Name
-            for name in shell_ribs_feature.face_names(item.SubElementNames)
+            for name in shell_ribs_mesh.face_names(item.SubElementNames)
         ]
         if not names:
             self.show_status(f"Select faces of {self.source.Label} in the 3D view first, then press Use selected faces.", error=True)
@@ -570,14 +553,14 @@ class ReinforceShellTaskPanel:
         for box in self.inputs_boxes:
             box.setEnabled(not running)
 
-    def run(self) -> shell_ribs_feature.ShellRibsResult | None:
+    def run(self) -> shell_ribs_pipeline.ShellRibsResult | None:
         """Run the kernel on the panel's inputs with the live progress; preview and return the
         result, or None (the message in the panel and the report view)."""
         if self.running:
             return None
         self._inputs_changed()
         result = LiveProgress(self, TITLE).run(
-            lambda progress: shell_ribs_feature.reinforce_shell(self.inputs(), progress=progress),
+            lambda progress: shell_ribs_pipeline.reinforce_shell(self.inputs(), progress=progress),
             (ValueError, GeometryError, ImportError),
         )
         if result is None:
@@ -685,7 +668,7 @@ def selected_shell():
     if source is None:
         return None
     names = [name for item in FreeCADGui.Selection.getSelectionEx() for name in item.SubElementNames]
-    faces = () if source.isDerivedFrom("Mesh::Feature") else shell_ribs_feature.face_names(names)
+    faces = () if source.isDerivedFrom("Mesh::Feature") else shell_ribs_mesh.face_names(names)
     return source, faces
 
 

@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import trimesh
 
-from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR, removability_colours
 from kernel.casting.analysis.castability import CastState
-from kernel.mesh.manifold import to_arrays
+from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR, removability_colours
 from kernel.casting.mold.frame import MoldFrame, mold_frame
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import to_arrays
 from kernel.pictures.legends import PANEL_MARGIN, ColourBar, Note, Panel, Swatch, Trace, colour_map_colours, compose
 from kernel.pictures.render import fit_view, render_view
-from kernel.core.tolerances import TOLERANCES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -16,27 +16,18 @@ its stress-optimal ribs as STEP, STL and 3MF with the pictures and report.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import argparse
 from dataclasses import dataclass
 from pathlib import Path
 
-import trimesh
-
-from kernel.casting.analysis.search import best_state
-from kernel.print_in_place.clearance import minimum_distance
-from kernel.casting.mold.demolding import mold_demolding
-from kernel.brep.export import atomic_write
-from kernel.samples.figurine import figurine
-from kernel.print_in_place.output import joint_files, write_joint
-from kernel.print_in_place.joint_solids import BallSocket, Hinge, Motion, Slider
-from kernel.casting.mold.box import MoldBox, build_mold
-from kernel.casting.mold.output import mold_files, mold_report, write_mold
-from kernel.reinforcement.output import reinforcement_files, write_reinforcement
-from kernel.reinforcement.pipeline import reinforce
-from kernel.samples.shells import shelf
+from kernel.casting.mold.file_names import mold_files
+from kernel.casting.mold.settings import MoldBox
+from kernel.cli.command import EXIT_FAILURE, held_interrupts
+from kernel.core.files import all_or_none, atomic_write
 from kernel.core.progress import Progress
-
-"""``progress(done, total, message)``: called before each step of a long job."""
+from kernel.print_in_place.motion import Motion
+from kernel.print_in_place.output import joint_files
+from kernel.print_in_place.parameters import BallSocket, Hinge, Slider
 
 DEMO_JOINTS: dict[str, object] = {
     "hinge": Hinge(radius=5.0, length=40.0, clearance=0.3, min_angle=-90.0, max_angle=90.0),
@@ -72,11 +63,15 @@ def demo_files(out_dir: Path) -> list[Path]:
     joints = [file for name in DEMO_JOINTS for suffix, split in JOINT_FORMATS
               for file in joint_files(out_dir / f"{name}{suffix}", split)]
     mold = [out_dir / f"{MOLD_STEM}.stl", *mold_files(out_dir, MOLD_STEM)]
+    with held_interrupts():
+        from kernel.shell_ribs import reinforcement_files
     return [*joints, *mold, *reinforcement_files([out_dir / name for name in RIBS_SOLIDS])]
 
 
 def run_demo(out_dir: Path, progress: Progress | None = None) -> list[DemoRow]:
     """Build, measure and write every demo joint into ``out_dir`` (created if missing)."""
+    with held_interrupts():
+        from kernel.joints import minimum_distance, write_joint
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -131,18 +126,22 @@ class MoldDemo:
 
 def run_mold_demo(out_dir: Path, progress: Progress | None = None) -> MoldDemo:
     """Mold the sample figurine at its optimal plane into ``out_dir`` (created if missing)."""
+    with held_interrupts():
+        import trimesh
+
+        from kernel.mold_box import make_mold, mold_report, write_mold
+        from kernel.samples.figurine import figurine
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     vertices, faces = figurine()
     cast_file = atomic_write(out_dir / f"{MOLD_STEM}.stl",
                              lambda temporary: trimesh.Trimesh(vertices, faces).export(temporary, file_type="stl"))
-    result = best_state(vertices, faces, progress=progress)
-    mold = build_mold(result.state, DEMO_MOLD_BOX, progress=progress)
-    traces = mold_demolding(mold)
+    proven = make_mold(vertices, faces, DEMO_MOLD_BOX, progress=progress)
+    mold, traces = proven.mold, proven.traces
     report = mold_report(mold, traces)
     files = (cast_file, *write_mold(mold, out_dir, MOLD_STEM, report))
     volumes = report["volumes_mm3"]
-    return MoldDemo(result.energy, tuple(report["block_size_mm"]), volumes["half_1"], volumes["half_2"], volumes["cavities"],
+    return MoldDemo(proven.search.energy, tuple(report["block_size_mm"]), volumes["half_1"], volumes["half_2"], volumes["cavities"],
                     report["minimum_wall_mm"], all(trace.clear for trace in traces.values()), files)
 
 
@@ -172,6 +171,8 @@ class RibsDemo:
 
 def run_ribs_demo(out_dir: Path, progress: Progress | None = None) -> RibsDemo:
     """Reinforce the sample shelf and write its solids, pictures and report into ``out_dir`` (created if missing)."""
+    with held_interrupts():
+        from kernel.shell_ribs import reinforce, shelf, write_reinforcement
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = reinforce(shelf(), progress=progress)
@@ -189,3 +190,49 @@ def format_ribs(demo: RibsDemo) -> str:
             f"{demo.mesh_volume:.0f} mm3 (mesh), nothing thinner than {demo.min_feature:g} mm; "
             f"optimized in {demo.seconds:.1f} s\n"
             f"files: {' '.join(path.name for path in demo.files)}")
+
+
+def add_demo_parser(commands, common: argparse.ArgumentParser) -> None:
+    """Add ``demo`` to the ``fabkernel`` sub-commands."""
+    demo = commands.add_parser("demo", help="write every joint in every format, the sample figurine's mold and the optimized shelf, "
+                               "and print their figures", parents=[common])
+    demo.add_argument("-o", "--output", type=Path, default=Path("fabkernel_demo"), help="output folder (default: fabkernel_demo)")
+    demo.set_defaults(handler=run_demo_command)
+
+
+def run_demo_command(arguments: argparse.Namespace) -> int:
+    """Run ``fabkernel demo``; the exit status (1 unless the mold opens and the shelf holds)."""
+    from kernel.cli.inputs import check_files
+    from kernel.core.optional import require_extra
+
+    require_extra("ribs")  # the demo's last part, the optimized shelf
+    check_files(arguments, demo_files(arguments.output), folders=[arguments.output])
+    reporter = arguments.reporter
+    with all_or_none([arguments.output]) as written:
+        rows = run_demo(arguments.output, progress=reporter.progress)
+        mold = run_mold_demo(arguments.output, progress=reporter.progress)
+        ribs = run_ribs_demo(arguments.output, progress=reporter.progress)
+    reporter.say(f"wrote {len(written)} files to {arguments.output}")
+    reporter.say(format_table(rows))
+    reporter.say("")
+    reporter.say(format_mold(mold))
+    reporter.say("")
+    reporter.say(format_ribs(ribs))
+    reporter.result({"joints": [_plain(row) for row in rows], "mold": _plain(mold), "ribs": _plain(ribs),
+                     "files": [str(path) for path in written]})
+    return 0 if mold.demolding_clear and ribs.largest_stress_ratio <= 1 + 1e-6 else EXIT_FAILURE
+
+
+def _plain(figures) -> dict:
+    """A demo dataclass as JSON-ready values (paths as strings, the motion as a dict)."""
+    plain = {}
+    for name in figures.__dataclass_fields__:
+        value = getattr(figures, name)
+        if name == "files":
+            value = [str(path) for path in value]
+        elif name == "motion":
+            value = {"kind": value.kind.value, "lower": value.lower, "upper": value.upper, "unit": value.unit}
+        elif isinstance(value, tuple):
+            value = list(value)
+        plain[name] = value
+    return plain

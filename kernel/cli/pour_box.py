@@ -16,16 +16,22 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 
+from kernel.casting.mold.settings import PourBoxSettings
+from kernel.cli.command import held_interrupts
+from kernel.cli.inputs import check_files, read_input
+from kernel.cli.options import add_repair_arguments, add_scale_argument, number, numbers, whole_number
 from kernel.core.errors import GeometryError
-from kernel.brep.export import all_or_none, atomic_write
-from kernel.mesh.manifold import to_arrays
-from kernel.mesh.io import single_precision_mesh
+from kernel.core.files import all_or_none, atomic_write
 from kernel.core.parameters import field_info
-from kernel.casting.mold.pour_box import PourBox, PourBoxSettings, pour_box, separation_traces, to_master
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from kernel.casting.mold.pour_box import PourBox
 
 SOLID_SUFFIXES = (".stl", ".3mf")
 """Every solid is written in both: STL for any slicer, 3MF for the ones that keep units."""
@@ -37,24 +43,23 @@ PARTING_TRACES = ("half_2_up_off_half_1", "half_1_down_off_half_2")
 """The separation paths that must be clear for the halves to part (the others concern the master)."""
 
 
-def add_pour_box_parser(commands, number, common: argparse.ArgumentParser) -> None:
-    """Add ``pour-box`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float, ``common``
-    is the parent parser of the options every command takes (``--force``, ``--quiet``, ``--json``)."""
-    from kernel.cli.app import _add_repair_arguments, _add_scale_argument, _numbers, _whole_number  # kernel.cli.app is loaded: it calls this
+def add_pour_box_parser(commands, common: argparse.ArgumentParser) -> None:
+    """Add ``pour-box`` to the ``fabkernel`` sub-commands; ``common`` is the parent parser of the
+    options every command takes (``--force``, ``--quiet``, ``--json``)."""
 
     pour = commands.add_parser("pour-box", parents=[common], help="pour box for a two-part silicone mold (STL, 3MF, JSON report)",
                                description="A box around a master held on a sprue, for a two-part silicone mold: the box and "
                                "the master on its sprue to print, the two keyed silicone halves and the silicone to mix.")
     pour.add_argument("mesh", type=Path, help="closed master mesh: .obj .stl .ply .off .3mf (mm)")
     pour.add_argument("-o", "--output", type=Path, help="output folder, created if missing (default: <mesh stem>_pour_box)")
-    pour.add_argument("--up", type=_numbers(3, "up"), default=(0.0, 0.0, 1.0), help="pour direction x,y,z (default: 0,0,1)")
-    pour.add_argument("--sprue-at", type=_numbers(3, "sprue_at"), help="x,y,z (mm) the sprue stands over; default: the master's top")
+    pour.add_argument("--up", type=numbers(3, "up"), default=(0.0, 0.0, 1.0), help="pour direction x,y,z (default: 0,0,1)")
+    pour.add_argument("--sprue-at", type=numbers(3, "sprue_at"), help="x,y,z (mm) the sprue stands over; default: the master's top")
     pour.add_argument("--rings", action="store_true", help="write the box as two rings split at the parting plane")
-    _add_repair_arguments(pour)
-    _add_scale_argument(pour)
+    add_repair_arguments(pour)
+    add_scale_argument(pour)
     for name, default, meta in field_info(PourBoxSettings):
         unit = f" [{meta['unit']}]" if meta["unit"] else ""
-        parse = _whole_number(name) if meta["unit"] == "" else number(name)
+        parse = whole_number(name) if meta["unit"] == "" else number(name)
         shown = "the widest section" if default is None else default
         pour.add_argument("--" + name.replace("_", "-"), dest=name, type=parse, default=default, metavar="VALUE",
                           help=f"{meta['description']}{unit} (default: {shown})")
@@ -77,6 +82,9 @@ def _bodies(box: PourBox, rings: bool) -> dict:
 def _printable(solid, what: str) -> trimesh.Trimesh:
     """``solid`` as STL and 3MF keep it (single precision, repaired before writing:
     :func:`kernel.mesh.io.single_precision_mesh`), checked to stay a closed manifold."""
+    from kernel.mesh.io import single_precision_mesh
+    from kernel.mesh.manifold import to_arrays
+
     vertices, faces = to_arrays(solid)
     mesh, problems = single_precision_mesh(vertices, faces)
     if problems:
@@ -86,6 +94,8 @@ def _printable(solid, what: str) -> trimesh.Trimesh:
 
 def pour_box_report(box: PourBox, traces: dict) -> dict:
     """The pour box's figures (mm, mm^3, mL), JSON-ready; positions in the master's coordinates."""
+    from kernel.casting.mold.pour_box import to_master
+
     settings = box.settings
     silicone, half_1, half_2 = (float(solid.volume()) for solid in (box.silicone, box.half_1, box.half_2))
     up = box.pose[2, :3]
@@ -136,13 +146,13 @@ def settings_from_arguments(arguments: argparse.Namespace) -> PourBoxSettings:
 
 def run_pour_box(arguments: argparse.Namespace) -> int:
     """Run ``fabkernel pour-box``; the exit status. ``arguments.reporter`` is the :class:`kernel.cli.progress.Reporter`."""
-    from kernel.cli.app import _check_files, _read_input
-
     settings = settings_from_arguments(arguments)
     output = arguments.output or Path(f"{arguments.mesh.stem}_pour_box")
     stem = arguments.mesh.stem
-    _check_files(arguments, pour_box_files(output, stem, arguments.rings), folders=[output])
-    mesh = _read_input(arguments)
+    check_files(arguments, pour_box_files(output, stem, arguments.rings), folders=[output])
+    mesh = read_input(arguments)
+    with held_interrupts():
+        from kernel.mold_box import pour_box, separation_traces
     reporter = arguments.reporter
     box = pour_box(mesh.vertices, mesh.faces, settings, up=arguments.up, sprue_at=arguments.sprue_at, progress=reporter.progress)
     reporter.progress(0, 1, "separation check")

@@ -4,7 +4,29 @@
         --load area:0.0066,0,0,-1 --shell-thickness 0.5 --max-thickness 4 --cell-size 8 \\
         -o shelf_ribs.step -o shelf_ribs.stl
 
-Supports (``--support``, repeat to add):
+The supports (``--support``) and loads (``--load``) are named by the forms of
+:data:`SELECTOR_HELP`, the help's epilog. It writes the solids by suffix, the
+field, design and volume pictures and a JSON report next to the first output
+(:mod:`kernel.shell_ribs`). The handler imports the pipeline when it runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from kernel.cli.command import held_interrupts
+from kernel.cli.options import number
+from kernel.cli.paths import check_inputs, check_outputs, referenced_files
+from kernel.reinforcement.settings import PLACEMENTS, PRINTABLE_WALL, SOLID_SUFFIXES, CellSettings, Material
+
+if TYPE_CHECKING:
+    from kernel.shell_ribs import ShellProblem
+
+SELECTOR_HELP = """Supports (``--support``, repeat to add):
   ``boundary``                      every boundary vertex
   ``loop:x,y,z``                    the boundary loop nearest to the point
   ``plane:px,py,pz,nx,ny,nz,tol``   vertices within tol mm of the plane
@@ -15,45 +37,18 @@ Loads (``--load``, repeat to add):
   ``pressure:p``                    p N/mm^2 along the vertex normals
   ``gravity:density,thickness``     the weight of a layer (kg/m^3, mm)
   ``point:x,y,z,fx,fy,fz``          a force (N) at the vertex nearest to the point
-  ``file:PATH``                     one "fx fy fz" line (N) per vertex
+  ``file:PATH``                     one "fx fy fz" line (N) per vertex"""
+"""The forms of ``--support`` and ``--load``, shown under ``fabkernel ribs --help``."""
 
-It writes the solids by suffix, the field, design and volume pictures and a
-JSON report next to the first output (:mod:`kernel.reinforcement.output`).
-"""
 
-from __future__ import annotations
-
-import argparse
-from pathlib import Path
-
-import numpy as np
-
-from kernel.cli.paths import check_inputs, check_outputs, referenced_files
-from kernel.core.optional import require_extra
-from kernel.mesh.io import MESH_SUFFIXES, read_surface
-from kernel.reinforcement.output import SOLID_SUFFIXES, reinforcement_files, write_reinforcement
-from kernel.reinforcement.placement import PLACEMENTS
-from kernel.reinforcement.streams import PRINTABLE_WALL
-from kernel.reinforcement.cells import CellSettings
-from kernel.reinforcement.problem import (
-    Material,
-    ShellProblem,
-    area_load,
-    boundary_loop_vertices,
-    gravity_load,
-    point_load,
-    vertices_near_plane,
-)
-from kernel.reinforcement.pipeline import reinforce
-
-def add_ribs_parser(commands, number, common: argparse.ArgumentParser) -> None:
-    """Add ``ribs`` to the ``fabkernel`` sub-commands; ``number(name)`` parses a named float, ``common``
-    is the parent parser of the options every command takes (``--force``, ``--quiet``, ``--json``)."""
+def add_ribs_parser(commands, common: argparse.ArgumentParser) -> None:
+    """Add ``ribs`` to the ``fabkernel`` sub-commands; ``common`` is the parent parser of the
+    options every command takes (``--force``, ``--quiet``, ``--json``)."""
     ribs = commands.add_parser("ribs", help="reinforce a shell with stress-optimized ribs (STEP, STL, 3MF, pictures)",
                                parents=[common],
                                description="Reinforce a shell with stress-optimized ribs (thesis 003 ch. 3): the solid "
                                "as STEP, STL or 3MF, the field, design and volume pictures and a JSON report.",
-                               epilog=_selector_help(),
+                               epilog=SELECTOR_HELP,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
     ribs.add_argument("mesh", type=Path, help="shell surface, open or closed: .obj .stl .ply .off .3mf (mm)")
     ribs.add_argument("-o", "--output", type=Path, action="append",
@@ -79,11 +74,6 @@ def add_ribs_parser(commands, number, common: argparse.ArgumentParser) -> None:
     ribs.set_defaults(handler=run_ribs)
 
 
-def _selector_help() -> str:
-    """The selector and load forms of the module docstring."""
-    return "\n\n".join(__doc__.split("\n\n")[2:4])
-
-
 def _floats(text: str, count: int | None, what: str) -> np.ndarray:
     """The comma-separated numbers of ``text``; ValueError naming ``what`` unless there are ``count``."""
     try:
@@ -97,6 +87,8 @@ def _floats(text: str, count: int | None, what: str) -> np.ndarray:
 
 def parse_support(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(k,) int: the vertices a ``--support`` selector names."""
+    from kernel.shell_ribs import boundary_loop_vertices, vertices_near_plane
+
     kind, _, rest = text.partition(":")
     if kind == "boundary" and not rest:
         return boundary_loop_vertices(vertices, faces)
@@ -133,6 +125,8 @@ def _read_numbers(path: str, what: str, expected: str, kind: type) -> np.ndarray
 
 def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(n, 3) float, N: the per-vertex forces a ``--load`` spec names."""
+    from kernel.shell_ribs import area_load, gravity_load, point_load
+
     kind, _, rest = text.partition(":")
     if kind == "area":
         values = _floats(rest, 4, "load area")
@@ -157,7 +151,9 @@ def parse_load(text: str, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray
 
 def problem_from_arguments(arguments: argparse.Namespace) -> ShellProblem:
     """The :class:`ShellProblem` the command line describes, with ``--min-feature`` checked against it."""
-    from kernel.reinforcement.streams import check_min_feature
+    with held_interrupts():
+        from kernel.mesh.io import read_surface
+        from kernel.shell_ribs import ShellProblem, check_min_feature
 
     surface = read_surface(arguments.mesh)
     vertices, faces = np.asarray(surface.vertices), np.asarray(surface.faces)
@@ -172,6 +168,9 @@ def problem_from_arguments(arguments: argparse.Namespace) -> ShellProblem:
 
 def _outputs(arguments: argparse.Namespace) -> list[Path]:
     """The solids to write, checked (with every other file written and read) before any work."""
+    with held_interrupts():
+        from kernel.mesh.io import MESH_SUFFIXES
+        from kernel.shell_ribs import reinforcement_files
     outputs = arguments.output or [Path(f"{arguments.mesh.stem}_ribs.step")]
     for path in outputs:
         if path.suffix.lower() not in SOLID_SUFFIXES:
@@ -186,10 +185,14 @@ def _outputs(arguments: argparse.Namespace) -> list[Path]:
 
 def run_ribs(arguments: argparse.Namespace) -> int:
     """Run ``fabkernel ribs``; the exit status. ``arguments.reporter`` is the :class:`kernel.cli.progress.Reporter`."""
+    from kernel.core.optional import require_extra
+
     reporter = arguments.reporter
     require_extra("ribs")
     outputs = _outputs(arguments)
     problem = problem_from_arguments(arguments)
+    with held_interrupts():
+        from kernel.shell_ribs import reinforce, write_reinforcement
     result = reinforce(problem, CellSettings(iterations=arguments.iterations), progress=reporter.progress)
     design = result.design
     reporter.progress(0, 1, "writing")

@@ -1,12 +1,12 @@
 """Which Intel TBB the process loads: adobe-lagrange's, before anything else's.
 
-numba's parallel loops (``parallel=True`` in arap, parting, parting_exact,
-rotation_smoothing and cell_local_step) run on TBB and, left alone, load the
+numba's parallel loops (``parallel=True`` in arap, visibility, the exact
+directions' stages, rotation_smoothing and cell_local_step) run on TBB and, left alone, load the
 system's (Debian's libtbb12, which FreeCAD brings). Once that is loaded,
 adobe-lagrange (the rib cross-field of :mod:`kernel.reinforcement.cross_field`) can't be
 imported: its newer TBB symbols are missing ("undefined symbol ...
 get_thread_reference_vertex"). So those modules call
-:func:`prefer_bundled_tbb` right before they import numba, and shell_field
+:func:`prefer_bundled_tbb` right before they import numba, and cross_field
 right before it imports lagrange; ``import kernel`` alone loads nothing.
 The FreeCAD workbench does the same at start-up, before OCCT loads its TBB
 (``freecad_workbench/fabkernel_freecad/environment.py``).

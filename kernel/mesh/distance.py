@@ -1,28 +1,17 @@
 """How far apart two surfaces are: the two-sided Hausdorff distance of triangle meshes.
 
-Seed ``000_4a6205648933b786`` Appendix C reports, for every design of Table
-C.2, the Hausdorff distance between the final result and the original,
-"scaled by the original's bounding box diagonal", approximated with
-gptoolbox's ``hausdorff`` after upsampling both meshes twice. gptoolbox's
-``hausdorff(VA, FA, VB, FB)`` is the larger of the two directed distances
-from the *vertices* of one mesh to the *surface* (triangles) of the other;
-upsampling twice (midpoint subdivision, every triangle into 16) makes those
-vertices the barycentric lattice of step 1/4 on every face.
-:func:`hausdorff_distance` does the same, and adds area-uniform random
-samples of each surface to the query points; :func:`relative_hausdorff`
-divides by the bounding-box diagonal of the first mesh, as Table C.2 does.
-
-Point-to-surface distances are exact (up to rounding), not distances to a
-point cloud: the closest triangle is looked up among the nearest triangle
-centroids (a KD-tree) and accepted only once no triangle outside the
-candidates can be closer (a triangle lies in the ball of radius ``r`` around
-its centroid, so ``distance >= |p - centroid| - r``). The only approximation
-left is the sampling of the query surface: the returned value ``h`` and the
-true Hausdorff distance ``H`` of the continuous surfaces satisfy
-``h <= H <= h + sampling_error_bound`` (:func:`sampling_error_bound`).
-
-Meshes are ``(V, F)`` arrays: ``V`` (n, 3) float vertices in mm, ``F``
-(m, 3) int triangles indexing ``V``.
+Seed ``000_4a6205648933b786`` Appendix C reports the Hausdorff distance of every
+design of Table C.2 to its original, "scaled by the original's bounding box
+diagonal", with gptoolbox's ``hausdorff`` (the vertices of one mesh to the
+triangles of the other, both ways) after upsampling both meshes twice: the
+vertices become the barycentric lattice of step 1/4 on every face.
+:func:`hausdorff_distance` does the same plus area-uniform random samples;
+:func:`relative_hausdorff` divides by the first mesh's bounding-box diagonal.
+Point-to-surface distances are exact: the closest triangle is looked up among
+the nearest centroids (a KD-tree) and accepted once no other triangle can be
+closer (``distance >= |p - centroid| - r``). Only the sampling of the query
+surface approximates: ``h <= H <= h + sampling_error_bound``
+(:func:`sampling_error_bound`). Meshes are (V, F) arrays in mm.
 """
 
 from __future__ import annotations
@@ -32,6 +21,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from kernel.core.parameters import require
+from kernel.mesh.primitives import checked_mesh_arrays, face_areas
 
 UPSAMPLE_LEVELS = 2
 """Midpoint subdivisions of the query surfaces: seed 000 App. C "upsampled twice"."""
@@ -50,24 +40,6 @@ _DEGENERATE_SINE_SQUARED = 1e-20
 
 _PAIRS_PER_CHUNK = 4_000_000
 """Candidate pairs looked up at once: bounds the KD-tree answers to ~100 MB."""
-
-
-def _as_mesh(vertices, faces, name: str) -> tuple[np.ndarray, np.ndarray]:
-    vertices = np.asarray(vertices, dtype=np.float64)
-    faces = np.asarray(faces)
-    require(vertices.ndim == 2 and vertices.shape[1] == 3, f"{name} vertices", vertices.shape, "must have shape (n, 3)")
-    require(
-        faces.ndim == 2 and faces.shape[1] == 3 and len(faces) > 0, f"{name} faces", faces.shape, "must have shape (m, 3), m >= 1"
-    )
-    require(np.issubdtype(faces.dtype, np.integer), f"{name} faces", faces.dtype, "must be integers")
-    require(bool(np.isfinite(vertices).all()), f"{name} vertices", "non-finite", "must be finite")
-    require(
-        int(faces.min()) >= 0 and int(faces.max()) < len(vertices),
-        f"{name} faces",
-        (int(faces.min()), int(faces.max())),
-        f"must index the {len(vertices)} vertices",
-    )
-    return vertices, faces.astype(np.int64, copy=False)
 
 
 def bounding_box_diagonal(vertices) -> float:
@@ -263,7 +235,7 @@ def surface_distance(points, vertices, faces) -> np.ndarray:
     -------
     (k,) float, mm
     """
-    vertices, faces = _as_mesh(vertices, faces, "surface")
+    vertices, faces = checked_mesh_arrays(vertices, faces, "surface", min_faces=1)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     return _SurfaceLocator(vertices, faces).distances(points)
 
@@ -286,7 +258,7 @@ def upsampled_points(vertices, faces, levels: int = UPSAMPLE_LEVELS) -> np.ndarr
     (n + (2**levels - 1) * edges + interior * m, 3) float, mm
     """
     require(isinstance(levels, (int, np.integer)) and levels >= 0, "levels", levels, "must be a whole number >= 0")
-    vertices, faces = _as_mesh(vertices, faces, "mesh")
+    vertices, faces = checked_mesh_arrays(vertices, faces, "mesh", min_faces=1)
     steps = 2**levels
     edges = np.unique(np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1), axis=0)
     along = np.arange(1, steps) / steps
@@ -313,9 +285,9 @@ def surface_samples(vertices, faces, count: int, seed: int = 0) -> np.ndarray:
     (count, 3) float, mm
     """
     require(isinstance(count, (int, np.integer)) and count >= 0, "samples", count, "must be a whole number >= 0")
-    vertices, faces = _as_mesh(vertices, faces, "mesh")
+    vertices, faces = checked_mesh_arrays(vertices, faces, "mesh", min_faces=1)
     corners = vertices[faces]
-    areas = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    areas = face_areas(vertices, faces)
     if count == 0 or not areas.sum() > 0:
         return np.empty((0, 3))
     generator = np.random.default_rng(seed)
@@ -348,7 +320,7 @@ def sampling_error_bound(vertices, faces, levels: int = UPSAMPLE_LEVELS) -> floa
     levels : int, default 2
         Midpoint subdivisions used for the query points.
     """
-    vertices, faces = _as_mesh(vertices, faces, "mesh")
+    vertices, faces = checked_mesh_arrays(vertices, faces, "mesh", min_faces=1)
     corners = vertices[faces]
     longest = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2).max()
     return float(longest / (2**levels * np.sqrt(3.0)))
@@ -382,8 +354,8 @@ def directed_hausdorff(
     -------
     float, mm
     """
-    vertices_a, faces_a = _as_mesh(vertices_a, faces_a, "first mesh")
-    vertices_b, faces_b = _as_mesh(vertices_b, faces_b, "second mesh")
+    vertices_a, faces_a = checked_mesh_arrays(vertices_a, faces_a, "first mesh", min_faces=1)
+    vertices_b, faces_b = checked_mesh_arrays(vertices_b, faces_b, "second mesh", min_faces=1)
     return _SurfaceLocator(vertices_b, faces_b).farthest(_query_points(vertices_a, faces_a, levels, samples, seed))
 
 
@@ -450,7 +422,7 @@ def relative_hausdorff(
     -------
     float, dimensionless
     """
-    vertices_a, faces_a = _as_mesh(vertices_a, faces_a, "first mesh")
+    vertices_a, faces_a = checked_mesh_arrays(vertices_a, faces_a, "first mesh", min_faces=1)
     diagonal = bounding_box_diagonal(vertices_a[np.unique(faces_a)])
     require(diagonal > 0, "first mesh", diagonal, "needs a bounding box of non-zero diagonal")
     return hausdorff_distance(vertices_a, faces_a, vertices_b, faces_b, samples, levels, seed) / diagonal

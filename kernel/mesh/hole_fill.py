@@ -22,6 +22,8 @@ import numpy as np
 from scipy.sparse import coo_matrix, diags
 from scipy.sparse.linalg import spsolve
 
+from kernel.mesh.primitives import boundary_loops
+
 DENSITY = math.sqrt(2.0)
 """Liepa's density factor: a patch triangle is split while this times the distance
 from its centroid to each corner exceeds the corners' local edge length."""
@@ -77,42 +79,19 @@ class Patch:
     new_vertices: np.ndarray
 
 
-def boundary_loops(vertices: np.ndarray, faces: np.ndarray) -> list[Hole]:
-    """The closed loops of a surface's boundary edges (those used by one face).
-
-    A loop is followed along its faces' half-edges; a vertex where two loops
-    touch is in both. Chains that don't close (inconsistent winding) are left out.
+def holes(vertices: np.ndarray, faces: np.ndarray) -> list[Hole]:
+    """The holes of a surface: its closed boundary loops (:func:`kernel.mesh.primitives.boundary_loops`)
+    with their lengths.
 
     Parameters
     ----------
     vertices : (n, 3) float, mm
     faces : (m, 3) int
     """
-    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    _, inverse, uses = np.unique(np.sort(directed, axis=1), axis=0, return_inverse=True, return_counts=True)
-    outgoing: dict[int, list[int]] = {}
-    for start, end in directed[uses[inverse.ravel()] == 1].tolist():
-        outgoing.setdefault(start, []).append(end)
     loops = []
-    while outgoing:
-        first = next(iter(outgoing))
-        loop, current = [first], first
-        while True:
-            ends = outgoing.get(current)
-            if not ends:
-                loop = None  # an open chain
-                break
-            following = ends.pop()
-            if not ends:
-                del outgoing[current]
-            if following == first:
-                break
-            loop.append(following)
-            current = following
-        if loop is not None and len(loop) >= 3:
-            indices = np.asarray(loop, dtype=np.int64)
-            length = float(np.linalg.norm(vertices[indices] - vertices[np.roll(indices, -1)], axis=1).sum())
-            loops.append(Hole(indices, length))
+    for indices in boundary_loops(faces):
+        length = float(np.linalg.norm(vertices[indices] - vertices[np.roll(indices, -1)], axis=1).sum())
+        loops.append(Hole(indices, length))
     return loops
 
 
@@ -281,7 +260,7 @@ def patch_for(vertices: np.ndarray, faces: np.ndarray, hole: Hole) -> Patch | No
     faces : (m, 3) int
         The surface, consistently wound; the patch is wound to match it.
     hole : Hole
-        One of :func:`boundary_loops`.
+        One of :func:`holes`.
     """
     loop = hole.vertices[::-1]  # the patch runs each boundary half-edge the other way
     count = len(loop)
@@ -404,11 +383,11 @@ def fill_holes(vertices: np.ndarray, faces: np.ndarray, max_length: float) -> Fi
         Longest boundary loop filled (besides those of up to ``ALWAYS_FILLED_EDGES`` edges).
     """
     vertices, faces = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
-    holes = boundary_loops(vertices, faces)
-    short = [hole.length <= max_length or len(hole.vertices) <= ALWAYS_FILLED_EDGES for hole in holes]
-    too_long = [hole for hole, fills in zip(holes, short) if not fills]
+    found = holes(vertices, faces)
+    short = [hole.length <= max_length or len(hole.vertices) <= ALWAYS_FILLED_EDGES for hole in found]
+    too_long = [hole for hole, fills in zip(found, short) if not fills]
     patches, untriangulable = [], []
-    for hole, fills in zip(holes, short):
+    for hole, fills in zip(found, short):
         if not fills:
             continue
         patch = patch_for(vertices, faces, hole) if len(hole.vertices) <= MAXIMUM_LOOP_EDGES else None

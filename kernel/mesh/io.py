@@ -27,6 +27,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from kernel.mesh.hole_fill import MAXIMUM_LOOP_EDGES
+from kernel.mesh.primitives import face_areas, signed_volume
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".3mf")
 DEGENERATE_AREA = 1e-12
@@ -99,17 +100,15 @@ def check_mesh(vertices: np.ndarray, faces: np.ndarray) -> MeshCheck:
     directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
     undirected, uses = np.unique(np.sort(directed, axis=1), axis=0, return_counts=True)
     _, directed_uses = np.unique(directed, axis=0, return_counts=True)
-    corners = vertices[faces]
-    areas = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    areas = face_areas(vertices, faces)
     scale = float(np.ptp(vertices, axis=0).dot(np.ptp(vertices, axis=0))) if len(vertices) else 0.0
     repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (faces[:, 2] == faces[:, 0])
-    volume = float(np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum() / 6.0)
     return MeshCheck(
         boundary_edges=int(np.count_nonzero(uses == 1)),
         nonmanifold_edges=int(np.count_nonzero(uses > 2)),
         misoriented_edges=int(np.count_nonzero(directed_uses > 1)),
         degenerate_faces=int(np.count_nonzero(repeated | (areas <= DEGENERATE_AREA * scale))),
-        volume=volume,
+        volume=signed_volume(vertices, faces),
     )
 
 

@@ -1,49 +1,17 @@
-"""Tetrahedral meshes of a cast, whose boundary is the design surface.
+"""Tetrahedral meshes of a cast, whose boundary is the design surface (fTetWild).
 
 Seed ``000_4a6205648933b786`` §5.2 deforms the cast with volumetric ARAP on
-"a tetrahedral mesh whose boundary is our surface"; the seed uses TetGen,
-which is AGPL. The default mesher here is fTetWild (Hu et al. 2020, through
-the ``pytetwild`` wheel, MPL-2.0), which is permissive and robust: it
-accepts any triangle soup, inserts it into a background tetrahedral mesh in
-exact arithmetic and keeps the inside by winding number.
-
-fTetWild does not keep the input triangles. Its boundary lies within an
-*envelope* of the input: every boundary point is at most ``envelope`` from
-the input surface (fTetWild ``-e``, default 1e-3 of the bounding-box
-diagonal), and it remeshes the surface inside that envelope.
-So the boundary vertices are not the input vertices. :class:`TetMesh` keeps
-both sides of that:
-
-* ``boundary_faces`` is the tetrahedral mesh's own closed surface, for the
-  volumetric deformation (injected rotations act on its faces' tetrahedra);
-* every input vertex is embedded in a tetrahedron with barycentric
-  coordinates (``input_tets``, ``input_barycentric``), so any deformation of
-  the tetrahedral mesh carries the input surface, with its own connectivity,
-  along (:meth:`TetMesh.input_positions`); the map is exact for affine
-  motions;
-* ``hausdorff`` is the measured two-sided distance between the boundary and
-  the input (:func:`kernel.mesh.distance.hausdorff_distance`).
-
-Chosen parameters (relative to the input's bounding-box diagonal ``D``):
-``envelope = 1e-3 D`` (fTetWild's default) and target ``edge_length = D / 20``
-(fTetWild's default ideal edge length; tetrahedra are finer near the surface,
-where the envelope forces it). fTetWild's own input simplification is off
-(``simplify=False``): on Spot it costs 25-30 s and changes nothing that
-matters. Its quality optimization runs to its default AMIPS energy of 10,
-which keeps slivers out of the ARAP cotangent weights (smallest dihedral
-angle on Spot 12.8 degrees).
-
-Measured on Spot (11,533 vertices, 23,062 faces, ``D`` = 2.66; 2 busy cores):
-35-53 s, 5,049 vertices, 17,401 tetrahedra, 7,392 boundary faces on 3,698
-vertices; Hausdorff boundary-input 6.7e-4 ``D`` (boundary to input 6.1e-4
-``D``), volume 0.36 % below the input's. With ``envelope = 2e-3 D``: 33 s,
-9,271 tetrahedra, Hausdorff 1.7e-3 ``D``. On the sphere, torus and
-low-resolution Spot the Hausdorff distance is 0.56-0.64 of the envelope.
-
-fTetWild is not repeatable (its insertion order is shuffled from
-``std::random_device``, fTetWild issue #72): its results are kept in a cache
-folder (:mod:`kernel.mesh.tet_cache`), so repeated runs on one machine get the same
-tetrahedra; another machine, or a cold cache, may mesh differently.
+"a tetrahedral mesh whose boundary is our surface". The seed's TetGen is AGPL;
+fTetWild (Hu et al. 2020, the ``pytetwild`` wheel, MPL-2.0) is permissive and
+robust: it takes any triangle soup and keeps the inside by winding number. It
+does not keep the input triangles: its boundary lies within an *envelope* of
+the input, remeshed there. So :class:`TetMesh` keeps both sides: the
+tetrahedral mesh's own closed boundary, for the deformation; every input vertex
+embedded in a tetrahedron by barycentric coordinates, so a motion of the
+tetrahedra carries the input surface along (exact for affine motions); and the
+measured Hausdorff distance between the two. fTetWild is not repeatable (its
+insertion order is shuffled, fTetWild issue #72): its results are kept in a
+cache folder (:mod:`kernel.mesh.tet_cache`). Defaults and measurements: docs/notes/mesh.md.
 """
 
 from __future__ import annotations
@@ -60,15 +28,14 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from kernel.casting.deformation.arap import tet_volumes
 from kernel.core.errors import GeometryError
-from kernel.mesh.io import check_mesh
 from kernel.core.optional import import_optional, require_extra
 from kernel.core.parameters import require
-from kernel.mesh.distance import bounding_box_diagonal, hausdorff_distance, point_triangle_distance
-from kernel.mesh.tet_cache import cache_folder, cache_key, read_entry, write_entry
 from kernel.core.progress import Progress
-
+from kernel.mesh.distance import bounding_box_diagonal, hausdorff_distance, point_triangle_distance
+from kernel.mesh.io import check_mesh
+from kernel.mesh.primitives import checked_mesh_arrays, face_areas, tet_volumes
+from kernel.mesh.tet_cache import cache_folder, cache_key, read_entry, write_entry
 
 ENVELOPE_RATIO = 1e-3
 """Default envelope, relative to the bounding-box diagonal: fTetWild's ``-e`` default.
@@ -194,29 +161,6 @@ class TetMesh:
         return np.einsum("mk,mkd->md", self.input_barycentric, positions[self.tets[self.input_tets]])
 
 
-def _checked_input(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
-    vertices = np.asarray(vertices, dtype=np.float64)
-    faces = np.asarray(faces)
-    require(
-        vertices.ndim == 2 and vertices.shape[1] == 3 and len(vertices) >= 4,
-        "vertices",
-        vertices.shape,
-        "must have shape (n, 3), n >= 4",
-    )
-    require(
-        faces.ndim == 2 and faces.shape[1] == 3 and len(faces) >= 4, "faces", faces.shape, "must have shape (m, 3), m >= 4"
-    )
-    require(np.issubdtype(faces.dtype, np.integer), "faces", faces.dtype, "must be integers")
-    require(bool(np.isfinite(vertices).all()), "vertices", "non-finite", "must be finite")
-    require(
-        int(faces.min()) >= 0 and int(faces.max()) < len(vertices),
-        "faces",
-        (int(faces.min()), int(faces.max())),
-        f"must index the {len(vertices)} vertices",
-    )
-    return vertices, faces.astype(np.int64)
-
-
 def _run_ftetwild(vertices, faces, edge_length, envelope, diagonal, simplify, threads,
                   tick: Callable[[float], None] | None = None,
                   tick_seconds: float = TICK_SECONDS) -> tuple[np.ndarray, np.ndarray]:
@@ -336,9 +280,7 @@ def _checked_volume(vertices, faces, tet_volume: float, envelope: float) -> floa
     check = check_mesh(vertices, faces)
     if check.problems():
         return float("nan")
-    corners = vertices[faces]
-    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1).sum()
-    allowed = VOLUME_SLACK * envelope * area
+    allowed = VOLUME_SLACK * envelope * float(face_areas(vertices, faces).sum())
     if abs(tet_volume - check.volume) > allowed:
         raise GeometryError(
             f"the tetrahedra fill {tet_volume:.6g} mm^3 but the input encloses {check.volume:.6g} mm^3 "
@@ -476,7 +418,7 @@ def tetrahedralize(
         pytetwild or pyvista is not installed (a MissingExtraError naming
         the ``deform`` extra).
     """
-    vertices, faces = _checked_input(vertices, faces)
+    vertices, faces = checked_mesh_arrays(vertices, faces, min_vertices=4, min_faces=4)
     used, compact_faces = np.unique(faces, return_inverse=True)
     diagonal = bounding_box_diagonal(vertices[used])  # the diagonal fTetWild measures its envelope by
     require(diagonal > 0, "vertices", diagonal, "must span a bounding box of non-zero diagonal")

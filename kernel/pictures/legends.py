@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from kernel.brep.export import atomic_write
+from kernel.core.files import atomic_write
 from kernel.pictures.render import View
 
 if TYPE_CHECKING:

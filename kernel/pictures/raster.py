@@ -1,14 +1,28 @@
 """Compiled triangle rasterization on pixel-centre grids (numba).
 
 Shared by the visibility test of :mod:`kernel.casting.analysis.visibility` and the renders of
-:mod:`kernel.pictures.render`. Triangles are given in pixel units, (k, 3, 2); pixel
-(column, row) has its centre at (column + 0.5, row + 0.5).
+:mod:`kernel.pictures.render`, with the basis both project along (:func:`view_basis`).
+Triangles are given in pixel units, (k, 3, 2); pixel (column, row) has its centre at
+(column + 0.5, row + 0.5).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+
+def view_basis(direction) -> np.ndarray:
+    """(3, 3) rows: two unit vectors across ``direction``, then the unit direction."""
+    direction = np.asarray(direction, dtype=np.float64)
+    length = float(np.linalg.norm(direction))
+    if not np.isfinite(length) or length == 0.0:
+        raise ValueError(f"direction = {direction.tolist()}: must be a finite non-zero vector")
+    direction = direction / length
+    helper = np.eye(3)[int(np.argmin(np.abs(direction)))]
+    across = np.cross(direction, helper)
+    across /= np.linalg.norm(across)
+    return np.array([across, np.cross(direction, across), direction])
 
 
 @njit(cache=True)

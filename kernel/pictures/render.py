@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from kernel.brep.export import atomic_write
-from kernel.casting.analysis.visibility import face_normals, view_basis
-from kernel.pictures.raster import nearest_faces
+from kernel.core.files import atomic_write
+from kernel.mesh.primitives import face_normals
+from kernel.pictures.raster import nearest_faces, view_basis
 
 BACKGROUND = (1.0, 1.0, 1.0)
 MARGIN = 0.05

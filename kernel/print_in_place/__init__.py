@@ -1,4 +1,4 @@
-"""Print-in-place joints (thesis 001): the hinge, ball-and-socket and slider
-solids, their clearance checks, placing and attaching them to parts,
-writing them, and their OpenSCAD twins. The façade is :mod:`kernel.joints`.
+"""Print-in-place joints (thesis 003 ch. 2): the parameters (light), the B-rep
+solids, their clearance checks, placing and attaching them to parts, writing
+them, and their OpenSCAD twins. The façade is :mod:`kernel.joints`.
 """

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import build123d as bd
 
-from kernel.core.errors import GeometryError
 from kernel.brep.booleans import cut_to_pieces, fuse_solids, offset_solid
-from kernel.print_in_place.clearance import minimum_distance
-from kernel.print_in_place.joint_solids import JointResult
+from kernel.core.errors import GeometryError
 from kernel.core.tolerances import TOLERANCES
+from kernel.print_in_place.clearance import minimum_distance
+from kernel.print_in_place.solids import JointResult
 
 SIDES = ("A", "B")
 

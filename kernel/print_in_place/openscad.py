@@ -1,6 +1,6 @@
 """OpenSCAD twins of the joints: find a template, fill in values, render.
 
-``templates/<joint>.scad`` mirror :mod:`kernel.print_in_place.joint_solids` with the same
+``templates/<joint>.scad`` mirror :mod:`kernel.print_in_place.parameters` with the same
 parameter names, defaults and formulas (Customizer style). A parameter line
 of a template reads ``name = value; // comment``; instantiating a template
 rewrites those lines, so the written ``.scad`` is self-contained. A Python
@@ -16,7 +16,7 @@ import subprocess
 from collections.abc import Mapping
 from pathlib import Path
 
-from kernel.brep.export import atomic_write
+from kernel.core.files import atomic_write
 
 OPENSCAD_INSTALL_HINT = "install OpenSCAD (Debian: apt-get install openscad)"
 

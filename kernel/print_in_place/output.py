@@ -9,15 +9,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from kernel.brep.export import EXPORT_SUFFIXES, STL_SUFFIXES, write_bodies
-from kernel.print_in_place.joint_solids import JointResult
 from kernel.print_in_place.openscad import write_scad
+
+if TYPE_CHECKING:  # the suffix rules import light, for the command line's parser
+    from kernel.print_in_place.solids import JointResult
 
 SCAD_SUFFIX = ".scad"
 OUTPUT_SUFFIXES = EXPORT_SUFFIXES + (SCAD_SUFFIX,)
 BODY_NAMES = ("A", "B")
-"""The bodies of every joint (:meth:`kernel.print_in_place.joint_solids.JointResult.bodies`), as ``--split`` names their files."""
+"""The bodies of every joint (:meth:`kernel.print_in_place.solids.JointResult.bodies`), as ``--split`` names their files."""
 
 
 def check_output_paths(paths: Sequence[Path], split_stl: bool = False) -> None:

@@ -1,25 +1,14 @@
 """The beam network model of a perforated variable-thickness shell (thesis 003 §3.4.2).
 
-Each triangle of the cell network holds three blocks, one along each side;
-an interior edge carries two blocks (one per incident triangle), a boundary
-edge one. A block of width ``w`` and thickness ``h`` along an edge of length
-``l`` is a beam with tension and bending (3.5):
-
-    K^B = E (w h l d^t d^t^T + 1/6 w h^3 l d^b d^b^T),
-
-where ``d^t . u`` is the edge's tensile strain ``(u_j - u_i) . e / l`` and
-``d^b . u`` its bending strain, the change of the normal curvature along the
-edge, ``e . (n_j - n_i) / l`` (3.3), with the vertex normals ``n`` the sums
-of the incident triangles' cross products (Chapter Notes 3.10.4).
-
-(3.3) as printed linearizes only the normals. On a curved shell that
-charges a rigid rotation with bending strain, because the edge turns with the
-normals; :func:`beam_network` linearizes the whole curvature (normals, edge
-direction and length), which is (3.3) exactly wherever the normals at the two
-ends agree, and is zero for every rigid motion.
-
-A block's largest stress is ``E (|d^t.u| + h |d^b.u|)`` (3.6), and its block
-forces (3.15) are ``g^t = w h E |d^t.u|`` and ``g^b = 1/6 w h^3 E |d^b.u|``.
+Each triangle of the cell network holds three blocks, one along each side (an
+interior edge carries two, a boundary edge one). A block of width ``w`` and
+thickness ``h`` along an edge of length ``l`` is a beam with tension and
+bending (3.5), ``K^B = E (w h l d^t d^t^T + 1/6 w h^3 l d^b d^b^T)``; its
+largest stress is ``E (|d^t.u| + h |d^b.u|)`` (3.6) and its block forces are
+(3.15). :func:`beam_network` linearizes the whole bending strain (normals,
+edge direction and length), not only the normals as (3.3) prints, so that no
+rigid motion of a curved shell is charged with bending (the derivation is in
+``docs/notes/reinforcement.md``).
 
 Units: mm, N, MPa. Displacements are (p, 3) arrays; the stiffness matrices
 act on them flattened vertex-major, (3p,).

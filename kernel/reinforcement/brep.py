@@ -1,64 +1,17 @@
-"""The reinforced shell as one B-rep solid: shell slab and rib streams sewn from planar faces and fused once.
+"""The reinforced shell as one B-rep solid (thesis 003 §3.7 "Inflation"): planar faces sewn, then fused once.
 
-Seed ``003_f7a2dd4ed5d9d5f1`` ch. 3, §3.7 "Inflation" (Fig. 3.14b), the
-B-rep counterpart of :mod:`kernel.reinforcement.mesh`: the same ribs
-(:func:`kernel.reinforcement.streams.rib_streams`) with the same sections, as a valid
-OpenCascade solid that CAD reads (STEP) and FreeCAD edits.
-
-Pieces
-------
-- The **shell slab** (when ``h_s > 0``): the cell network's triangles and
-  their offset by ``h_s`` along the network's vertex normals, joined by side
-  walls along the network's boundary edges (``network.is_boundary``). Every
-  face is a planar polygon (a wall quad that is not planar is split into two
-  triangles); the faces are sewn (``BRepBuilderAPI_Sewing``) into a closed
-  shell, made a solid and oriented (``ShapeFix_Solid``), and its coplanar
-  triangles are merged (``ShapeUpgrade_UnifySameDomain``) before the fuse:
-  the stream edges are network edges, so every rib's centre line would
-  otherwise run exactly over an edge of the slab's top, a coincidence OCCT's
-  boolean handles badly (on the shelf it loses a rib).
-- One **rib solid** per :class:`~kernel.reinforcement.streams.RibStream`, sewn from the
-  faces between its section corners: two sides, top and bottom (one planar
-  quad per part, or two triangles where the quad is twisted, split along the
-  diagonals of :func:`kernel.reinforcement.mesh.sweep_mesh`) and the two end caps of an
-  open stream (none for a closed loop). The sections are computed by
-  :mod:`kernel.reinforcement.mesh`'s own section code (mitered at turns, floors on width
-  and height, the sharp-turn clamp, open ends reaching ``end_overlap`` past
-  their vertices, ``[h_s - overlap, h_s + thickness]`` high), on the stream's
-  chords, so that the two solids are the same; the rib starts ``overlap``
-  below the shell's top so that the fuse joins it, and that part adds no volume.
-
-The ribs and the slab are fused, checked and finished by :mod:`kernel.reinforcement.fuse`.
-
-Flush ends
-----------
-A rib's rectangle reaches past its end vertex by ``end_overlap`` and, where
-it meets the boundary at an angle, by its width: :mod:`kernel.reinforcement.mesh` trims
-what hangs over the boundary with a prism of the shell's outline. Here, when
-there is a slab, the corners of an end section on the boundary that lie
-outside the slab's wall planes are moved back along their rails onto them
-instead (no trim boolean), so the cap lies on the wall. That also removes
-caps that stand a hair off the wall (a stream meeting the shelf's side at
-2e-6 rad leaves its cap 4e-7 mm from the wall, which OCCT's fuse resolves by
-dropping the rib). The two solids then differ by the sliver between a cap
-and the wall where only some corners were outside (under 1e-4 mm^3 per end;
-on the shelf the volumes agree to 1e-12). Without a slab the ends are left
-as they are (their caps would lie a hair off the boundary rib's outer face):
-up to a few micrometres hang over the boundary, about 1e-5 of the volume.
-
-Chordal error
--------------
-The network's vertices lie on the input surface and its triangles are chords
-of it: the B-rep (slab and ribs) follows the network's flat triangles, not
-the input surface. On a flat shell (shelf, cantilever plate) they are the
-same; on a curved one the triangles stand off the surface by about the
-sagitta ``L^2 / (8 R)`` of an edge of length ``L`` on a radius ``R``, more at
-the middle of a triangle: :attr:`RibBrep.chordal_error` measures the largest
-distance of the network's edge midpoints and triangle centroids from the
-input surface (0 on the shelf, about 0.9 mm on the bowl's 10 mm cells on its
-40 mm radius). :mod:`kernel.reinforcement.mesh` moves its ribs' split points onto the
-input surface instead; on the bowl its volume is 0.9 % above the B-rep's,
-while the mesh union of the same chord pieces agrees with the B-rep to 1e-5.
+The B-rep counterpart of :mod:`kernel.reinforcement.mesh`, for CAD (STEP) and
+FreeCAD: the same ribs with the same sections (:mod:`kernel.reinforcement.sections`)
+on the ribs' own chords. The shell slab is the cell network's triangles, their
+offset by ``h_s`` and side walls, sewn from planar polygons into a solid whose
+coplanar faces are merged before the fuse (a rib's centre line over an edge of
+the slab's top is a coincidence OCCT's boolean handles badly). Each rib is
+sewn from planar quads (two triangles where one is twisted) and end caps; an
+end on the boundary has its corners moved back onto the slab's wall instead
+of a trim boolean. :mod:`kernel.reinforcement.fuse` fuses and checks them. The
+B-rep follows the network's flat triangles, not the input surface
+(:attr:`RibBrep.chordal_error`). Details and measurements:
+``docs/notes/reinforcement.md``.
 
 Units: mm, mm^3, seconds.
 """
@@ -88,21 +41,20 @@ from OCP.TopoDS import TopoDS
 from scipy.spatial import cKDTree
 
 from kernel.core.errors import GeometryError
-from kernel.brep.export import ExportError, read_step_bodies
+from kernel.core.files import ExportError
+from kernel.brep.export import read_step_bodies
 from kernel.brep.export import write_step as write_step_bodies
-# The mesh's own section code, so that the B-rep and the mesh are the same solid (see the module notes).
-from kernel.reinforcement.mesh import (
-    RIB_MESH_TOLERANCES,
-    RibMeshTolerances,
-    rib_sections,
-    section_corners,
-    split_counts,
-    unflipped_scale,
-)
 from kernel.reinforcement.fuse import finish, fuse_checked, unified_faces
 from kernel.reinforcement.placement import rib_placement
 from kernel.reinforcement.streams import RibStream, rib_streams
 from kernel.reinforcement.problem import ShellProblem
+from kernel.reinforcement.sections import (
+    RIB_SECTION_TOLERANCES,
+    SIDE_SPLITS,
+    RibSectionTolerances,
+    section_corners,
+    swept_sections,
+)
 from kernel.core.tolerances import TOLERANCES
 
 
@@ -112,7 +64,7 @@ class RibBrepTolerances:
 
     Attributes
     ----------
-    sections : RibMeshTolerances
+    sections : RibSectionTolerances
         The rib sections' lengths and shares (overlap into the shell, end
         overlap, floors, sharp-turn clamp, thickness splits): the mesh's, so
         that the two solids agree.
@@ -136,15 +88,15 @@ class RibBrepTolerances:
         shelf, 7e-6 on the bowl); one lost rib of the shelf's 67 is 3e-3.
     """
 
-    sections: RibMeshTolerances = RIB_MESH_TOLERANCES
+    sections: RibSectionTolerances = RIB_SECTION_TOLERANCES
     planarity: float = 1e-7
     sewing: float = TOLERANCES.distance
     volume: float = 1e-6
     fuse_volume: float = 1e-4
 
     def __post_init__(self):
-        if not isinstance(self.sections, RibMeshTolerances):
-            raise TypeError(f"sections: {self.sections!r}, must be a RibMeshTolerances")
+        if not isinstance(self.sections, RibSectionTolerances):
+            raise TypeError(f"sections: {self.sections!r}, must be a RibSectionTolerances")
         for name in ("planarity", "sewing", "volume", "fuse_volume"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -301,7 +253,7 @@ def shell_slab_brep(network, shell_thickness: float, *, start: float = 0.0,
 
     Parameters
     ----------
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
         Its ``vertices`` (p, 3) mm, unit ``vertex_normals`` (p, 3),
         consistently oriented ``triangles`` (t, 3), ``edges`` (e, 2) and
         ``is_boundary`` (e,).
@@ -424,8 +376,7 @@ def _rib_faces(corners: np.ndarray, closed: bool, tolerances: RibBrepTolerances,
             following = (corner + 1) % 4
             quad = np.array([corners[first, corner], corners[first, following], corners[second, following],
                              corners[second, corner]])
-            split = ((0, 1, 2), (0, 2, 3)) if corner < 2 else ((0, 1, 3), (1, 2, 3))
-            faces += _quad_faces(quad, split, tolerances.planarity, what)
+            faces += _quad_faces(quad, SIDE_SPLITS[corner], tolerances.planarity, what)
     if not closed:
         faces += _quad_faces(corners[0][[0, 3, 2, 1]], ((0, 1, 2), (0, 2, 3)), tolerances.planarity, what)
         faces += _quad_faces(corners[-1], ((0, 1, 2), (0, 2, 3)), tolerances.planarity, what)
@@ -449,7 +400,7 @@ def rib_stream_breps(ribs: list[RibStream], shell_thickness: float, *, network=N
     shell_thickness : float, mm
         ``h_s`` >= 0: the ribs stand on the shell's top, ``h_s`` along their
         normals, from ``min(shell_overlap, h_s / 2)`` below it.
-    network : kernel.reinforcement.network.CellNetwork, optional
+    network : kernel.reinforcement.network.cell_network.CellNetwork, optional
         The network the ribs were made on; without it, no end is cut back.
     tolerances : RibBrepTolerances
 
@@ -470,13 +421,8 @@ def rib_stream_breps(ribs: list[RibStream], shell_thickness: float, *, network=N
     if not (math.isfinite(shell_thickness) and shell_thickness >= 0):
         raise ValueError(f"shell_thickness: {shell_thickness!r} mm, must be >= 0")
     walls = _boundary_walls(network) if network is not None and shell_thickness > 0 else {}
-    sections_tolerances = tolerances.sections
-    bottom = shell_thickness - min(sections_tolerances.shell_overlap, shell_thickness / 2)
     solids, clamped = [], 0
-    for index, (rib, counts) in enumerate(zip(ribs, split_counts(ribs, None, sections_tolerances))):
-        what = f"rib {index} ({'diagonal' if rib.diagonal else 'stream'} of {rib.segment_count} edges)"
-        sections = rib_sections(rib, counts, None, (bottom, shell_thickness), sections_tolerances)
-        scale = unflipped_scale(sections, sections_tolerances, what)
+    for rib, (what, sections, scale) in zip(ribs, swept_sections(ribs, None, shell_thickness, tolerances.sections)):
         clamped += int(np.sum(scale < 1))
         corners = section_corners(sections, scale)
         if not rib.closed:
@@ -494,7 +440,7 @@ def rib_brep_pieces(network, shell_thickness: float, ribs: list[RibStream], *,
 
     Parameters
     ----------
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
         The network the ribs were made on (its triangles make the slab).
     shell_thickness : float, mm
         ``h_s`` >= 0.
@@ -526,7 +472,7 @@ def chordal_error(problem: ShellProblem, network, *, candidates: int = 16) -> fl
     ----------
     problem : ShellProblem
         Its ``vertices`` (n, 3) mm and ``faces`` (m, 3) are the input surface.
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
     candidates : int, default 16
         Input faces, nearest by centroid, searched for each point's closest point.
     """
@@ -552,7 +498,7 @@ def rib_solid_brep(problem: ShellProblem, network, design, *, min_feature: float
     problem : ShellProblem
         Its ``shell_thickness`` (``h_s``, mm) makes the slab; its surface
         gives :attr:`RibBrep.chordal_error`.
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
         The slab and the ribs stand on its triangles.
     design : kernel.reinforcement.cells.CellDesign
         Optimized on ``network`` (:func:`kernel.reinforcement.pipeline.reinforce`).
@@ -592,7 +538,7 @@ def rib_solid_brep_from_streams(network, shell_thickness: float, ribs: list[RibS
 
     Parameters
     ----------
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
     shell_thickness : float, mm
         ``h_s`` >= 0; no slab when 0.
     ribs : list of RibStream

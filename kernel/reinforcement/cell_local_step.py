@@ -1,70 +1,17 @@
-"""Per-cell local step of the rib optimization: the lightest critically stressed blocks.
+"""Per-cell local step of the rib optimization (thesis 003 §3.7.1): the lightest critically stressed blocks.
 
-Thesis ``003_f7a2dd4ed5d9d5f1`` ch. 3. A triangular cell with sides ``l_i``
-and heights ``a_i`` (the height on side ``l_i``, area ``A = a_i l_i / 2``)
-carries one block per side, of width ``w_i`` and thickness ``h_i``; the
-normalized width is ``y_i = w_i / a_i``. §3.4.1 gives the volume of the three
-extruded trapezoids (3.1) with, for the permutation (i, j, k) that sorts the
-thicknesses ``h_i >= h_j >= h_k``,
-
-    V = A ((2 - y_i) y_i h_i + (2 - 2 y_i - y_j) y_j h_j + (2 - 2 y_i - 2 y_j - y_k) y_k h_k),
-
-and the non-overlap constraints (3.2) ``y_1 + y_2 + y_3 <= 1``, ``y >= 0``,
-``0 <= h <= h_max``.
-
-The local step of §3.7.1 holds each block's forces ``g^t`` (N) and ``g^b``
-(N mm) of (3.15) fixed and makes every block critically stressed,
-``g^t / (w h) + 6 g^b / (w h^2) = sigma_0``. In ``z = 1 / h`` that is (3.17),
-
-    w = (g^t z + 6 g^b z^2) / sigma_0,
-
-which eliminates the widths: the local problem (3.16) is the minimum of
-``V(z)`` over ``z_min <= z_i <= z_max`` with ``sum_i y_i(z_i) <= 1``, where
-``z_min = 1 / h_max`` and ``z_max = 1 / h_min`` (infinite without a minimum
-thickness; §3.3 and Fig. 3.21 motivate the option). (3.16) as printed has
-``6 g^b / h^3``; that is a misprint, since the stress ``sigma^t + h sigma^b``
-with (3.15) gives ``g^t / h + 6 g^b / h^2 = sigma_0 w``, which is what (3.17),
-(3.18) and step 5 of the algorithm use, and so does this module.
-
-Candidates (Proposition 1, Chapter Notes 3.10.3, extended to ``z_max``).
-The widths ``y_i(z_i)`` are increasing and convex, so the feasible set D is
-convex. On each of the six order regions ``z_s1 <= z_s2 <= z_s3`` the volume
-is one polynomial of (3.1) whose Hessian entries are all <= 0 for z >= 0 (the
-Hessian of 3.10.3). It is not concave in general (with ``g^b_1 = 0`` its
-diagonal entry vanishes beside a nonzero off-diagonal one), but it is concave
-along every direction v >= 0, which is what the proof needs: at a minimizer
-off the filled surface (3.18) the active constraints among ``z_s1 = z_min``,
-``z_s1 = z_s2``, ``z_s2 = z_s3``, ``z_s3 = z_max`` leave such a direction
-unless three of them are active, and moving along it to the ends of the chord
-through D does not increase V and activates one more constraint. So a
-minimizer is either a corner of the box ``{z_min, z_max}^3`` (only the
-all-``z_min`` corner, case 1 of Prop. 1, without a minimum thickness) or lies
-on the filled face ``sum y_i = 1``. On that face we enumerate
-
-- its vertices: two blocks at ``z_min`` or ``z_max`` and the third solving
-  (3.18) (12 points); two blocks equal and the third at a bound (6); all three
-  equal (1);
-- its edges and creases, each minimized by a dense sample refined by golden
-  section: one block at ``z_min`` (case 5), one block at ``z_max`` (the
-  minimum-thickness case, absent in the thesis), and two blocks of equal
-  thickness (cases 3 and 4 at once: the pair thicker or thinner than the
-  third, where V has a crease between order regions);
-- its interior (case 2): a lattice on the face refined by compass search.
-
-Up to 37 candidates per cell (15 without a minimum thickness); the feasible
-ones are sorted by volume and, after removing repeats, the first ``K`` kept.
-The first is the solution. (In 400,000 random cells the solution was always a
-box corner or a vertex of the face, and neither dense sampling of 20,000
-random edges nor an adversarial search over the forces found a point of an
-edge, crease or the face lighter than the face's vertices. The searches stay,
-since the proof does not exclude interior minima; they take nine tenths of
-the time.) Blocks with ``g^t = g^b = 0`` have width 0 at any thickness and do
-not change V; they are reported at ``h_min`` (or ``h_max`` when there is no
-minimum thickness). A cell whose blocks overfill it even at
-``h_max`` has no feasible point: it is returned filled at ``h_max`` with the
-widths in proportion to their critical values, so that every block is
-overstressed by the same factor, ``overload = sum_i y_i(z_min) > 1`` (the
-smallest largest stress a filled cell at ``h_max`` can have).
+A triangular cell carries one block per side, of width ``w_i`` and thickness
+``h_i``; its volume is (3.1) under the non-overlap constraints (3.2). Holding
+each block's forces (3.15) fixed and making every block critically stressed
+eliminates the widths, ``w = (g^t z + 6 g^b z^2) / sigma_0`` in ``z = 1 / h``
+(3.17; (3.16) misprints ``6 g^b / h^3``), so the local problem (3.16) is a
+minimum over the thicknesses alone. By Proposition 1 (extended to a minimum
+thickness) a minimizer is a corner of the box or lies on the filled face
+``sum y_i = 1``: the candidates are those corners and the vertices, edges,
+creases and interior of that face (up to 37 per cell), the feasible ones
+sorted by volume. A cell overfilled even at ``h_max`` comes back full, every
+block overstressed by the same factor. The proof, the enumeration and what
+random searches found: ``docs/notes/reinforcement.md``.
 """
 
 from __future__ import annotations

@@ -1,56 +1,17 @@
 """Cell optimization of a rib reinforcement: the local-global iteration of thesis 003 §3.7.1.
 
-On a triangulated cell network (:mod:`kernel.reinforcement.network`), every block
-(one per triangle side, :mod:`kernel.reinforcement.beams`) gets a width and a
-thickness that minimize the total cell volume (3.1) under the stress bound
-(3.6):
-
-- **global step**: solve ``K u = f`` with ``K = K^B + K^S`` for the current
-  widths and thicknesses, and compute the block forces ``g^t``, ``g^b`` (3.15);
-- **local step**: with the block forces fixed, each cell's critically stressed
-  blocks of least volume (3.16), by the enumeration of Proposition 1
-  (:func:`kernel.reinforcement.cell_local_step.solve_local_step`);
-- the widths and thicknesses move a ``step`` of the way to the local optimum
-  (Table 3.1's step size ``s``), and the two steps repeat. With
-  ``stream_coherence`` > 0 each cell may take instead one of its stored
-  candidates, slightly heavier, whose widths match its streams better.
-
-Starts (the thesis asks only for "sufficiently high values"). The
-iteration runs twice and keeps the lighter design that holds: from the
-*uniform* start, every block a third of its cell height at ``h_max``, and
-from the *plastic* design: block forces in equilibrium with the loads and
-critical widths at ``h_max`` of least volume, a linear program (HiGHS),
-whose widths are priced first by the beams' own volume ``h_max l w``, then
-by the slope of (3.1), ``h_max l (1 - S)`` in a cell of fill ``S`` (at one
-thickness a cell's volume is ``A h (2 S - S^2)``: width is cheaper where a
-cell is fuller). From the uniform start the iteration settles on a fully
-stressed design that spreads the load over many paths (the bending
-cantilever of ``benchmarks/shell_slsqp.py``: 46 % of the blocks carry
-material, none of its cells full); the plastic design gathers it into
-few, wide ones (4 %, one block filling 0.998 of each cell along the
-middle), where (3.1) counts the overlaps once. The plastic program ignores compatibility and the
-kept shell, so its elastic stresses break the bound, and the local step,
-holding block forces, would widen the blocks at the width floor that the
-paths bend with them until the load spread out again. So in the run from
-the plastic design a block at the width floor is a *trace*, the thesis's
-"minimal width/thickness beam": it also takes the lowest thickness
-(``min_width`` times ``h_max``, at least ``min_thickness``), in the iteration
-and, for the overstressed ones, in the stress repair. Its stress
-``E (|eps^t| + h |eps^b|)`` (3.6) is set by its neighbours' displacements,
-not by its width, so thinning is what brings it under the bound (except in
-tension alone: such a block is widened as before), and the load stays on the
-paths the plastic design chose. The run from the uniform start is the
-thesis's iteration unchanged (there traces cut load paths too early: the
-pipe at resolution 0.3 came out at 1478 mm^3 against 1377).
-
-Post-processing: the blocks on the two sides of a diagonal take the larger
-thickness (and the narrower critical width that goes with it); then every
-block whose stress exceeds ``sigma_0`` is widened (or, in a full cell,
-thickened; or, a trace of the plastic run, thinned) until the final global
-step satisfies the bound.
-
-The shell problem lives on its own mesh; :func:`network_supports` and
-:func:`network_loads` move the supports and loads onto the network.
+Every block (:mod:`kernel.reinforcement.beams`) of a triangulated cell network
+gets a width and a thickness that minimize the total cell volume (3.1) under
+the stress bound (3.6): the global step solves ``K u = f`` for the block
+forces (3.15), the local step gives each cell its lightest critically
+stressed blocks (:mod:`kernel.reinforcement.cell_local_step`), the design moves
+a ``step`` of the way there (Table 3.1) and the two repeat. It runs from the
+thesis's uniform start and from a plastic design (a linear program, HiGHS)
+whose floor blocks stay thin *traces*, and keeps the lighter design that
+holds. Post-processing matches a diagonal's two blocks and widens (thickens,
+or thins a trace) every overstressed block until the bound holds.
+:func:`network_supports` and :func:`network_loads` move the problem onto the
+network. Why two starts, and what each gives: ``docs/notes/reinforcement.md``.
 
 Units: mm, N, MPa.
 """
@@ -58,7 +19,7 @@ Units: mm, N, MPa.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sparse
@@ -79,6 +40,7 @@ from kernel.reinforcement.beams import (
     solve_displacements,
 )
 from kernel.reinforcement.problem import ShellProblem
+from kernel.reinforcement.settings import CellSettings
 from kernel.core.tolerances import TOLERANCES
 from kernel.core.progress import Progress
 
@@ -99,69 +61,6 @@ unused blocks on the floor exactly, and the relaxation keeps them there)."""
 FULL_CELL_COST = 1e-3
 """The plastic start's second program prices a block's width at least this share of ``h_max l``, so width in a
 full cell (slope 0 of (3.1)) is not free."""
-
-
-@dataclass(frozen=True)
-class CellSettings:
-    """Settings of the local-global iteration.
-
-    Attributes
-    ----------
-    iterations : int
-        Largest number of local-global iterations (Table 3.1: 29-100).
-    step : float
-        Share of the way to the local optimum taken per iteration, in (0, 1]
-        (Table 3.1's step size: 0.2-0.5).
-    tolerance : float
-        The iteration stops when the volume changes by less than this share.
-    min_width : float
-        Smallest block width as a share of the triangle height over its side:
-        a trace of every network edge stays, so the stiffness never loses a
-        load path (the thesis keeps "a minimal width/thickness beam").
-    repair_rounds : int
-        Largest number of global solves in the stress repair.
-    stream_coherence : float
-        A cell may take a stored candidate up to this share heavier than its
-        best, to match the widths along its streams (0 keeps the best). Off
-        by default: at 0.05 the cantilever's design came out 2.3 times
-        heavier after the stress repair (249 against 110 mm^3) while the
-        width jumps along its streams grew; the bowl's got 17 % lighter. The
-        solids interpolate widths along each stream anyway (§3.7 Inflation).
-    plastic_start : bool
-        Run the iteration from the plastic design as well as from the
-        uniform start, and keep the better design (module docstring); the
-        uniform start alone when off or when the plastic program has no
-        solution (the cells cannot hold the critical widths at ``h_max``).
-        Final volumes, uniform start alone -> both (all holding the bound,
-        largest stress ratio >= 0.9988): the 396-block cantilever of
-        ``benchmarks/shell_slsqp.py`` across its plane 1909.9 -> 1137.8
-        mm^3 (SLSQP 1154.6), in its plane 508.4 -> 487.5 (SLSQP 489.9); the
-        shelf through :func:`kernel.reinforcement.pipeline.reinforce` (100 cells)
-        429.1 -> 372.5, its 1152-cell grid at resolution 0.5 431.6 ->
-        394.4; the bowl (121.4), the pipe (1377.0) and the cantilever
-        (98.9) at resolution 0.3 keep the uniform start's design. The cost
-        is the second run and the two programs: the bending cantilever
-        0.26 -> 0.5 s, the shelf's 1152-cell grid 1.4 -> 5.7 s (the
-        programs about 2.3 s each).
-    """
-
-    iterations: int = 20
-    step: float = 0.5
-    tolerance: float = 1e-3
-    min_width: float = 1e-3
-    repair_rounds: int = 100
-    stream_coherence: float = 0.0
-    plastic_start: bool = True
-
-    def __post_init__(self):
-        if self.iterations < 1:
-            raise ValueError(f"iterations must be >= 1, got {self.iterations!r}")
-        if not 0 < self.step <= 1:
-            raise ValueError(f"step must be in (0, 1], got {self.step!r}")
-        if not self.stream_coherence >= 0:
-            raise ValueError(f"stream_coherence must be >= 0, got {self.stream_coherence!r}")
-        if not 0 <= self.min_width < 1.0 / 3.0:
-            raise ValueError(f"min_width must be in [0, 1/3), got {self.min_width!r}")
 
 
 @dataclass(frozen=True)
@@ -287,7 +186,7 @@ def optimize_cells(problem: ShellProblem, network, settings: CellSettings | None
     ----------
     problem : ShellProblem
     network : CellNetwork
-        From :func:`kernel.reinforcement.network.build_cell_network` on the problem's surface.
+        From :func:`kernel.reinforcement.network.build.build_cell_network` on the problem's surface.
     settings : CellSettings, optional
     progress : callable, optional
         ``progress(done, total, message)`` after each iteration, the message

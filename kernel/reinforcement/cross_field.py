@@ -1,52 +1,18 @@
-"""The stress-optimal cross-field of a shell: the first stage of the rib layout.
+"""The stress-optimal cross-field of a shell (thesis 003 §3.6, Notes 3.10.1-2): the rib layout's first stage.
 
-Thesis ``003_f7a2dd4ed5d9d5f1`` chapter 3, §3.6 (with Chapter Notes 3.10.1 and
-3.10.2). A beam continuum of the lowest weight that carries the loads ``f``
-with stresses bounded by sigma_0 is found from its dual, a convex problem in
-the displacements u (3.11):
-
-    maximize  f.u   subject to  |lambda_i(eps^t +- (h / 2) eps^b)| <= eps_0,
-
-where eps^t is the tensile (membrane) strain, eps^b the bending strain (the
-linearized change of the shape operator) and h the shell thickness, so that
-``+ h / 2`` is the top surface (along the face normal) and ``- h / 2`` the
-bottom one. Discretized on a triangle mesh (§3.6.3), eps^t is the symmetric
-part of the in-plane gradient of the piecewise-linear displacement (3.12) and
-eps^b the discrete shape operator of Grinspun et al. (3.13),
-
-    eps^b_T = sum_i theta_i / (2 A l_i) e_i^perp e_i^perp^T,
-
-with theta_i the linearized change of the dihedral angle at the triangle's
-edge i, l_i its length and e_i^perp the edge turned by 90 degrees in the
-face plane (length l_i); boundary edges contribute nothing. (3.14) prints
-``h B^b``; the surfaces are at +- h / 2, so this module uses (3.11)'s h / 2.
-Writing a symmetric 2x2 tensor through a = (A11 + A22) / 2,
-b = (A11 - A22) / 2, c = A12, its eigenvalues are a +- sqrt(b^2 + c^2), so
-the bound is four second-order cones per triangle, sqrt(b^2 + c^2) <= eps_0
--+ a on either surface (3.14). :func:`optimize_strain_field` solves that cone
-program with Clarabel.
-
-The principal directions of the top and bottom strains, angle-averaged as a
-cross-field, are meaningful only where the field is *salient* (regimes 1 and
-3 of §3.6.3: a principal strain is critical and the two differ);
-:func:`salient_faces` finds those faces and :func:`complete_cross_field`
-extends their directions to the whole surface with the smoothest 4-direction
-field of adobe-lagrange (Knöppel et al. 2013, in place of the thesis's greedy
-mixed-integer solve of Bommes et al.). :func:`stress_cross_field` runs the
-whole stage.
-
-Conventions
------------
-- Every face has the orthonormal tangent frame (t1, t2): t1 along its first
-  edge (corner 0 to corner 1), t2 = n x t1, n its unit normal by the
-  right-hand rule on the corner order. Strain tensors are 2x2 in that frame.
-- Strain components are stored as (a, b, c) per face: the rows of the
-  operators are ``3 * face + component``, their columns ``3 * vertex +
-  axis``, so ``operator @ u.reshape(-1)`` is the strain of displacements u.
-- A dihedral angle is positive where the surface is convex seen from the
-  normal side (a ridge), so eps^b of a sphere with outward normals grows
-  positive when it curves more, and bending a flat plate towards its normal,
-  w = kappa x^2 / 2, gives eps^b = -kappa in x: the top surface shortens.
+The lightest beam continuum carrying the loads with stresses bounded by
+sigma_0 comes from its dual, a convex problem in the displacements (3.11):
+maximize ``f.u`` subject to ``|lambda_i(eps^t +- (h / 2) eps^b)| <= eps_0``,
+with the membrane strain (3.12) and the discrete shape operator of Grinspun
+et al. (3.13); that is four second-order cones per triangle (3.14, with
+(3.11)'s h / 2 where (3.14) prints h), solved by Clarabel
+(:func:`optimize_strain_field`). The principal strain directions count only
+where the field is *salient* (:func:`salient_faces`); :func:`complete_cross_field`
+extends them with adobe-lagrange's smoothest 4-direction field (Knöppel et
+al. 2013) in place of the thesis's greedy mixed-integer solve, and
+:func:`stress_cross_field` runs the stage. The face frames, the (a, b, c)
+storage of strains and the sign of dihedral angles are set out in
+``docs/notes/reinforcement.md``.
 """
 
 from __future__ import annotations

@@ -1,23 +1,15 @@
 """Fusing the pieces of a reinforced shell's B-rep (:mod:`kernel.reinforcement.brep`) into one checked solid.
 
-The ribs are fused by **one** batched boolean (``BRepAlgoAPI_Fuse`` with the
-first rib as argument and every other rib as a tool, run in parallel), not
-a loop of pairwise fuses: a loop re-intersects the growing result with each
-new piece, a known OCCT slowdown (CadQuery issues #183, #374;
-:func:`fuse_one_by_one` is that loop, kept as the reference the tests and
-the benchmark compare with; on the shelf it takes 3 times as long). The
-pieces overlap (ribs cross at vertices and sink into the slab), so BOPAlgo's
-glue option, which assumes pieces that only touch, does not apply. The
-ribs' union is then fused with the slab by a second boolean. Measured on
-the full shelf (67 ribs): one batched fuse of the slab with all the ribs
-gives a valid single solid of 437 mm^3 where slab and ribs make 1,953 mm^3
-(OCCT drops the slab without an error), while ribs first, then the slab,
-gives the right solid in about the same time. Since OCCT can fail silently,
-the result's volume is checked against manifold3d's union of the pieces'
-(exact, planar) tessellations (:func:`fuse_checked`), and when that fails
-the pieces are fused one by one and checked again. The
-result's same-domain faces are unified and it is checked: valid
-(``BRepCheck_Analyzer``) and one solid.
+The ribs are fused by one batched boolean (``BRepAlgoAPI_Fuse``, the first
+rib as argument and the others as tools, in parallel), not a loop of pairwise
+fuses, which re-intersects the growing result with each piece (a known OCCT
+slowdown; :func:`fuse_one_by_one` is that loop, kept as the reference). The
+ribs' union is then fused with the slab by a second boolean: one fuse of the
+slab with all the ribs can drop the slab without an error. Since OCCT can
+fail silently, the volume is checked against manifold3d's union of the
+pieces' tessellations (:func:`fuse_checked`), falling back to the loop; the
+result's same-domain faces are unified and it is checked valid and one solid.
+Measurements: ``docs/notes/reinforcement.md``.
 """
 
 from __future__ import annotations

@@ -13,14 +13,13 @@ from pathlib import Path
 
 import trimesh
 
-from kernel.brep.export import all_or_none, atomic_write
+from kernel.core.files import all_or_none, atomic_write
 from kernel.reinforcement.brep import rib_solid_brep, write_step
 from kernel.reinforcement.mesh import rib_solid_mesh
 from kernel.reinforcement.placement import rib_placement
-from kernel.reinforcement.streams import PRINTABLE_WALL
 from kernel.reinforcement.pictures import write_design_plots
+from kernel.reinforcement.settings import PRINTABLE_WALL
 
-SOLID_SUFFIXES = (".step", ".stp", ".stl", ".3mf")
 PICTURE_NAMES = ("design", "volume", "field")
 """The pictures of :func:`kernel.reinforcement.pictures.write_design_plots`, as ``<first stem>_<name>.png``."""
 
@@ -32,16 +31,16 @@ def reinforcement_files(outputs: list[Path]) -> list[Path]:
     return [*map(Path, outputs), *pictures, stem.parent / f"{stem.name}_report.json"]
 
 
-def write_reinforcement(result, outputs: list[Path], min_feature: float = PRINTABLE_WALL,
+def write_reinforcement(result, outputs: list[Path | str], min_feature: float = PRINTABLE_WALL,
                         placement: str = "auto") -> tuple[list[Path], dict]:
     """Write the solids ``outputs`` name (by suffix), the pictures and ``<first stem>_report.json``.
 
     Parameters
     ----------
     result : kernel.reinforcement.pipeline.Reinforcement
-    outputs : list of Path
+    outputs : list of Path or str
         ``.step``/``.stp``, ``.stl`` or ``.3mf`` files; their folders must exist.
-    min_feature : float, mm, default :data:`kernel.reinforcement.streams.PRINTABLE_WALL` (0.4)
+    min_feature : float, mm, default :data:`kernel.reinforcement.settings.PRINTABLE_WALL` (0.4)
         Smallest wall of the solids (:func:`kernel.reinforcement.streams.rib_streams`); 0 writes the design as optimized.
     placement : str, default "auto"
         Where the ribs sit across the shell (:func:`kernel.reinforcement.placement.rib_placement`).
@@ -51,6 +50,7 @@ def write_reinforcement(result, outputs: list[Path], min_feature: float = PRINTA
     The paths written (:func:`reinforcement_files`), and the report (also
     written). A failure or interrupt leaves none of the files.
     """
+    outputs = [Path(path) for path in outputs]
     problem = result.problem
     placement = rib_placement(result.design, problem.shell_thickness, placement)
     options = dict(min_feature=min_feature, placement=placement)

@@ -3,23 +3,24 @@
 1. the stress-optimal cross-field (§3.6, :func:`kernel.reinforcement.cross_field.stress_cross_field`),
    solved at half the largest rib thickness as the thesis does (§3.6.2);
 2. the field-aligned cell network with spacing ``H`` (§3.6.4,
-   :func:`kernel.reinforcement.network.build_cell_network`);
+   :func:`kernel.reinforcement.network.build.build_cell_network`);
 3. the cell widths and thicknesses by the local-global iteration (§3.7,
    :func:`kernel.reinforcement.cells.optimize_cells`).
 
-The fourth stage, the solids, is :mod:`kernel.shell_ribs`.
+The fourth stage, the solids, is :mod:`kernel.reinforcement.brep` and :mod:`kernel.reinforcement.mesh`.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable
 
-from kernel.reinforcement.cells import CellDesign, CellSettings, optimize_cells
+from kernel.reinforcement.cells import CellDesign, optimize_cells
 from kernel.reinforcement.cross_field import CrossField, stress_cross_field
-from kernel.reinforcement.network import CellNetwork, build_cell_network
+from kernel.reinforcement.network.build import build_cell_network
+from kernel.reinforcement.network.cell_network import CellNetwork
 from kernel.reinforcement.problem import ShellProblem
+from kernel.reinforcement.settings import CellSettings
 from kernel.core.progress import Progress
 
 STAGES = 3

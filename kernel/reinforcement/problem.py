@@ -25,6 +25,7 @@ import trimesh
 
 from kernel.core.limits import check_part_size, part_size
 from kernel.core.parameters import ParameterError, check_positive
+from kernel.reinforcement.settings import Material
 
 STANDARD_GRAVITY = 9.80665
 """m/s^2, which is N/kg."""
@@ -41,36 +42,6 @@ network and both solids grow the shell along averaged vertex normals, which
 thins it to cos(turn / 2) of h_s at a crease (3.4 % at 30 degrees, 29 % at a
 tray's 90-degree fold, where the network's triangles also cut the corner);
 the thesis's shells are smooth (the samples turn by at most 5 degrees)."""
-
-
-@dataclass(frozen=True)
-class Material:
-    """An isotropic material for the beam model.
-
-    Attributes
-    ----------
-    youngs_modulus : float, MPa
-    allowed_stress : float, MPa
-        The bound ``sigma_0`` on every block's largest stress (3.6).
-    """
-
-    youngs_modulus: float = 3500.0
-    allowed_stress: float = 40.0
-
-    def __post_init__(self):
-        for name in ("youngs_modulus", "allowed_stress"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive number of MPa, got {value!r}")
-
-    @property
-    def strain_bound(self) -> float:
-        """``epsilon_0 = sigma_0 / E``, the strain bound of the field problem (3.10)."""
-        return self.allowed_stress / self.youngs_modulus
-
-
-PLA = Material(youngs_modulus=3500.0, allowed_stress=40.0)
-"""Printed PLA, with the allowed stress at about two thirds of its tensile strength."""
 
 
 @dataclass(frozen=True)

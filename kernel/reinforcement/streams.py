@@ -1,89 +1,17 @@
-"""Rib streams: the optimized blocks of a cell design regrouped into one rib per stream of edges.
+"""Rib streams (thesis 003 §3.7 "Inflation", Fig. 3.14): the optimized blocks regrouped into one rib per stream.
 
-Seed ``003_f7a2dd4ed5d9d5f1`` ch. 3, §3.7 "Inflation" (Fig. 3.14). The cell
-optimization (:mod:`kernel.reinforcement.cells`) gives every *block* (one per triangle
-side, §3.4.1, Fig. 3.7) a width ``w`` into its triangle and a thickness ``h``
-out of the surface. Meshing each block on its own leaves steps between
-neighbours (Fig. 3.14a); instead every *stream* of aligned network edges
-(:attr:`kernel.reinforcement.network.CellNetwork.streams`) becomes one rib whose
-thickness and two side widths are given per vertex and interpolated along it
-(Fig. 3.14b). :mod:`kernel.reinforcement.mesh` sweeps these ribs into a solid.
-
-Per edge, from its two blocks (the block on the triangle left of the edge,
-seen from the normal side and walking along the stream, gives the left
-width; the other the right width; a boundary edge has one block, and 0 on the
-missing side):
-
-- widths: each block's own width;
-- thickness: the width-weighted mean of the two blocks' thicknesses,
-  ``(w_l h_l + w_r h_r) / (w_l + w_r)``, so that the rib's cross-section
-  ``(w_l + w_r) h`` equals the two blocks' ``w_l h_l + w_r h_r`` (the larger of
-  the two would add material the optimizer did not ask for; the optimizer's
-  diagonal matching already made the two equal on diagonals).
-
-Per vertex (the thesis "averages" the adjacent half edges), over its one or
-two stream edges ``a``, ``b`` of lengths ``l``:
-
-- thickness: the length-weighted mean ``(l_a h_a + l_b h_b) / (l_a + l_b)``;
-- each side's width: the mean weighted by length and thickness,
-  ``(l_a h_a w_a + l_b h_b w_b) / (l_a h_a + l_b h_b)``, so that the section
-  area ``w h`` at the vertex is the length-weighted mean of the edges' areas.
-
-Along an edge the thickness runs linearly between its ends and each width
-so that ``w h`` does too: ``w(s) = ((1 - s) h_0 w_0 + s h_1 w_1) / ((1 - s) h_0
-+ s h_1)`` (:func:`section_at`), a blend of the end widths. The rib then holds
-exactly the blocks' first-order volume ``sum_e l_e (w_l + w_r)_e h_e`` on a
-flat shell (each edge's area is counted half at either end), also where a thin
-wide block meets a thick narrow one. Interpolating the widths linearly too
-would not: the product of the two linear blends bulges in between (the
-cantilever plate's mixed blocks came out at nine times the optimizer's
-volume); with a constant thickness the two rules agree.
-
-Diagonals (the edges added to split polygonal cells into triangles, §3.4.1)
-belong to no stream. Their blocks hold material the optimizer counted in the
-volume (a third of it on the bowl, whose blocks are nearly all at the width
-floor), so each diagonal becomes a short rib of its own, one edge long,
-``diagonal=True``: dropping them would miss the optimizer's volume by that
-much.
-
-``min_feature`` (mm), the smallest wall the printer makes. When it is
-positive, each stream is split into runs of *loaded* edges and runs of
-*trace* edges, those whose every block carries only the trace the optimizer
-keeps on every edge (:attr:`kernel.reinforcement.cells.CellSettings.min_width`, 1e-3
-of the triangle height, within :data:`TRACE_SLACK`); each run is a rib of its
-own (a closed stream that has both becomes open runs), so that the two kinds
-are raised apart:
-
-- a loaded rib becomes the printable section nearest its own: the thickness
-  raised to at least ``min_feature``, and the full width ``w_l + w_r`` set to
-  keep the section area ``(w_l + w_r) h`` but not below ``min_feature``, the
-  two sides keeping their proportion (so a boundary rib stays flush with the
-  boundary). A tall narrow rib is widened; a wide flat one (the optimizer
-  thickens a plate loaded in its plane by a few hundredths of a millimetre
-  over several millimetres) is narrowed as it is raised. Keeping the area
-  keeps the axial stress ``N / (w h)`` and lowers the bending stress ``6 M /
-  (w h^2)``, so the section still holds the stress bound under the forces
-  it was designed for; raising the thickness alone made the cantilever
-  plate's 68 mm^3 of ribs 2,520 mm^3 at 0.8 mm;
-- a trace run is dropped (``drop_traces``, the default with a shell): raising
-  a 5 um trace to a printable wall would add material the design never
-  needed. On the shelf at 0.8 mm the trace ends of the loaded streams held
-  120 mm^3, a third of the optimizer's 372 mm^3. What is dropped is under
-  ``sum l w h`` over the trace blocks (0.45 % of the optimizer's volume on the
-  shelf).
-- Without a shell the traces are what holds the loaded ribs together, and
-  dropping them leaves loose pieces. They carry load too: a block at the
-  floor holds the stress bound under a force up to ``sigma_0`` times its
-  micrometre section (0.16 N for 2 um x 2 mm), and the bowl's 10 N reach
-  the network as 115 loads, 0.09 N on average: its 22 mm^3 of loaded ribs (409
-  mm^3 raised to 0.8 mm, in 3 pieces) span z = 1.5 to 14 mm of the 40 mm
-  bowl and reach neither its rim nor its support, so keeping only the
-  traces that join the pieces (a Steiner tree, tried) leaves loads on
-  nothing. With ``drop_traces`` off a trace run becomes the smallest
-  printable wall, ``min_feature`` wide and tall: the optimizer asked next
-  to nothing of it, and keeping the thickness of its block (the uniform
-  start leaves traces at ``h_max``) made the bowl's 2 mm tall traces 2.5
-  times the material of the smallest wall.
+Every stream of aligned network edges
+(:attr:`kernel.reinforcement.network.cell_network.CellNetwork.streams`) becomes one
+rib whose thickness and two side widths are given per vertex and interpolated
+along it, instead of one solid per block with steps between neighbours. The
+averages (per edge and per vertex) and the interpolation (:func:`section_at`:
+the thickness linear, the widths so that the section area ``w h`` is linear)
+keep exactly the blocks' first-order volume on a flat shell. Diagonals become
+short ribs of their own. A positive ``min_feature`` raises loaded runs to the
+printable section nearest their own (keeping the area) and drops the runs
+that carry only the optimizer's trace, or, without a shell, raises them to
+the smallest wall (:func:`rib_streams`). The rules and what they were
+measured against: ``docs/notes/reinforcement.md``.
 
 Units: mm.
 """
@@ -96,12 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from kernel.core.parameters import ParameterError, check_number
-from kernel.reinforcement.cells import CellSettings
-
-PRINTABLE_WALL = 0.4
-"""mm: the ``min_feature`` of the tools that write files (``fabkernel ribs``, the FreeCAD
-feature, the demo): one line of a 0.4 mm nozzle. The kernel's functions default to 0, the
-design as optimized, whose 5 um traces no printer makes."""
+from kernel.reinforcement.settings import CellSettings
 
 MIN_FEATURE_CELL_SHARE = 0.25
 """``min_feature`` is at most this share of the cell size H: the ribs around a cell
@@ -227,7 +150,7 @@ def rib_streams(network, design, *, min_feature: float = 0.0, drop_traces: bool 
 
     Parameters
     ----------
-    network : kernel.reinforcement.network.CellNetwork
+    network : kernel.reinforcement.network.cell_network.CellNetwork
         The network the design was optimized on.
     design : kernel.reinforcement.cells.CellDesign
         Its blocks' widths and thicknesses, (t, 3) mm, on ``network.triangles``.

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kernel.reinforcement.problem import PLA, Material, ShellProblem, area_load, boundary_loops, point_load
+from kernel.reinforcement.problem import ShellProblem, area_load, boundary_loops, point_load
+from kernel.reinforcement.settings import PLA, Material
 
 
 def grid_plate(length: float, width: float, columns: int, rows: int) -> tuple[np.ndarray, np.ndarray]:
@@ -153,7 +154,7 @@ class GridCellNetwork:
     """A plate sample's own grid as a cell network: its quads are the cells, split by their diagonals.
 
     It carries the attributes :func:`kernel.reinforcement.cells.optimize_cells` reads
-    from a :class:`kernel.reinforcement.network.CellNetwork`; the cells are aligned
+    from a :class:`kernel.reinforcement.network.cell_network.CellNetwork`; the cells are aligned
     with the plate's axes rather than with a stress field.
 
     Attributes

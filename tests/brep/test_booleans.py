@@ -5,8 +5,8 @@ from __future__ import annotations
 import build123d as bd
 import pytest
 
-from kernel.core.errors import GeometryError
 from kernel.brep.booleans import cut_solids, fuse_solids
+from kernel.core.errors import GeometryError
 
 
 def _cube(size: float, x: float = 0.0) -> bd.Solid:

@@ -9,7 +9,7 @@ import math
 import pytest
 
 from kernel.brep.interop import to_cadquery
-from kernel.print_in_place.joint_solids import BallSocket, Hinge, Slider
+from kernel.print_in_place.parameters import BallSocket, Hinge, Slider
 
 HAS_CADQUERY = importlib.util.find_spec("cadquery") is not None
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import build123d as bd
 import pytest
 
-from kernel.core.errors import GeometryError
 from kernel.brep.occt_text import from_brep_text, to_brep_text
-from kernel.print_in_place.joint_solids import Hinge
+from kernel.core.errors import GeometryError
+from kernel.print_in_place.parameters import Hinge
 
 
 def test_a_moved_solid_round_trips_with_its_location():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -11,10 +12,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
-from kernel.cli.app import main
 from kernel.brep.export import read_step_bodies
-from kernel.print_in_place.joint_solids import Hinge
+from kernel.cli.app import main
+from kernel.print_in_place.parameters import Hinge
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -198,7 +198,7 @@ def test_scale_makes_the_mesh_mm_first(figurine_file, tmp_path, capsys):
 )
 def test_mold_command_refuses_with_exit_2_and_writes_nothing(figurine_file, tmp_path, capsys, arguments, message):
     out = tmp_path / "never"
-    with pytest.raises(SystemExit) if "whole number" in message else _no_exit() as exited:
+    with pytest.raises(SystemExit) if "whole number" in message else contextlib.nullcontext() as exited:
         status = main(["mold", str(figurine_file), "-o", str(out), *arguments])
     status = exited.value.code if exited is not None and hasattr(exited, "value") else status
     assert status == 2
@@ -206,20 +206,12 @@ def test_mold_command_refuses_with_exit_2_and_writes_nothing(figurine_file, tmp_
     assert not out.exists()
 
 
-class _no_exit:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
-
-
 @pytest.mark.parametrize("mesh, message", [("hand/hand_lowres.obj", "not closed"), ("spot/spot_low_resolution.obj", "not castable")])
-def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys, mesh, message):
+def test_mold_command_refuses_open_and_uncastable_shared_meshes(tmp_path, capsys, shared_mesh, mesh, message):
     out = tmp_path / "never"
     # spot_low_resolution is 2.7 mm across: --scale 30 makes it an 81 mm part (castability is scale-free)
     plane = ["--plane", "0,0,1,0", "--scale", "30"] if "spot" in mesh else []
-    assert main(["mold", str(shared_mesh_path(*mesh.split("/"))), "-o", str(out), *plane]) == 2
+    assert main(["mold", str(shared_mesh(*mesh.split("/"))), "-o", str(out), *plane]) == 2
     assert message in capsys.readouterr().err and not out.exists()
 
 

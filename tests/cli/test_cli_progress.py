@@ -146,12 +146,14 @@ def test_ctrl_c_on_a_running_mold_exits_130_and_leaves_nothing(tmp_path):
 @needs_script
 @pytest.mark.parametrize("share", [0.1, 0.3, 0.5])  # of the import time measured just before: inside it
 def test_ctrl_c_while_the_command_line_is_still_importing_exits_130_without_a_traceback(tmp_path, share):
-    """kernel.cli.command holds SIGINT through kernel.cli.app's imports (build123d, OCP, numba), where OCP turned it
-    into "ImportError: initialization failed" and another import swallowed it (the hinge was written)."""
-    probe = "import time; start = time.perf_counter(); import kernel.cli.app; print(time.perf_counter() - start)"
+    """kernel.cli.command holds SIGINT through the command line's imports and the handler's (``joint hinge``
+    imports kernel.joints: build123d, OCP), where OCP turned it into "ImportError: initialization failed" and
+    another import swallowed it (the hinge was written)."""
+    probe = ("import time; start = time.perf_counter(); import kernel.cli.app, kernel.joints; "
+             "print(time.perf_counter() - start)")
     import_seconds = float(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout)
     if import_seconds < 0.5:
-        pytest.skip(f"kernel.cli.app imports in {import_seconds:.2f} s here, too fast to interrupt inside")
+        pytest.skip(f"the hinge command imports in {import_seconds:.2f} s here, too fast to interrupt inside")
     process = subprocess.Popen([str(FABKERNEL), "joint", "hinge", "-o", "h.step"], cwd=tmp_path, stdin=subprocess.DEVNULL,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

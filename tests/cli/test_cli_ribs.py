@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from kernel.samples import shells as shell_samples
 from kernel.cli.app import main
 from kernel.cli.ribs import parse_load, parse_support
+from kernel.samples import shells as shell_samples
 
 SHELF_SUPPORTS = ["--support", "plane:0,0,0,1,0,0,0.01", "--support", "plane:80,0,0,1,0,0,0.01"]
 SHELF_SIZES = ["--shell-thickness", "0.5", "--max-thickness", "4", "--cell-size", "10"]

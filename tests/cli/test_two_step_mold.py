@@ -24,8 +24,8 @@ from scipy.spatial.transform import Rotation
 
 from kernel.casting.analysis.castability import CastState, castability_energy, castable_energy_limit
 from kernel.cli.app import main
-from kernel.mesh.manifold import to_arrays
 from kernel.mesh.io import read_mesh
+from kernel.mesh.manifold import to_arrays
 
 SCRIPT = Path(sys.executable).with_name("fabkernel")
 TURN = Rotation.from_euler("xyz", (20.0, 0.0, 35.0), degrees=True).as_matrix()

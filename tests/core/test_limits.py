@@ -9,13 +9,13 @@ import pytest
 import trimesh
 
 from kernel.core.limits import (
+    MAXIMUM_CASTABLE_FACES,
     MAXIMUM_MOLD_FACES,
     MAXIMUM_PART_SIZE_MM,
-    MAXIMUM_CASTABLE_FACES,
     MINIMUM_PART_SIZE_MM,
+    check_castable_faces,
     check_count,
     check_length,
-    check_castable_faces,
     check_mold_faces,
     check_part_size,
     likely_scales,

@@ -106,8 +106,8 @@ def test_unknown_modules_and_extras_are_refused_by_name():
 
 def test_the_capabilities_raise_the_missing_extra(monkeypatch):
     """The kernel's own entry points, not just the helper, name the extra."""
-    from kernel.reinforcement.cross_field import complete_cross_field, optimize_strain_field
     from kernel.mesh.tetrahedra import tetrahedralize
+    from kernel.reinforcement.cross_field import complete_cross_field, optimize_strain_field
 
     sphere = trimesh.creation.icosphere(subdivisions=1)
     vertices, faces = np.asarray(sphere.vertices), np.asarray(sphere.faces)

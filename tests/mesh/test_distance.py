@@ -6,8 +6,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
-from kernel.mesh.io import read_mesh
 from kernel.core.parameters import ParameterError
 from kernel.mesh.distance import (
     bounding_box_diagonal,
@@ -20,6 +18,7 @@ from kernel.mesh.distance import (
     surface_samples,
     upsampled_points,
 )
+from kernel.mesh.io import read_mesh
 
 ROUNDING = 1e-12
 
@@ -42,8 +41,8 @@ def _grid_square(cells: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @pytest.fixture(scope="module")
-def spot():
-    mesh = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
+def spot(shared_mesh):
+    mesh = read_mesh(shared_mesh("spot", "spot_low_resolution.obj"))
     return np.asarray(mesh.vertices), np.asarray(mesh.faces)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from kernel.mesh.hole_fill import boundary_loops, fill_holes, minimum_area_triangulation
+from kernel.mesh.hole_fill import fill_holes, holes, minimum_area_triangulation
 from kernel.mesh.io import check_mesh
 from kernel.mesh.self_intersection import self_intersections
 
@@ -27,7 +27,7 @@ def capped_sphere(rings: int = 4) -> tuple[trimesh.Trimesh, np.ndarray]:
 def test_the_loops_of_a_sphere_with_two_caps_are_found_with_their_lengths():
     sphere, faces = capped_sphere(3)
     bottom = (sphere.vertices[faces][:, :, 2] <= -RADIUS * np.cos(np.radians(2 * RING_DEGREES)) + 1e-6).all(axis=1)
-    loops = boundary_loops(sphere.vertices, faces[~bottom])
+    loops = holes(sphere.vertices, faces[~bottom])
     assert sorted(len(loop.vertices) for loop in loops) == [20, 20]
     for loop in loops:
         ring_radius = np.linalg.norm(sphere.vertices[loop.vertices[0], :2])

@@ -7,9 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-
-from conftest import shared_mesh_path
 from test_hole_fill import RADIUS, RING_DEGREES, capped_sphere
+
 from kernel.mesh.io import MESH_SUFFIXES, MeshError, check_mesh, read_mesh
 
 # (file, merged vertices, faces) from ../shared/meshes/README.md; of spot and fish, the
@@ -28,15 +27,15 @@ CLOSED_MESHES = [
 
 
 @pytest.mark.parametrize("name, vertex_count, face_count", CLOSED_MESHES, ids=[name for name, _, _ in CLOSED_MESHES])
-def test_real_meshes_merge_to_the_published_counts_and_validate(name, vertex_count, face_count):
-    mesh = read_mesh(shared_mesh_path(*name.split("/")))
+def test_real_meshes_merge_to_the_published_counts_and_validate(name, vertex_count, face_count, shared_mesh):
+    mesh = read_mesh(shared_mesh(*name.split("/")))
     assert (len(mesh.vertices), len(mesh.faces)) == (vertex_count, face_count)
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     assert mesh.euler_number == (0 if "torus" in name else 2)
 
 
-def test_open_hand_is_refused_with_its_boundary_edge_count():
-    path = shared_mesh_path("hand", "hand_lowres.obj")
+def test_open_hand_is_refused_with_its_boundary_edge_count(shared_mesh):
+    path = shared_mesh("hand", "hand_lowres.obj")
     with pytest.raises(MeshError, match=r"hand_lowres.obj: not closed: \d+ boundary edges"):
         read_mesh(path)
 
@@ -262,20 +261,21 @@ def test_repair_merges_a_crack_of_near_coincident_vertices(tmp_path):
     assert mesh.metadata["repairs"][0].startswith(f"merged {len(equator)} near-coincident vertices (closer than")
 
 
-def test_repair_closes_a_hole_in_spot_without_crossings_closer_than_a_flat_fill():
+def test_repair_closes_a_hole_in_spot_without_crossings_closer_than_a_flat_fill(shared_mesh):
     """Spot (tests/data) without the 4-ring around its highest vertex: a 19-edge hole, 1.68 mm, over the
     default limit (0.665 mm: the low-resolution Spot's edges are long), filled with ``max_hole``."""
-    from kernel.mesh.hole_fill import boundary_loops
-    from kernel.mesh.io import repaired
-    from kernel.mesh.self_intersection import self_intersections
     from test_hole_fill import _flat_fill_volume
 
-    spot = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
+    from kernel.mesh.hole_fill import holes
+    from kernel.mesh.io import repaired
+    from kernel.mesh.self_intersection import self_intersections
+
+    spot = read_mesh(shared_mesh("spot", "spot_low_resolution.obj"))
     ring = np.array([int(np.argmax(spot.vertices[:, 2]))])
     for _ in range(3):
         ring = np.unique(spot.faces[np.isin(spot.faces, ring).any(axis=1)])
     opened = trimesh.Trimesh(spot.vertices, spot.faces[~np.isin(spot.faces, ring).any(axis=1)], process=False)
-    [hole] = boundary_loops(opened.vertices, opened.faces)
+    [hole] = holes(opened.vertices, opened.faces)
     with pytest.raises(MeshError, match=f"the longest has 19 edges and a boundary {hole.length:.4g} mm long"):
         repaired(opened, name="spot")
     fixed = repaired(opened, max_hole=2.0, name="spot")

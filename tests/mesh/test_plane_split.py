@@ -6,8 +6,8 @@ import manifold3d
 import numpy as np
 import pytest
 
-from kernel.mesh.manifold import to_arrays
 from kernel.mesh.io import check_mesh
+from kernel.mesh.manifold import to_arrays
 from kernel.mesh.plane_split import split_at_plane
 
 

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from conftest import shared_mesh_path
 
 import kernel.mesh.tetrahedra as tet_mesh
-from conftest import shared_mesh_path
 from kernel.core.errors import GeometryError
-from kernel.mesh.io import check_mesh, read_mesh
 from kernel.core.parameters import ParameterError
 from kernel.mesh.distance import bounding_box_diagonal, directed_hausdorff, surface_distance
-from kernel.casting.deformation.arap import tet_volumes
+from kernel.mesh.io import check_mesh, read_mesh
+from kernel.mesh.primitives import tet_volumes
 from kernel.mesh.tet_cache import CACHE_ENVIRONMENT, cache_folder, cache_key, read_entry
 from kernel.mesh.tetrahedra import EDGE_LENGTH_RATIO, ENVELOPE_RATIO, boundary_of, locate_points, tetrahedralize
 
@@ -250,7 +250,7 @@ def test_a_worker_failure_becomes_a_geometry_error(monkeypatch, tmp_path, script
         tetrahedralize(box.vertices, box.faces, progress=lambda *call: None)
 
 
-def test_where_the_executable_is_not_python_fTetWild_runs_in_process_unticked(monkeypatch):
+def test_where_the_executable_is_not_python_ftetwild_runs_in_process_unticked(monkeypatch):
     monkeypatch.setattr(sys, "executable", "/usr/bin/FreeCAD")  # as inside FreeCAD
     box = trimesh.creation.box((CUBE_SIDE,) * 3)
     calls = []

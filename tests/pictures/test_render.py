@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from kernel.pictures.render import camera_basis, fit_view, png_bytes, render_mesh, render_view, write_png
+from kernel.pictures.render import camera_basis, fit_view, render_mesh, render_view, write_png
 
 
 def _decode_png(data: bytes) -> np.ndarray:

@@ -7,12 +7,12 @@ import build123d as bd
 import numpy as np
 import pytest
 
-from kernel.core.errors import GeometryError
-from kernel.print_in_place.clearance import common_volume, minimum_distance
-from kernel.print_in_place.attach import join_parts, joined_part
-from kernel.print_in_place.joint_solids import BallSocket, Hinge, Slider
 from kernel.brep.tessellate import solid_to_mesh
+from kernel.core.errors import GeometryError
 from kernel.core.tolerances import TOLERANCES
+from kernel.print_in_place.attach import join_parts, joined_part
+from kernel.print_in_place.clearance import common_volume, minimum_distance
+from kernel.print_in_place.parameters import BallSocket, Hinge, Slider
 
 JOINTS = [Hinge(min_angle=-90, max_angle=90), Hinge(), BallSocket(), Slider()]
 

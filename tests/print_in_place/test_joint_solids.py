@@ -1,9 +1,9 @@
-"""Joints of thesis ch. 2: validity, clearance, table formulas, motion and bad input.
+"""Joints of thesis ch. 2 as solids: validity, clearance, volumes, motion and the posed bodies.
 
 Checks are the thesis' own invariants: two valid solids with positive
 volume, no common volume, at least the clearance c apart (OCCT distance
-query), indirect parameters equal to the formulas of Tables 2.2-2.4, and
-motion by interference at sampled poses.
+query), body volumes against closed forms, and motion by interference at
+sampled poses.
 """
 
 from __future__ import annotations
@@ -14,14 +14,13 @@ import build123d as bd
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
+from joint_strategies import ball_sockets, hinges, sliders
 
-from kernel.print_in_place.clearance import common_volume, interferes, minimum_distance
-from kernel.print_in_place.joint_solids import BallSocket, Hinge, MotionKind, Slider
 from kernel.core.parameters import ParameterError
 from kernel.core.tolerances import TOLERANCES
-
-clearances = st.floats(0.1, 0.6)
+from kernel.print_in_place.clearance import common_volume, interferes, minimum_distance
+from kernel.print_in_place.motion import MotionKind
+from kernel.print_in_place.parameters import BallSocket, Hinge, Slider
 
 
 def assert_sound(joint) -> None:
@@ -33,60 +32,6 @@ def assert_sound(joint) -> None:
         assert part.volume > 0
     assert common_volume(result.part_a, result.part_b) == 0.0
     assert minimum_distance(result.part_a, result.part_b) >= joint.clearance - TOLERANCES.distance
-
-
-# --- strategies over realistic ranges (clearance 0.1-0.6 mm, radius 2-20 mm)
-
-
-@st.composite
-def hinges(draw) -> Hinge:
-    clearance = draw(clearances)
-    radius = draw(st.floats(max(2.0, 2.6 * clearance), 20.0))
-    length = radius * draw(st.floats(2.05, 8.0))
-    leaf = dict(
-        leaf_width=radius * draw(st.floats(1.5, 4.0)) + 2 * clearance,
-        leaf_thickness=radius * draw(st.floats(0.2, 1.2)),
-    )
-    free = Hinge(radius=radius, length=length, clearance=clearance, **leaf)
-    if not draw(st.booleans()):
-        return free
-    margin, leaf_limit = free.rest_margin_angle, free.leaf_limit_angle
-    lower = -draw(st.floats(margin + 0.5, leaf_limit))
-    upper = draw(st.floats(margin + 0.5, leaf_limit))
-    return Hinge(radius=radius, length=length, clearance=clearance, min_angle=lower, max_angle=upper, **leaf)
-
-
-@st.composite
-def ball_sockets(draw) -> BallSocket:
-    clearance = draw(clearances)
-    radius = draw(st.floats(max(2.0, 5 * clearance), 20.0))
-    pin_length = radius * draw(st.floats(1.3, 3.0))
-    socket_inner = radius - 2 * clearance
-    pin_radius = 0.1 * radius
-    rim = math.degrees(math.asin(pin_radius / socket_inner))
-    widest = math.degrees(math.acos(0.5 + 0.75 * clearance / socket_inner))
-    rest_min = math.degrees(math.asin((pin_radius + clearance) / socket_inner)) - rim
-    widest_range = 2 * (widest - rim) - 0.5
-    total = draw(st.floats(2 * rest_min + 0.5, max(2 * rest_min + 0.5, widest_range)))
-    reach = 89.5 - rim  # the opening stays in the upper hemisphere
-    lowest, highest = max(rest_min + 0.25, total - reach), min(total - rest_min - 0.25, reach)
-    upper = lowest + draw(st.floats(0.0, 1.0)) * (highest - lowest)
-    return BallSocket(radius=radius, pin_length=pin_length, clearance=clearance, min_angle=upper - total, max_angle=upper)
-
-
-@st.composite
-def sliders(draw) -> Slider:
-    clearance = draw(clearances)
-    width = draw(st.floats(12 * clearance + 1.0, 40.0))
-    height = draw(st.floats(7 * clearance + 1.0, 30.0))
-    slider_length = draw(st.floats(2.0, 30.0))
-    room = draw(st.floats(2 * clearance + 0.5, 60.0))
-    length = slider_length + 4 * clearance + room
-    room = length - 4 * clearance - slider_length  # as the slider computes it, rounding included
-    start = min(clearance + draw(st.floats(0.0, 1.0)) * (room - 2 * clearance), room - clearance)
-    return Slider(
-        width=width, height=height, length=length, slider_length=slider_length, clearance=clearance, initial_translation=start
-    )
 
 
 @given(hinges())
@@ -102,48 +47,6 @@ def test_ball_socket_is_sound(ball):
 @given(sliders())
 def test_slider_is_sound(slider):
     assert_sound(slider)
-
-
-# --- indirect parameters equal the table formulas
-
-
-@given(hinges())
-def test_hinge_indirect_parameters_follow_table_2_2(hinge):
-    r, length, c = hinge.radius, hinge.length, hinge.clearance
-    n = math.ceil(length / (2 * r))
-    assert hinge.pin_length == pytest.approx(length + 2 * c)
-    assert hinge.pin_radius == pytest.approx(0.2 * r)
-    assert hinge.bore_radius == pytest.approx(0.2 * r + c)
-    assert hinge.knuckle_count == n
-    assert hinge.knuckle_length == pytest.approx((length - c * (n - 1)) / n)
-    assert hinge.rotation_limit_length == pytest.approx(0.1 * hinge.knuckle_length)
-
-
-@given(ball_sockets())
-def test_ball_socket_indirect_parameters_follow_table_2_3(ball):
-    r, c = ball.radius, ball.clearance
-    d = 2 * c
-    assert ball.wall_thickness == pytest.approx(d)
-    assert ball.socket_inner_radius == pytest.approx(r - d)
-    assert ball.ball_radius == pytest.approx(r - d - c)
-    assert ball.socket_inner_radius - ball.ball_radius == pytest.approx(c)
-    assert ball.pin_radius == pytest.approx(0.1 * r)
-
-
-@given(sliders())
-def test_slider_indirect_parameters_follow_table_2_4(slider):
-    width, height, c = slider.width, slider.height, slider.clearance
-    d = 2 * c
-    assert slider.wall_thickness == pytest.approx(d)
-    assert slider.pin_width == pytest.approx(0.33 * width)
-    assert slider.slider_width == pytest.approx(width - 2 * (c + d))
-    assert slider.slider_height == pytest.approx(height - 2 * (c + d))
-
-
-def test_user_overrides_replace_the_defaults():
-    assert Hinge(notch_length=0.7, min_angle=-90, max_angle=90).rotation_limit_length == 0.7
-    assert BallSocket(socket_thickness=1.0).wall_thickness == 1.0
-    assert Slider(rail_thickness=1.2).wall_thickness == 1.2
 
 
 # --- body volumes against closed forms
@@ -306,85 +209,6 @@ def test_slider_travels_between_its_end_walls_and_is_captured(slider):
     assert interferes(result.part_a, _beyond(result, lower - gap))
     for vector in ((0, gap, 0), (0, -gap, 0), (0, 0, gap), (0, 0, -gap)):
         assert interferes(result.part_a, result.part_b.moved(bd.Location(vector))), f"not captured along {vector}"
-
-
-# --- bad input: ValueError naming the parameter and the rule
-
-
-BAD_INPUT = [
-    (Hinge, dict(clearance=0.0), "clearance", "must be > 0"),
-    (Hinge, dict(clearance=-0.2), "clearance", "must be > 0"),
-    (Hinge, dict(radius=0.5, clearance=0.5), "radius", "too small for pin plus clearance"),
-    (Hinge, dict(radius=1.0, clearance=0.5, length=10, leaf_thickness=1, leaf_width=5), "radius", "pin wall too thin"),
-    (Hinge, dict(min_angle=40, max_angle=20), "max_angle", "must be > min_angle"),
-    (Hinge, dict(min_angle=30, max_angle=30), "max_angle", "must be > min_angle"),
-    (Hinge, dict(length=9.0), "length", "too short for one knuckle"),
-    (Hinge, dict(radius=math.nan), "radius", "finite"),
-    (Hinge, dict(length="40"), "length", "must be a number"),
-    (Hinge, dict(min_angle=-90, max_angle=179), "max_angle", "where the leaves collide"),
-    (Hinge, dict(min_angle=-90, max_angle=5), "max_angle", "printed pose keeps clearance"),
-    (Hinge, dict(min_angle=-90, max_angle=90, notch_length=5.0), "notch_length", "must fit in a knuckle"),
-    (Hinge, dict(leaf_thickness=12), "leaf_thickness", "barrel diameter"),
-    (BallSocket, dict(clearance=0), "clearance", "must be > 0"),
-    (BallSocket, dict(radius=1.5, clearance=0.5, pin_length=3), "radius", "too small for pin plus clearance"),
-    (BallSocket, dict(socket_thickness=0.1), "socket_thickness", "pin wall too thin"),
-    (BallSocket, dict(min_angle=10, max_angle=-10), "max_angle", "must be > min_angle"),
-    (BallSocket, dict(min_angle=-70, max_angle=70), "max_angle", "releases the ball"),
-    (BallSocket, dict(min_angle=5, max_angle=40), "min_angle", "printed pose"),
-    (BallSocket, dict(pin_length=math.inf), "pin_length", "finite"),
-    (BallSocket, dict(radius="5"), "radius", "must be a number"),
-    (BallSocket, dict(pin_length=4), "pin_length", "leaves the socket"),
-    (Slider, dict(clearance=-1), "clearance", "must be > 0"),
-    (Slider, dict(width=3), "width", "too small for pin plus clearance"),
-    (Slider, dict(rail_thickness=0.1), "rail_thickness", "pin wall too thin"),
-    (Slider, dict(height=2), "height", "too small"),
-    (Slider, dict(length=11), "length", "rail too short"),
-    (Slider, dict(initial_translation=0.0), "initial_translation", "must be within"),
-    (Slider, dict(width=math.nan), "width", "finite"),
-    (Slider, dict(slider_length="ten"), "slider_length", "must be a number"),
-    # limits on the work (kernel.core.limits, kernel.print_in_place.joint_solids.MAXIMUM_KNUCKLES) and huge or odd numbers
-    (Hinge, dict(length=100000), "length", "must be <= 1000 mm"),
-    (Hinge, dict(length=600), "length", "knuckles, more than the 50"),
-    (Hinge, dict(radius=10**400), "radius", "finite"),
-    (Hinge, dict(radius=2000.0), "radius", "MAXIMUM_PART_SIZE_MM"),
-    (Hinge, dict(radius=np.bool_(True)), "radius", "must be a number"),
-    (Hinge, dict(min_angle=-math.inf), "min_angle", "finite"),
-    (BallSocket, dict(min_angle=-180, max_angle=180), "max_angle", "each tilt must stay within"),
-    (BallSocket, dict(min_angle=-100, max_angle=20), "min_angle", "upper hemisphere"),
-    (BallSocket, dict(radius=10**400), "radius", "finite"),
-    (Slider, dict(length=1e9), "length", "MAXIMUM_PART_SIZE_MM"),
-]
-
-
-@pytest.mark.parametrize("joint_type, values, name, rule", BAD_INPUT, ids=lambda item: str(item) if isinstance(item, str) else None)
-def test_bad_input_names_the_parameter_and_the_rule(joint_type, values, name, rule):
-    with pytest.raises(ValueError) as caught:
-        joint_type(**values)
-    assert isinstance(caught.value, ParameterError)
-    assert caught.value.name == name
-    assert rule in str(caught.value)
-    assert str(caught.value).startswith(f"{name} = ")
-
-
-@pytest.mark.parametrize("joint_type, values", [
-    (Hinge, dict(radius=np.int64(5), length=np.float32(40.0), clearance=np.float64(0.3), min_angle=np.int32(-90), max_angle=90)),
-    (BallSocket, dict(radius=np.int64(5), min_angle=np.float32(-30.0))),
-    (Slider, dict(width=np.int64(12), initial_translation=np.int16(5))),
-])
-def test_numpy_scalars_are_numbers_and_stored_as_floats(joint_type, values):
-    joint, plain = joint_type(**values), joint_type(**{name: float(value) for name, value in values.items()})
-    assert joint == plain
-    assert all(type(getattr(joint, name)) is float for name in values)
-
-
-def test_the_ball_socket_range_rule_names_the_tilt_it_needs():
-    """The printed pose needs a margin on both sides: the message gives it, and the margin is the boundary."""
-    ball = BallSocket()
-    margin = ball.rest_margin_angle
-    assert 0 < margin < 30
-    with pytest.raises(ParameterError, match=f"min_angle must be <= -{margin:.4g} deg"):
-        BallSocket(min_angle=-0.9 * margin, max_angle=30)
-    assert BallSocket(min_angle=-1.01 * margin, max_angle=30).rest_clearance >= ball.clearance - TOLERANCES.distance
 
 
 @pytest.fixture(scope="module")

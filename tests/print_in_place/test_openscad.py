@@ -14,8 +14,8 @@ import pytest
 import trimesh
 
 from kernel.brep.export import read_step_bodies
-from kernel.print_in_place.joint_solids import JOINT_TYPES, BallSocket, Hinge, Slider
 from kernel.print_in_place.openscad import instantiate_template, joint_scad, render_stl, scad_literal, template_path, write_scad
+from kernel.print_in_place.parameters import JOINT_TYPES, BallSocket, Hinge, Slider
 
 ROOT = Path(__file__).resolve().parents[2]
 

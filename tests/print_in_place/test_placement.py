@@ -7,8 +7,8 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
+from kernel.print_in_place.parameters import Hinge, Slider
 from kernel.print_in_place.placement import place_joint
-from kernel.print_in_place.joint_solids import Hinge, Slider
 
 vectors = st.tuples(*[st.floats(-10, 10)] * 3)
 

@@ -12,7 +12,8 @@ import pytest
 
 from kernel.samples import shells as shell_samples
 from kernel.reinforcement.beams import beam_network, beam_stiffness, block_stress, shell_stiffness, solve_displacements
-from kernel.reinforcement.cells import CellSettings, _traces, beam_edge_index, network_loads, network_supports, optimize_cells
+from kernel.reinforcement.cells import _traces, beam_edge_index, network_loads, network_supports, optimize_cells
+from kernel.reinforcement.settings import CellSettings
 from kernel.samples.shells import grid_cell_network
 
 
@@ -157,7 +158,7 @@ def test_coherent_candidates_stay_within_the_slack_and_match_the_targets():
 
 def test_a_design_with_stream_coherence_holds_the_bound():
     from kernel.reinforcement.cross_field import stress_cross_field
-    from kernel.reinforcement.network import build_cell_network
+    from kernel.reinforcement.network.build import build_cell_network
 
     problem = shell_samples.bowl(resolution=0.3)
     field = stress_cross_field(problem.vertices, problem.faces, problem.supports, problem.free_loads,

@@ -12,7 +12,6 @@ from kernel.samples import shells as shell_samples
 from kernel.core.parameters import ParameterError
 from kernel.reinforcement.problem import (
     MAXIMUM_RIB_CELLS,
-    Material,
     ShellProblem,
     area_load,
     boundary_loop_vertices,
@@ -21,6 +20,7 @@ from kernel.reinforcement.problem import (
     point_load,
     vertices_near_plane,
 )
+from kernel.reinforcement.settings import Material
 from kernel.samples.shells import cylinder, grid_plate, spherical_cap
 
 SAMPLES = {

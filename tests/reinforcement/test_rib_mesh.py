@@ -14,11 +14,12 @@ import trimesh
 from kernel.samples import shells as shell_samples
 from kernel.core.errors import GeometryError
 from kernel.mesh.manifold import to_arrays
-from kernel.reinforcement.mesh import (RibMeshTolerances, corner_volume, fuse, rib_pieces, rib_solid, rib_solid_mesh,
-                             shell_slab)
+from kernel.reinforcement.mesh import corner_volume, fuse, rib_pieces, rib_solid, rib_solid_mesh, shell_slab
+from kernel.reinforcement.sections import RibSectionTolerances
 from kernel.reinforcement.streams import RibStream, rib_streams
 from kernel.mesh.self_intersection import self_intersections
-from kernel.reinforcement.cells import CellSettings, optimize_cells
+from kernel.reinforcement.cells import optimize_cells
+from kernel.reinforcement.settings import CellSettings
 from kernel.reinforcement.pipeline import reinforce
 
 BOWL_RADIUS = 40.0
@@ -85,7 +86,7 @@ def _rib(points, width_left, width_right, thickness, closed=False, normal=(0.0, 
                      closed)
 
 
-EXACT_ENDS = RibMeshTolerances(end_overlap=0.0)
+EXACT_ENDS = RibSectionTolerances(end_overlap=0.0)
 """Open ribs end exactly at their end points (no overlap past them), for the closed forms."""
 
 
@@ -236,17 +237,6 @@ def test_nothing_to_fuse_is_an_error():
     vertices, faces = _plate()
     with pytest.raises(GeometryError, match="nothing to fuse"):
         rib_solid(vertices, faces, 0.0, [])
-
-
-@pytest.mark.parametrize("changes, message", [(dict(shell_overlap=0.0), "shell_overlap"),
-                                              (dict(rail_share=1.0), "rail_share"),
-                                              (dict(end_overlap=-1.0), "end_overlap"),
-                                              (dict(largest_miter=0.5), "largest_miter"),
-                                              (dict(largest_split=0), "largest_split"),
-                                              (dict(thickness_step=-0.1), "thickness_step")])
-def test_bad_tolerances_are_errors(changes, message):
-    with pytest.raises(ValueError, match=message):
-        RibMeshTolerances(**changes)
 
 
 # ---------------------------------------------------------------------------

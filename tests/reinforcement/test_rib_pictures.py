@@ -42,7 +42,6 @@ def test_design_picture_shows_the_ribs_in_the_ramp_colours(design):
     image = design_picture(design, size=300)
     assert image.shape[0] == 300 and image.dtype == np.uint8
     picture = image[:, :300].reshape(-1, 3).astype(int)
-    thickest = np.round(colour_ramp(np.array([1.0]))[0] * 255).astype(int)
     grey = np.round(np.array([0.82] * 3) * 255)
     assert np.any(np.abs(picture - grey).max(axis=1) <= 80)  # the shell (shaded grey)
     coloured = np.abs(picture[:, 0] - picture[:, 2]) > 60  # blue or red blocks, not grey or white

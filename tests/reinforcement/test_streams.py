@@ -11,7 +11,7 @@ import pytest
 from kernel.samples import shells as shell_samples
 from kernel.core.parameters import ParameterError
 from kernel.reinforcement.streams import MIN_FEATURE_CELL_SHARE, TRACE_SLACK, RibStream, check_min_feature, rib_streams, section_at
-from kernel.reinforcement.cells import CellSettings
+from kernel.reinforcement.settings import CellSettings
 from kernel.reinforcement.pipeline import reinforce
 
 

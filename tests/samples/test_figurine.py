@@ -7,8 +7,8 @@ import pytest
 
 from kernel.casting.analysis.castability import CastState, castability_energy
 from kernel.casting.analysis.search import optimal_plane
-from kernel.samples.figurine import FIGURINE_PLANE, figurine
 from kernel.mesh.io import check_mesh
+from kernel.samples.figurine import FIGURINE_PLANE, figurine
 
 
 def test_figurine_is_a_valid_cast():

@@ -9,15 +9,10 @@ castability energy
     E = 1/2 * integral over the surface of min(N.d(x) - tau, 0)^2 dA      (2)
 
 is zero exactly when every face satisfies (1) on its side. Faces that
-straddle the plane are split exactly (Appendix A): the part on the side of
-the lone vertex is the small triangle it forms with the plane, so only the
-area fraction phi on the d1 side is needed, a smooth function of the signed
-distances of the three vertices.
-
-Gradients are analytic: with respect to the vertices (A.1, A.2 plus the
-split), the plane (n, o) and both directions. (A.2) as printed scales by
-1/A; differentiating the unit normal gives 1/(2A) for the triangle area A,
-which is what finite differences confirm (tests/casting/analysis/test_castability.py).
+straddle the plane are split exactly (Appendix A): only the area fraction phi
+on the d1 side is needed, a smooth function of the vertices' signed
+distances. Gradients are analytic, with respect to the vertices, the plane
+and both directions (on (A.2): docs/notes/casting-analysis.md).
 """
 
 from __future__ import annotations
@@ -29,6 +24,7 @@ from numba import njit
 
 from kernel.core.parameters import unit_vector
 from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.primitives import checked_mesh_arrays, face_areas, face_normals
 
 CASTABLE_ENERGY_RATIO = 1e-10
 """A state is castable when its energy (2) is at most this times the surface area
@@ -82,14 +78,8 @@ class CastState:
     tolerance: float = 0.0
 
     def __post_init__(self) -> None:
-        vertices = _frozen(self.vertices, np.float64)
-        faces = _frozen(self.faces, np.int64)
-        if vertices.ndim != 2 or vertices.shape[1] != 3 or not np.isfinite(vertices).all():
-            raise ValueError(f"vertices: must be a finite (n, 3) array, got shape {vertices.shape}")
-        if faces.ndim != 2 or faces.shape[1] != 3 or faces.size == 0:
-            raise ValueError(f"faces: must be a non-empty (m, 3) array, got shape {faces.shape}")
-        if faces.min() < 0 or faces.max() >= len(vertices):
-            raise ValueError(f"faces: indices must lie in [0, {len(vertices) - 1}]")
+        vertices, faces = checked_mesh_arrays(self.vertices, self.faces, min_faces=1)
+        vertices, faces = _frozen(vertices, np.float64), _frozen(faces, np.int64)
         if not (np.isfinite(self.tolerance) and 0.0 <= self.tolerance < 1.0):
             raise ValueError(f"tolerance = {self.tolerance!r}: must be in [0, 1)")
         if not np.isfinite(self.plane_offset):
@@ -119,12 +109,10 @@ class FaceGeometry:
 
 def face_geometry(state: CastState) -> FaceGeometry:
     """Areas, normals, plane distances and side-1 area fractions of every face."""
-    corners = state.vertices[state.faces]
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    double_areas = np.linalg.norm(cross, axis=1)
-    normals = cross / np.where(double_areas > 0, double_areas, 1.0)[:, None]
-    distances = _on_plane_snapped(corners @ state.plane_normal - state.plane_offset)
-    return FaceGeometry(0.5 * double_areas, normals, distances, _side_1_fractions(distances, normals @ state.plane_normal))
+    normals = face_normals(state.vertices, state.faces)
+    distances = _on_plane_snapped(state.vertices[state.faces] @ state.plane_normal - state.plane_offset)
+    return FaceGeometry(face_areas(state.vertices, state.faces), normals, distances,
+                        _side_1_fractions(distances, normals @ state.plane_normal))
 
 
 def _on_plane_snapped(distances: np.ndarray) -> np.ndarray:

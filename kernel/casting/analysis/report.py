@@ -8,18 +8,16 @@ into a JSON-ready dict.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
-from pathlib import Path
-
 from kernel.casting.analysis.castability import CastState, face_sides, is_castable, violating_faces
+from kernel.casting.analysis.exact.candidates import exact_castable_directions
 from kernel.casting.analysis.search import SearchResult, best_state, sphere_directions
-from kernel.casting.analysis.exact_directions import exact_castable_directions
 from kernel.casting.analysis.visibility import DEFAULT_RESOLUTION, DirectionTester, draft_angles
 from kernel.core.progress import Progress
-
+from kernel.mesh.primitives import face_areas, face_normals
 
 SIDE_COLOURS = {1: (0.35, 0.6, 0.9), 2: (0.45, 0.8, 0.45), 0: (0.95, 0.85, 0.3)}
 """Render colours: removable on the d1 side (blue), on the d2 side (green), cut by the plane (yellow)."""
@@ -35,10 +33,8 @@ def candidate_directions(vertices: np.ndarray, faces: np.ndarray, sphere_samples
     """
     centred = vertices - vertices.mean(axis=0)
     principal = np.linalg.svd(centred, full_matrices=False)[2]
-    corners = vertices[faces]
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    largest = np.argsort(-np.linalg.norm(cross, axis=1))[:face_samples]
-    normals = cross[largest] / np.linalg.norm(cross[largest], axis=1)[:, None]
+    largest = np.argsort(-face_areas(vertices, faces))[:face_samples]
+    normals = face_normals(vertices, faces)[largest]
     sampled = sphere_directions(2 * sphere_samples)
     candidates = np.vstack([principal, normals, sampled[sampled[:, 2] >= 0]])
     # One of each +-pair, then merge directions closer than 1e-6 rad.
@@ -90,7 +86,7 @@ def analyze(
     exact : bool
         Test the exact candidates of seed 002 §4.2 instead (the vertices of
         the pairwise inaccessibility regions and their arcs' crossings,
-        :mod:`kernel.casting.analysis.exact_directions`; parts up to 5,000 faces): if any
+        :mod:`kernel.casting.analysis.exact`; parts up to 5,000 faces): if any
         direction is castable, one of these is.
 
     Returns

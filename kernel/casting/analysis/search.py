@@ -12,15 +12,11 @@ part and the same part x1000 (mm against metres) ended on different planes.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize
 
-from kernel.core.parameters import unit_vector
-from kernel.core.tolerances import TOLERANCES
-from kernel.core.progress import Progress
 from kernel.casting.analysis.castability import (
     CastState,
     castability_energy,
@@ -29,7 +25,9 @@ from kernel.casting.analysis.castability import (
     violating_area,
     violating_faces,
 )
-
+from kernel.core.parameters import unit_vector
+from kernel.core.progress import Progress
+from kernel.core.tolerances import TOLERANCES
 
 STOPPING = {"ftol": 1e-15, "gtol": 1e-12}
 """L-BFGS-B's stopping tests in the searches, which run on the unit-diagonal mesh

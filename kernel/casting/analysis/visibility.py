@@ -20,8 +20,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from kernel.pictures.raster import barycentric, bounds, signed_area
 from kernel.core.tbb_order import prefer_bundled_tbb
+from kernel.mesh.primitives import face_normals
+from kernel.pictures.raster import barycentric, bounds, signed_area, view_basis
 
 prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.core.tbb_order
 
@@ -29,27 +30,6 @@ DEFAULT_RESOLUTION = 256
 """Pixels along the larger side of the projection (the seed's 256 x 256 buffer)."""
 INSET = 1e-9
 """Barycentric margin: a pixel centre on a shared edge belongs to neither facet."""
-
-
-def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Unit outward normals (m, 3) of the faces (zero for degenerate faces)."""
-    corners = vertices[faces]
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    lengths = np.linalg.norm(cross, axis=1)
-    return cross / np.where(lengths > 0, lengths, 1.0)[:, None]
-
-
-def view_basis(direction) -> np.ndarray:
-    """(3, 3) rows: two unit vectors across ``direction``, then the unit direction."""
-    direction = np.asarray(direction, dtype=np.float64)
-    length = float(np.linalg.norm(direction))
-    if not np.isfinite(length) or length == 0.0:
-        raise ValueError(f"direction = {direction.tolist()}: must be a finite non-zero vector")
-    direction = direction / length
-    helper = np.eye(3)[int(np.argmin(np.abs(direction)))]
-    across = np.cross(direction, helper)
-    across /= np.linalg.norm(across)
-    return np.array([across, np.cross(direction, across), direction])
 
 
 @njit(cache=True)

@@ -5,22 +5,14 @@ Chao et al.: every tetrahedron t should move rigidly,
 
     E_A(V', R) = sum_t sum_{p,q in t} w_pq^t |p' - q' - R_t (p - q)|^2      (4)
 
-with the tetrahedral cotangent weights w_pq^t = l_kl cot(theta_kl) / 6 (l_kl
-the length of the edge opposite pq, theta_kl its dihedral angle). The local
-step finds every R_t at once from S_t = sum w e_pq e'_pq^T (5-7), the
-rotation the SVD with the reflection fix gives (by Horn's quaternion method); the global step solves the Laplacian system, whose
-factorization is computed once per set of pins and weights.
-
-The rest pose can be replaced (:meth:`ARAPSolver.restart`, the plastic step
-of :mod:`kernel.casting.deformation.deform`) without refactoring: the weights, and with them the
-system matrix, stay those of the first rest pose. Callers may hold some
-rotations fixed (the injected ones); the local step then optimizes the
-others, so both steps minimize the same energy and it never increases
-within a run.
-
-Pins hold vertices on the cut plane: the global step is solved in the
-plane's frame, where a pin fixes one coordinate (the height) to 0 and leaves
-the other two free.
+with the tetrahedral cotangent weights w_pq^t = l_kl cot(theta_kl) / 6. The
+local step finds every R_t from S_t = sum w e_pq e'_pq^T (5-7) by Horn's
+quaternion method; the global step solves the Laplacian system, factorized
+once per set of pins and weights, also when the rest pose is replaced
+(:meth:`ARAPSolver.restart`, the plastic step). Rotations the caller holds
+fixed (the injected ones) stay fixed, so both steps minimize one energy. Pins
+hold vertices on the cut plane: solved in the plane's frame, a pin fixes its
+height to 0 and leaves the other two coordinates free.
 """
 
 from __future__ import annotations
@@ -34,6 +26,7 @@ from scipy.sparse.linalg import splu
 
 from kernel.casting.deformation.quaternions import write_matrix
 from kernel.core.tbb_order import prefer_bundled_tbb
+from kernel.mesh.primitives import tet_volumes
 
 prefer_bundled_tbb()  # lagrange's TBB before this module's parallel loops first run: see kernel.core.tbb_order
 
@@ -47,12 +40,6 @@ SMALLEST_WEIGHT = 1e-3
 tetrahedra give negative weights, which make the global system indefinite."""
 
 
-def tet_volumes(vertices: np.ndarray, tets: np.ndarray) -> np.ndarray:
-    """Signed volumes (t,) mm^3, positive for positively oriented tetrahedra."""
-    corners = vertices[tets]
-    return np.einsum("ij,ij->i", corners[:, 1] - corners[:, 0], np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 0])) / 6.0
-
-
 def cotangent_weights(vertices: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Tetrahedral cotangent weights (t, 6), one per edge of :data:`TET_EDGES`, mm.
 
@@ -62,7 +49,7 @@ def cotangent_weights(vertices: np.ndarray, tets: np.ndarray) -> np.ndarray:
     corners = vertices[tets]
     volumes = np.abs(tet_volumes(vertices, tets))
     weights = np.empty((len(tets), 6))
-    for index, ((p, q), (k, l)) in enumerate(zip(TET_EDGES, OPPOSITE_EDGES)):
+    for index, ((p, q), (k, l)) in enumerate(zip(TET_EDGES, OPPOSITE_EDGES)):  # noqa: E741 (the paper's l_kl)
         edge = corners[:, l] - corners[:, k]
         length = np.linalg.norm(edge, axis=1)
         # The faces at edge kl hold p or q: (k, l, p) and (k, l, q).

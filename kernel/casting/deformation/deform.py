@@ -1,33 +1,18 @@
 """Make a shape castable: elastoplastic volumetric ARAP with injected rotations.
 
-Seed ``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1. The cast is a
-tetrahedral mesh whose boundary is the design surface. Until the shape is
-castable (no boundary face wholly on one side breaks N.d >= 0 there) or a
-budget is spent:
-
-1. the removal directions are re-optimized for the current surface
-   (Algorithm 1, line 50; :func:`kernel.casting.analysis.search.optimal_directions`);
-2. one ARAP run (:mod:`kernel.casting.deformation.arap`, eq. 4-7) from the current rest pose:
-   in every local step, after the best-fit rotations (7), each boundary
-   face that breaks N.d >= 0 on its side gets an *injected rotation* of its
-   tetrahedron about N x d, the smallest that turns it to N.d =
-   ``overshoot`` (§5.3; several per tetrahedron compose; faces that
-   straddle the plane are left to the post-processing), and all rotations
-   are smoothed by quaternion blending with the neighbouring tetrahedra
-   (§5.4, eq. 8). The run ends when an iteration changes the ARAP energy by
-   less than ``run_progress`` of itself;
-3. the result becomes the rest pose (the *plastic* step of Fig. 7) and the
-   loop goes on. The weights, and with them the factorized system, stay
-   those of the first pose: the global system is factored once per set of
-   pins and weights.
-
-The injection pushes the shape away from its rest pose, so the ARAP energy
-of a run need not fall; plain ARAP runs (:func:`arap_run`, no injection)
-never raise it. Pins (§6.1) hold tetrahedral-mesh vertices on the cut
-plane; importance weights (§6.2) double the ARAP weights of the tetrahedra
-of marked faces, once per mark. When the loop has stalled or succeeded, and
-only then (Fig. 13), the post-processing minimizes the castability energy
-(2) over the surface vertices with tau > 0 (Algorithm 1, line 100).
+Seed ``000_4a6205648933b786`` §5.2-§6.2 and Algorithm 1, on a tetrahedral
+mesh whose boundary is the design surface. Until no boundary face wholly on
+one side breaks N.d >= 0, or a budget is spent: the removal directions are
+re-optimized (:func:`kernel.casting.analysis.search.optimal_directions`); one
+ARAP run (:mod:`kernel.casting.deformation.arap`) injects into every local
+step the smallest rotation turning each violating face to N.d =
+``overshoot`` (§5.3), smoothed by quaternion blending (§5.4, eq. 8); its
+result becomes the rest pose (the plastic step of Fig. 7). The weights, and
+with them the factorized system, stay those of the first pose. Pins (§6.1)
+hold vertices on the plane; importance marks (§6.2) double the weights of
+their tetrahedra. Then, and only then (Fig. 13), the post-processing
+minimizes the castability energy (2) over the surface at tau > 0
+(Algorithm 1, line 100). docs/notes/deformation.md has the details.
 """
 
 from __future__ import annotations
@@ -40,78 +25,23 @@ from numba import njit
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
-from kernel.casting.deformation.arap import ARAPSolver, cotangent_weights
 from kernel.casting.analysis.castability import CastState, castability_energy, energy_and_gradient, face_geometry, is_castable, violating_faces
 from kernel.casting.analysis.search import optimal_directions
-from kernel.casting.deformation.limits import linked_parts, limitations as shape_limitations
-from kernel.core.limits import MAXIMUM_DEFORM_RUNS
-from kernel.core.parameters import ParameterError, require
-from kernel.mesh.plane_split import split_at_plane
+from kernel.casting.deformation.arap import ARAPSolver, cotangent_weights
+from kernel.casting.deformation.limits import limitations as shape_limitations
+from kernel.casting.deformation.limits import linked_parts
 from kernel.casting.deformation.rotation_smoothing import face_neighbours, smooth_rotations
-from kernel.mesh.self_intersection import self_intersections
-from kernel.core.tolerances import TOLERANCES
+from kernel.casting.deformation.settings import DeformSettings
+from kernel.core.parameters import ParameterError
 from kernel.core.progress import Progress
-
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.plane_split import split_at_plane
+from kernel.mesh.primitives import face_normals
+from kernel.mesh.self_intersection import self_intersections
 
 
 class ImpossibleCastError(ValueError):
     """No cut plane and no deformation can make the shape castable (seed 000 §7.1)."""
-
-
-@dataclass(frozen=True)
-class DeformSettings:
-    """Settings of the castability deformation (defaults after seed 000 Table C.2).
-
-    Attributes
-    ----------
-    smoothing_strength : float
-        gamma of eq. (8), 0..1 (Table C.2: 0.01-0.2).
-    smoothing_iterations : int
-        Blending passes (Table C.2: 1-5).
-    overshoot : float
-        Injected rotations turn a face to N.d = this (a cosine, 0..1): the
-        elastic give-back of its neighbours then still leaves it near 0.
-    iterations_per_run : int
-        Most local-global iterations of one ARAP run.
-    run_progress : float
-        A run ends when an iteration lowers the ARAP energy by less than
-        this share of it.
-    max_runs : int
-        Budget of elastoplastic runs.
-    stall_runs : int
-        The loop has stalled when this many runs in a row lowered the
-        castability energy by less than 1 %.
-    tolerance : float
-        tau of the post-processing (App. C: 0.02).
-    postprocess_iterations : int
-        L-BFGS iterations per post-processing round.
-    optimize_directions : bool
-        Re-optimize the removal directions between runs (Algorithm 1, line
-        50); off, they stay as given (seed 000 Fig. 8 holds them normal to
-        the plane).
-    """
-
-    smoothing_strength: float = 0.1
-    smoothing_iterations: int = 2
-    overshoot: float = 0.05
-    iterations_per_run: int = 20
-    run_progress: float = 1e-3
-    max_runs: int = 200
-    stall_runs: int = 12
-    tolerance: float = 0.02
-    postprocess_iterations: int = 300
-    optimize_directions: bool = True
-
-    def __post_init__(self) -> None:
-        require(0.0 <= self.smoothing_strength <= 1.0, "smoothing_strength", self.smoothing_strength, "must be in [0, 1]")
-        require(0.0 <= self.overshoot < 1.0, "overshoot", self.overshoot, "must be in [0, 1)")
-        require(0.0 <= self.tolerance < 1.0, "tolerance", self.tolerance, "must be in [0, 1)")
-        for name in ("smoothing_iterations", "iterations_per_run", "max_runs", "stall_runs", "postprocess_iterations"):
-            value = getattr(self, name)
-            require(isinstance(value, int) and value >= 1, name, value, "must be a whole number >= 1")
-        require(self.max_runs <= MAXIMUM_DEFORM_RUNS, "max_runs", self.max_runs,
-                f"must be <= {MAXIMUM_DEFORM_RUNS:,} (kernel.core.limits.MAXIMUM_DEFORM_RUNS); a shape that is not castable "
-                "by then needs pins, face weights or another plane, not more runs")
 
 
 @dataclass(frozen=True)
@@ -209,8 +139,7 @@ def injected_rotations(cast: TetrahedralCast, positions: np.ndarray, state: Cast
     are skipped. A tetrahedron with several such faces gets their product.
     """
     corners = positions[cast.boundary_faces]
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    normals = cross / np.maximum(np.linalg.norm(cross, axis=1, keepdims=True), 1e-300)
+    normals = face_normals(positions, cast.boundary_faces)
     heights = corners @ state.plane_normal - state.plane_offset
     heights[np.abs(heights) <= TOLERANCES.distance] = 0.0
     side_1, side_2 = (heights >= 0).all(axis=1), (heights <= 0).all(axis=1)
@@ -311,11 +240,10 @@ def postprocess(state: CastState, tolerance: float, iterations: int, rounds: int
     The surface is first cut along the plane (:func:`kernel.mesh.plane_split.split_at_plane`):
     no face straddles it, and the vertices of the parting line only slide
     in the plane, or hold still with ``hold_parting_line`` (sliding, the
-    line can cross itself in the plane, and the faces beside it then cross
-    each other: seen on Spot and the fish; held, the rest of the surface
-    does all the moving, and the tilted bar lost 20 % of its volume instead
-    of 3 %). Each round aims at a slightly larger tolerance than asked (tau +
-    0.01 * round), so that faces cross tau instead of creeping towards it.
+    line can cross itself in the plane; held, the rest of the surface does
+    all the moving: docs/notes/deformation.md). Each round aims at a slightly
+    larger tolerance than asked (tau + 0.01 * round), so that faces cross tau
+    instead of creeping towards it.
     """
     vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
     state = state.with_(vertices=vertices, faces=faces, tolerance=tolerance)
@@ -406,7 +334,8 @@ def make_castable(
         if runs == 1:
             _, needed = injected_rotations(cast, positions, current, settings.overshoot)
             if (needed > np.pi / 2).any():
-                limitations.append(f"{int((needed > np.pi / 2).sum())} faces would need more than 90 degrees of rotation (§7.1): they may turn the wrong way; pin the shape to the plane or choose another plane")
+                limitations.append(f"{int((needed > np.pi / 2).sum())} faces would need more than 90 degrees of rotation (§7.1): "
+                                   "they may turn the wrong way; pin the shape to the plane or choose another plane")
         positions, energies = _run(solver, cast, positions, current, neighbours, settings)
         arap_energies.append(energies)
         current = directions(_surface_state(cast, positions, current)).state

@@ -22,13 +22,13 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from kernel.casting.analysis.search import best_state
-from kernel.casting.deformation.deform import Deformation, DeformSettings, TetrahedralCast, make_castable, refuse_linked_parts
+from kernel.casting.deformation.deform import Deformation, TetrahedralCast, make_castable, refuse_linked_parts
+from kernel.casting.deformation.settings import DeformSettings
 from kernel.core.limits import check_castable_faces
-from kernel.mesh.io import check_mesh
-from kernel.mesh.distance import relative_hausdorff, surface_distance
-from kernel.mesh.tetrahedra import tetrahedralize
 from kernel.core.progress import Progress
-
+from kernel.mesh.distance import relative_hausdorff, surface_distance
+from kernel.mesh.io import check_mesh
+from kernel.mesh.tetrahedra import tetrahedralize
 
 
 @dataclass(frozen=True)

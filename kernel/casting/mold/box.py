@@ -1,51 +1,29 @@
 """Two-piece rigid mold boxes: a block minus the cast, split at the cut plane.
 
-Seed ``000_4a6205648933b786`` §7 made its molds by hand: a cube block minus
-the cast, cut at the plane, with spouts (an inlet and an overflow), wedge
-slits to pry the halves open (its Fig. 14) and, in its Fig. 3, several
-cavities in one block. :func:`build_mold` does it from a castable state of
-:mod:`kernel.casting.analysis.castability`, with manifold3d booleans:
-
-- the block is aligned to the plane's frame (:mod:`kernel.casting.mold.frame`) and
-  encloses the cavities with a wall margin;
-- the cavities are the cast (scaled for shrinkage about a point of the
-  plane), laid out in a grid in the plane with a minimum wall between them;
-- the cavities are grown by ``cavity_offset`` along their normals (a
-  printer's over- or under-sizing, :func:`offset_surface`);
-- every body of every cavity gets a way in (:mod:`kernel.casting.mold.cavity_access`
-  checks it on the closed mold): a pour spout (a funnel) up from a local
-  maximum of its parting line whose way up to the top face is clear of the
-  cast, or else a runner up from its highest point into the body above (the
-  cavities of a column are joined so); vents leave from its other local
-  maxima, and :attr:`Mold.vent_notes` says why any asked for are missing;
-- wedge slits are notched into the side faces at the plane, keys (bumps on
-  half 2, sockets in half 1) sit in the wall outside the cavities.
-
-Why the halves come off: when no face violates the removability condition
-on its side and d1 points away from the plane (d1 . n > 0), every line
-parallel to d1 meets the cast's part above the plane in one interval that
-starts at the plane (above the plane it can only enter the part through the
-section, whose outward normal -n faces against d1). So half 1, moving along
-d1, never meets the cast again; the drafted channels keep that property
-(:mod:`kernel.casting.mold.features`) and so does their union with the cast. Keys
-release because both d1 and -d2 lie within their taper of the normal.
-:mod:`kernel.casting.mold.demolding` checks all of it by translation.
+Seed ``000_4a6205648933b786`` §7 made its molds by hand (its Figs. 3 and 14).
+:func:`build_mold` does it from a castable state with manifold3d booleans run
+in the plane's frame (:mod:`kernel.casting.mold.frame`), where the block is
+axis-aligned: the cavities (the cast scaled for shrinkage and offset along
+its normals, in a grid), a way in for every body (spout or runner, vents;
+:mod:`kernel.casting.mold.cavity_access` checks it), wedge slits and keys
+(:mod:`kernel.casting.mold.features`). The halves come off because, when no
+face breaks N.d >= 0 on its side and d1 . n > 0, every line parallel to d1
+meets the cast above the plane in one interval starting at the plane; the
+drafted channels keep that property and the keys' taper releases along d1
+and -d2 (the argument in full: docs/notes/casting-mold.md).
+:mod:`kernel.casting.mold.demolding` proves it by translation.
 """
 
 from __future__ import annotations
 
 import math
-import numbers
-from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from functools import cached_property
-from dataclasses import dataclass, field, fields, replace
 
 import manifold3d
 import numpy as np
 from scipy.spatial import cKDTree
 
-from kernel.core.errors import GeometryError
-from kernel.casting.mold.cavity_access import CavityAccess, cast_bodies, cavity_access, check_reachable, signed_volume
 from kernel.casting.analysis.castability import (
     PLANE_SNAP_RATIO,
     CastState,
@@ -55,34 +33,29 @@ from kernel.casting.analysis.castability import (
     violating_area,
     violating_faces,
 )
-from kernel.mesh.manifold import checked, solid_pieces, to_arrays, to_manifold, translated, union
+from kernel.casting.mold.cavity_access import CavityAccess, cast_bodies, cavity_access, check_reachable
 from kernel.casting.mold.features import (
-    EMBED,
-    RegistrationKey,
     WedgeSlit,
     body_name,
     channel_cutters,
     channel_frustum,
     drafted_channel,
+    key_bump,
+    key_socket,
     pour_channels,
-    vents as placed_vents,
 )
-from kernel.core.limits import (
-    MAXIMUM_CAVITIES,
-    MAXIMUM_FEATURE_COUNT,
-    MAXIMUM_POLYGON_SIDES,
-    MAXIMUM_WALL_MM,
-    check_count,
-    check_length,
-    check_mold_faces,
-    check_part_size,
-)
-from kernel.core.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, parameter, require
+from kernel.casting.mold.features import vents as placed_vents
 from kernel.casting.mold.frame import MoldFrame, mold_frame, parting_segments
-from kernel.mesh.self_intersection import self_intersections
-from kernel.core.tolerances import TOLERANCES
+from kernel.casting.mold.keys import EMBED, RegistrationKey
+from kernel.casting.mold.settings import MoldBox
+from kernel.core.errors import GeometryError
+from kernel.core.limits import check_mold_faces, check_part_size
+from kernel.core.parameters import ParameterError, require
 from kernel.core.progress import Progress
-
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import checked, solid_pieces, to_arrays, to_manifold, translated, union
+from kernel.mesh.primitives import signed_volume
+from kernel.mesh.self_intersection import self_intersections
 
 AXES = MoldFrame(np.zeros(3), *np.eye(3))
 """The frame coordinates themselves, as a frame: the booleans run in them."""
@@ -93,11 +66,6 @@ IN_PLANE = 1e-9
 MINIMUM_LIFT_DEGREES = 80.0
 """A removal direction may lean at most this far from the plane normal (without
 keys): beyond it, drafted channels and the lift off the plane get too flat."""
-
-MAXIMUM_CAVITY_OFFSET_MM = 0.5
-"""mm: the largest ``|cavity_offset|``. Printers print holes a few tenths of a mm
-small or large; moving the surface's vertices (:func:`offset_surface`) is a true
-offset only while it is small against the part's features."""
 
 CAVITY_OFFSET_PART_SHARE = 0.02
 """``|cavity_offset|`` is at most this share of the part's smallest extent: the
@@ -141,84 +109,6 @@ class NotCastableError(ValueError):
             "no mold written. Try another cut plane (`fabkernel analyze` finds the optimal one) "
             "or deform the shape until its energy is 0 (seed 000 §5)."
         )
-
-
-@dataclass(frozen=True)
-class MoldBox:
-    """Parameters of a two-piece mold box (mm, degrees, percent).
-
-    Defaults are common practice for printed molds of resin, foam or candy.
-    """
-
-    wall: float = parameter(10.0, UNIT_LENGTH, "", "wall between the cavities and the block's outer faces")
-    cavity_wall: float = parameter(6.0, UNIT_LENGTH, "", "minimum wall between two cavities")
-    columns: int = parameter(1, "", "", "cavities side by side (across the pour direction)")
-    rows: int = parameter(1, "", "", "cavities stacked along the pour direction, joined by runners")
-    shrinkage: float = parameter(0.0, "%", "", "scale of the cavity for the material's shrinkage")
-    cavity_offset: float = parameter(0.0, UNIT_LENGTH, "", "cavity surface moved out along its normals (< 0: in), "
-                                     "for a printer that prints holes too small (too large); after shrinkage")
-    spout_radius: float = parameter(2.5, UNIT_LENGTH, "", "pour spout radius at the cavity (runners too)")
-    spout_outer_radius: float = parameter(4.0, UNIT_LENGTH, "", "pour spout radius at the outside (a funnel)")
-    vents: int = parameter(4, "", "", "most vents per cast body, one at each local maximum of its parting line "
-                           "other than the spout's (where air is trapped); 0: none")
-    vent_radius: float = parameter(1.0, UNIT_LENGTH, "", "vent radius")
-    slits: int = parameter(2, "", "", "wedge slits on the side faces at the plane")
-    slit_width: float = parameter(4.0, UNIT_LENGTH, "", "wedge slit opening across the plane")
-    slit_depth: float = parameter(3.0, UNIT_LENGTH, "", "wedge slit depth into the block")
-    slit_length: float = parameter(12.0, UNIT_LENGTH, "", "wedge slit length along the face")
-    slit_clearance: float = parameter(3.0, UNIT_LENGTH, "", "minimum distance from a wedge slit to the cavities")
-    keys: int = parameter(4, "", "", "registration keys")
-    key_radius: float = parameter(2.5, UNIT_LENGTH, "", "key bump radius at the plane")
-    key_height: float = parameter(2.0, UNIT_LENGTH, "", "key bump height")
-    key_taper: float = parameter(45.0, UNIT_ANGLE, "", "key slant faces' angle to the plane normal")
-    key_clearance: float = parameter(0.3, UNIT_LENGTH, "", "gap between key bump and socket")
-    key_wall: float = parameter(1.5, UNIT_LENGTH, "", "minimum wall between a key socket and the cavities or edges")
-    channel_sides: int = parameter(32, "", "", "polygon sides of channels (rounded up to an even number)")
-    key_sides: int = parameter(24, "", "", "polygon sides of keys")
-
-    def __post_init__(self) -> None:
-        for item in fields(self):  # store plain ints and floats (NumPy scalars count as numbers)
-            value = getattr(self, item.name)
-            if item.metadata["unit"] == "":
-                require(isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)), item.name, value, "must be a whole number")
-                require(value >= 0, item.name, value, "must be >= 0")
-                value = int(value)
-            elif item.name in ("shrinkage", "cavity_offset"):
-                value = check_number(item.name, value)
-            else:
-                value = check_length(item.name, value) if item.name != "wall" else check_length(
-                    "wall", value, MAXIMUM_WALL_MM, "MAXIMUM_WALL_MM", "the thickest mold wall")
-            object.__setattr__(self, item.name, value)
-        require(self.columns >= 1 and self.rows >= 1, "cavities", (self.columns, self.rows), "needs at least 1 x 1")
-        require(self.columns * self.rows <= MAXIMUM_CAVITIES, "cavities", f"{self.columns}x{self.rows}",
-                f"columns x rows = {self.columns * self.rows:,} cavities, more than the {MAXIMUM_CAVITIES} of one mold "
-                "(kernel.core.limits.MAXIMUM_CAVITIES); mold fewer at a time (e.g. 8x8)")
-        for name in ("keys", "vents", "slits"):
-            check_count(name, getattr(self, name), MAXIMUM_FEATURE_COUNT,
-                        advice="kernel.core.limits.MAXIMUM_FEATURE_COUNT: a few of each open and register a mold")
-        for name, fewest in (("channel_sides", 8), ("key_sides", 6)):
-            check_count(name, getattr(self, name), MAXIMUM_POLYGON_SIDES, fewest,
-                        advice=f"kernel.core.limits.MAXIMUM_POLYGON_SIDES: {MAXIMUM_POLYGON_SIDES} sides are within 0.001 mm of a 10 mm circle")
-        require(-50.0 < self.shrinkage < 50.0, "shrinkage", self.shrinkage, "must be between -50 and 50 %")
-        require(abs(self.cavity_offset) <= MAXIMUM_CAVITY_OFFSET_MM, "cavity_offset", self.cavity_offset,
-                f"must be between -{MAXIMUM_CAVITY_OFFSET_MM:g} and {MAXIMUM_CAVITY_OFFSET_MM:g} mm "
-                "(kernel.casting.mold.box.MAXIMUM_CAVITY_OFFSET_MM: a printer's sizing error is a few tenths of a mm); "
-                "scale the part for larger changes")
-        require(self.spout_outer_radius >= self.spout_radius, "spout_outer_radius", self.spout_outer_radius, f"must be >= spout_radius = {self.spout_radius}")
-        if self.slits:
-            require(self.slit_depth + self.slit_clearance <= self.wall, "slit_depth", self.slit_depth,
-                    f"plus slit_clearance ({self.slit_clearance}) must fit in the wall ({self.wall})")
-        require(self.key_taper < 90.0, "key_taper", self.key_taper, "must be < 90 degrees")
-        if self.keys:
-            self._check_keys()
-
-    def _check_keys(self) -> None:
-        top = self.key_radius * math.cos(math.pi / self.key_sides) - self.key_height * math.tan(math.radians(self.key_taper))
-        require(top > 0, "key_height", self.key_height, f"the key would end in a point below it: at most "
-                f"{self.key_radius * math.cos(math.pi / self.key_sides) / math.tan(math.radians(self.key_taper)):.3g} mm for this radius and taper")
-        socket = RegistrationKey(np.zeros(2), self.key_radius, self.key_height, self.key_taper, self.key_clearance, self.key_sides).socket_radius
-        require(socket + self.key_wall <= self.wall, "key_radius", self.key_radius,
-                f"the socket (radius {socket:.3g} with clearance {self.key_clearance}) plus key_wall ({self.key_wall}) must fit in the wall ({self.wall})")
 
 
 @dataclass(frozen=True)
@@ -506,7 +396,7 @@ def _keys(box: MoldBox, frame: MoldFrame, low, high, obstacles: list[manifold3d.
     while len(chosen) < box.keys and len(candidates) and np.isfinite(spread.max()):
         best = int(np.argmax(spread))
         key = replace(template, centre=candidates[best])
-        if _gap(union([key.socket(frame), key.bump(frame)]), obstacles, box.key_wall) >= box.key_wall:
+        if _gap(union([key_socket(key, frame), key_bump(key, frame)]), obstacles, box.key_wall) >= box.key_wall:
             chosen.append(key)
             spread = np.minimum(spread, np.linalg.norm(candidates - key.centre, axis=1))
             spread[spread < 2 * template.socket_radius + box.key_wall] = -np.inf
@@ -721,8 +611,8 @@ def build_mold_unchecked(state: CastState, box: MoldBox, up=None, spout_at=None,
     points = [local[None] + np.append(offset, 0.0) for offset in offsets]
     points += [to_arrays(solid)[0][None] for solid in drafted + slit_solids]
     keys = _keys(box, AXES, low, high, cavities + drafted + slit_solids, np.concatenate(points, axis=1)[0])
-    sockets = [key.socket(AXES) for key in keys]
-    bumps = [key.bump(AXES) for key in keys]
+    sockets = [key_socket(key, AXES) for key in keys]
+    bumps = [key_bump(key, AXES) for key in keys]
 
     report(3, steps, "halves")
     flat_1, flat_2 = _faces_in_plane(local, state.faces)

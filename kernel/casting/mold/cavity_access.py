@@ -23,8 +23,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from kernel.core.errors import GeometryError
-from kernel.mesh.manifold import checked, solid_pieces, to_arrays
 from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import checked, solid_pieces, to_arrays
+from kernel.mesh.primitives import face_areas, face_normals, signed_volume
 
 MINIMUM_OPENING_AREA_MM2 = 1e-3
 """mm^2: a piece of the mold's empty space is open to the outside when at least this
@@ -50,18 +51,6 @@ def _face_components(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     _, labels = connected_components(graph, directed=False)
     _, pieces = np.unique(labels[faces[:, 0]], return_inverse=True)
     return pieces.reshape(-1)
-
-
-def signed_volume(vertices: np.ndarray, faces: np.ndarray) -> float:
-    """mm^3 enclosed by a closed surface: > 0 when its faces point outward, < 0 for an inner surface.
-
-    Parameters
-    ----------
-    vertices : (n, 3) float, mm
-    faces : (m, 3) int
-    """
-    corners = vertices[faces] - vertices[faces].reshape(-1, 3).mean(axis=0)
-    return float(np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum() / 6.0)
 
 
 def _extent(vertices: np.ndarray) -> str:
@@ -156,10 +145,8 @@ class CavityAccess:
 def _block_planes(block: manifold3d.Manifold) -> np.ndarray:
     """(k, 4) unit outward normal and offset of each face plane of a convex block."""
     vertices, faces = to_arrays(block)
-    corners = vertices[faces]
-    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    planes = np.column_stack([normals, np.einsum("ij,ij->i", normals, corners[:, 0])])
+    normals = face_normals(vertices, faces)
+    planes = np.column_stack([normals, np.einsum("ij,ij->i", normals, vertices[faces[:, 0]])])
     return np.unique(np.round(planes, 9), axis=0)
 
 
@@ -167,9 +154,7 @@ def opening_area(piece: manifold3d.Manifold, planes: np.ndarray) -> float:
     """mm^2 of ``piece``'s surface lying on the block's face ``planes`` ((k, 4), outward), facing out."""
     vertices, faces = to_arrays(piece)
     corners = vertices[faces]
-    crossed = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    areas = 0.5 * np.linalg.norm(crossed, axis=1)
-    normals = crossed / np.maximum(2.0 * areas, np.finfo(float).tiny)[:, None]
+    areas, normals = face_areas(vertices, faces), face_normals(vertices, faces)
     total = 0.0
     for plane in planes:
         on = np.all(np.abs(corners @ plane[:3] - plane[3]) <= TOLERANCES.distance, axis=1)
@@ -188,10 +173,8 @@ def _probe(body: manifold3d.Manifold) -> manifold3d.Manifold:
     body is too thin there. One of its points tells which piece of the empty
     space the connected body lies in, at the cost of a boolean with a few faces."""
     vertices, faces = to_arrays(body)
-    corners = vertices[faces]
-    crossed = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    largest = int(np.argmax(np.linalg.norm(crossed, axis=1)))
-    triangle, normal = corners[largest], crossed[largest] / np.linalg.norm(crossed[largest])
+    largest = int(np.argmax(face_areas(vertices, faces)))
+    triangle, normal = vertices[faces[largest]], face_normals(vertices, faces[largest:largest + 1])[0]
     depth = PROBE_DEPTH_SHARE * float(np.linalg.norm(triangle - np.roll(triangle, 1, axis=0), axis=1).min())
     centre = triangle.mean(axis=0)
     base = centre + 0.5 * (triangle - centre) - 0.1 * depth * normal

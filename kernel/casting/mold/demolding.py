@@ -20,9 +20,10 @@ from dataclasses import dataclass
 import manifold3d
 import numpy as np
 
-from kernel.casting.mold.box import Mold, MoldBox
-from kernel.core.parameters import ParameterError, check_number, unit_vector
+from kernel.casting.mold.box import Mold
+from kernel.casting.mold.settings import MoldBox
 from kernel.casting.mold.sweep_proof import removal_travel, swept_interference
+from kernel.core.parameters import ParameterError, check_number, unit_vector
 from kernel.core.tolerances import TOLERANCES
 
 FIRST_DISTANCES = (0.01, 0.1)

@@ -1,51 +1,35 @@
 """The solids of a mold's features: channels, wedge slits and registration keys.
 
-Seed ``000_4a6205648933b786`` §7 (its Fig. 14) adds these by hand; here
-each is a manifold3d solid placed in the mold's frame
-(:class:`kernel.casting.mold.frame.MoldFrame`), with its volume in closed form so
-the mold's volume bookkeeping can be checked.
-
-- A *channel* (pour spout, runner or vent) is a frustum whose axis lies in
-  the cut plane, so each half carries half of it. Every body of every cavity
-  gets a pour channel (:func:`pour_channels`), vents go to the other local
-  maxima of its parting line (:func:`vents`, with notes on any missing). The material that sets in
-  it comes out with the cast, so each half's part is *drafted along that
-  half's removal direction*: the half-channel is swept along -d down to the
-  plane (the hull of the frustum and its translate, cut at the plane). Every
-  line parallel to d then meets the half-channel in one interval that starts
-  at the plane, the property that makes the cast removable (see
-  :mod:`kernel.casting.mold.box`). For d along the plane normal the sweep changes
-  nothing.
-- A *wedge slit* is a notch of triangular section on an outer side face,
-  centred on the plane: a screwdriver in it pries the halves apart.
-- A *registration key* is a regular-polygon frustum standing on the plane
-  (a bump on half 2) in a socket of half 1 whose faces are the bump's faces
-  moved out by the key clearance. Its slant faces release along any
-  direction within the taper angle of the plane normal.
+Seed ``000_4a6205648933b786`` §7 (its Fig. 14) adds these by hand; here each
+is a manifold3d solid placed in the mold's frame
+(:class:`kernel.casting.mold.frame.MoldFrame`), with its volume in closed form
+so the mold's volume bookkeeping can be checked. A *channel* (spout, runner,
+vent) is a frustum whose axis lies in the cut plane, and each half's part of
+it is *drafted along that half's removal direction* (swept along -d down to
+the plane), so the material set in it comes out with the cast (see
+:mod:`kernel.casting.mold.box`). Every body gets a pour channel
+(:func:`pour_channels`), vents go to the other local maxima of its parting
+line (:func:`vents`). A *wedge slit* is a notch at the plane on a side face to
+pry the halves apart; a *registration key*
+(:class:`kernel.casting.mold.keys.RegistrationKey`) is a bump on half 2 in a
+socket of half 1 (:func:`key_bump`, :func:`key_socket`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import manifold3d
 import numpy as np
 
-from kernel.core.errors import GeometryError
-from kernel.mesh.manifold import placed
-from kernel.core.parameters import ParameterError
 from kernel.casting.mold.frame import MoldFrame, first_crossing_above, highest_in_strip, highest_point, local_maxima, nearest_point
+from kernel.casting.mold.keys import EMBED, RegistrationKey
+from kernel.casting.mold.settings import MoldBox
+from kernel.core.errors import GeometryError
+from kernel.core.parameters import ParameterError
 from kernel.core.tolerances import TOLERANCES
-
-if TYPE_CHECKING:
-    from kernel.casting.mold.box import MoldBox
-
-EMBED = 1.0
-"""mm: features reach this far past the surfaces they cut, so booleans never
-meet coplanar faces (a spout pokes out of the top face, a bump sinks into
-its half)."""
+from kernel.mesh.manifold import placed
 
 CHANNEL_GAP_MM = 2.0
 """mm: a vent starts at least this far (rim to rim, plus the spout's funnel) from
@@ -183,83 +167,25 @@ class WedgeSlit:
         return manifold3d.Manifold.hull_points(frame.to_world(local))
 
 
-def frustum_volume(sides: int, base_apothem: float, top_apothem: float, height: float) -> float:
-    """mm^3 of a regular ``sides``-gon frustum with these apothems (mm) and height (mm)."""
-    return sides * math.tan(math.pi / sides) * height * (base_apothem**2 + base_apothem * top_apothem + top_apothem**2) / 3.0
+def _key_frustum(key: RegistrationKey, frame: MoldFrame, base_apothem: float, height: float) -> manifold3d.Manifold:
+    """A frustum of ``key``'s polygon standing on the plane at its centre (world
+    coordinates), ``height`` mm above it and :data:`EMBED` below."""
+    ring = math.cos(math.pi / key.sides)
+    bottom = (base_apothem + EMBED * key.slope) / ring
+    top = (base_apothem - height * key.slope) / ring
+    frustum = manifold3d.Manifold.cylinder(height + EMBED, bottom, top, key.sides)
+    origin = frame.to_world(np.array([key.centre]))[0] - EMBED * frame.normal
+    return placed(frustum, origin, frame.normal, frame.across)
 
 
-@dataclass(frozen=True)
-class RegistrationKey:
-    """A frustum bump on half 2 at ``centre`` (on the plane) and its socket in half 1.
+def key_bump(key: RegistrationKey, frame: MoldFrame) -> manifold3d.Manifold:
+    """The key's bump (world coordinates), sunk :data:`EMBED` into half 2."""
+    return _key_frustum(key, frame, key.base_apothem, key.height)
 
-    Attributes
-    ----------
-    centre : (2,) float, mm
-        (across, up) on the plane.
-    radius : float, mm
-        Circumradius of the bump's base polygon.
-    height : float, mm
-        Bump height above the plane.
-    taper : float, degrees
-        Angle of the slant faces to the plane normal.
-    clearance : float, mm
-        Distance between every bump face and its socket face.
-    sides : int
-        Sides of the polygon.
-    """
 
-    centre: np.ndarray
-    radius: float
-    height: float
-    taper: float
-    clearance: float
-    sides: int
-
-    @property
-    def base_apothem(self) -> float:
-        return self.radius * math.cos(math.pi / self.sides)
-
-    @property
-    def slope(self) -> float:
-        """Apothem lost per mm of height."""
-        return math.tan(math.radians(self.taper))
-
-    @property
-    def socket_base_apothem(self) -> float:
-        """The bump's slant faces moved out by the clearance: + clearance / cos(taper)."""
-        return self.base_apothem + self.clearance / math.cos(math.radians(self.taper))
-
-    @property
-    def socket_radius(self) -> float:
-        """Circumradius (mm) of the socket's opening on the plane."""
-        return self.socket_base_apothem / math.cos(math.pi / self.sides)
-
-    @property
-    def bump_volume(self) -> float:
-        """mm^3 of the bump above the plane."""
-        return frustum_volume(self.sides, self.base_apothem, self.base_apothem - self.height * self.slope, self.height)
-
-    @property
-    def socket_volume(self) -> float:
-        """mm^3 of the socket (above the plane)."""
-        height = self.height + self.clearance
-        return frustum_volume(self.sides, self.socket_base_apothem, self.socket_base_apothem - height * self.slope, height)
-
-    def _frustum(self, frame: MoldFrame, base_apothem: float, height: float) -> manifold3d.Manifold:
-        ring = math.cos(math.pi / self.sides)
-        bottom = (base_apothem + EMBED * self.slope) / ring
-        top = (base_apothem - height * self.slope) / ring
-        frustum = manifold3d.Manifold.cylinder(height + EMBED, bottom, top, self.sides)
-        origin = frame.to_world(np.array([self.centre]))[0] - EMBED * frame.normal
-        return placed(frustum, origin, frame.normal, frame.across)
-
-    def bump(self, frame: MoldFrame) -> manifold3d.Manifold:
-        """The bump (world coordinates), sunk :data:`EMBED` into half 2."""
-        return self._frustum(frame, self.base_apothem, self.height)
-
-    def socket(self, frame: MoldFrame) -> manifold3d.Manifold:
-        """The socket (world coordinates), reaching :data:`EMBED` below the plane."""
-        return self._frustum(frame, self.socket_base_apothem, self.height + self.clearance)
+def key_socket(key: RegistrationKey, frame: MoldFrame) -> manifold3d.Manifold:
+    """The key's socket (world coordinates), reaching :data:`EMBED` below the plane."""
+    return _key_frustum(key, frame, key.socket_base_apothem, key.height + key.clearance)
 
 
 # --- where the channels go: a way in for every body, vents at the trapped air

@@ -15,16 +15,15 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kernel.core.errors import GeometryError
 from kernel.casting.analysis.castability import castability_energy, face_geometry, violating_area
-from kernel.casting.mold.demolding import RemovalProof
-from kernel.brep.export import all_or_none, atomic_write
-from kernel.mesh.manifold import to_arrays
-from kernel.mesh.io import single_precision_mesh
 from kernel.casting.mold.box import Mold
+from kernel.casting.mold.demolding import RemovalProof
+from kernel.casting.mold.file_names import MOLD_SUFFIXES, mold_files
+from kernel.core.errors import GeometryError
+from kernel.core.files import all_or_none, atomic_write
 from kernel.core.tolerances import TOLERANCES
-
-MOLD_SUFFIXES = (".stl", ".3mf")
+from kernel.mesh.io import single_precision_mesh
+from kernel.mesh.manifold import to_arrays
 
 
 def print_pose(mold: Mold, half: int) -> np.ndarray:
@@ -117,7 +116,7 @@ def _posed_mesh(mold: Mold, half: int) -> trimesh.Trimesh:
 
 def _picture(mold: Mold, path: Path) -> Path:
     """Both halves on their parting faces, pour direction up, each titled with its files
-    (:func:`mold_files` of ``path``'s folder and stem, ``path`` being ``<stem>_mold.png``)."""
+    (:func:`kernel.casting.mold.file_names.mold_files` of ``path``'s folder and stem, ``path`` being ``<stem>_mold.png``)."""
     from kernel.casting.pictures import mold_figure
     from kernel.pictures.legends import save_png
 
@@ -127,17 +126,10 @@ def _picture(mold: Mold, path: Path) -> Path:
     return save_png(mold_figure(mold, half_files), path)
 
 
-def mold_files(out_dir: Path, stem: str) -> list[Path]:
-    """The files :func:`write_mold` writes into ``out_dir``, in the order it writes them."""
-    out_dir = Path(out_dir)
-    halves = [out_dir / f"{stem}_half_{half}{suffix}" for half in (1, 2) for suffix in MOLD_SUFFIXES]
-    return [*halves, out_dir / f"{stem}_mold.png", out_dir / f"{stem}_mold.json"]
-
-
 def write_mold(mold: Mold, out_dir: Path, stem: str, report: dict) -> list[Path]:
     """Write ``<stem>_half_1.stl/.3mf``, ``<stem>_half_2.stl/.3mf``, ``<stem>_mold.png``
     and ``<stem>_mold.json`` into ``out_dir`` (created if missing; its parent must
-    exist); returns the paths (:func:`mold_files`). Both halves are checked before
+    exist); returns the paths (:func:`kernel.casting.mold.file_names.mold_files`). Both halves are checked before
     anything is written, and a failure or interrupt while writing leaves none of
     the files (nor the folder, if this made it)."""
     out_dir = Path(out_dir)

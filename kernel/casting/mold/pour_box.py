@@ -15,23 +15,22 @@ translation test proves: the report says whether it would come out rigidly.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import cached_property
 
 import manifold3d
 import numpy as np
 
-from kernel.core.errors import GeometryError
-from kernel.core.limits import MAXIMUM_FEATURE_COUNT, MAXIMUM_POLYGON_SIDES, MAXIMUM_WALL_MM, check_count, check_length, check_mold_faces, check_part_size
-from kernel.mesh.manifold import checked, to_manifold, union
-from kernel.casting.mold.features import EMBED, RegistrationKey
-from kernel.core.parameters import ParameterError, UNIT_ANGLE, UNIT_LENGTH, check_number, parameter, require, unit_vector
+from kernel.casting.mold.features import key_bump, key_socket
 from kernel.casting.mold.frame import MoldFrame, mold_frame
-from kernel.core.tolerances import TOLERANCES
+from kernel.casting.mold.keys import EMBED, RegistrationKey
+from kernel.casting.mold.settings import PourBoxSettings
+from kernel.core.errors import GeometryError
+from kernel.core.limits import check_mold_faces, check_part_size
+from kernel.core.parameters import ParameterError, unit_vector
 from kernel.core.progress import Progress
-
+from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.manifold import checked, to_manifold, union
 
 PARTING_LEVELS = 63
 """Heights at which the master's sections are compared to find its widest one (the
@@ -47,79 +46,6 @@ KEY_CANDIDATE_SPACING_MM = 1.0
 TOP_BAND = 1e-6
 """Share of the master's height: vertices this close to its top count as the top
 (a flat top's centre, not one of its corners, carries the sprue)."""
-
-
-@dataclass(frozen=True)
-class PourBoxSettings:
-    """Parameters of a pour box for a two-part silicone mold (mm, degrees).
-
-    ``parting_offset`` is the plane ``up . x = offset`` in the master's own
-    coordinates; ``None`` puts it through the master's widest section.
-    """
-
-    silicone_thickness: float = parameter(10.0, UNIT_LENGTH, "t", "silicone between the master's bounding box and the box's walls, floor and rim")
-    wall_thickness: float = parameter(2.0, UNIT_LENGTH, "", "printed box walls and floor")
-    sprue_diameter: float = parameter(6.0, UNIT_LENGTH, "", "sprue (the resin's pour hole) diameter")
-    sprue_length: float = parameter(10.0, UNIT_LENGTH, "", "how far the sprue stands above the box's rim, to hold the master by")
-    sprue_sides: int = parameter(32, "", "", "polygon sides of the sprue")
-    parting_offset: float | None = parameter(None, UNIT_LENGTH, "", "parting plane up . x = offset, in the master's coordinates")
-    keys: int = parameter(4, "", "", "registration keys at the parting plane (sockets in half 1, bumps on half 2)")
-    key_radius: float = parameter(2.5, UNIT_LENGTH, "", "key radius at the parting plane")
-    key_height: float = parameter(2.0, UNIT_LENGTH, "", "key depth below the parting plane")
-    key_taper: float = parameter(30.0, UNIT_ANGLE, "", "key slant faces' angle to the pour direction")
-    key_clearance: float = parameter(0.0, UNIT_LENGTH, "", "gap between bump and socket (0: half 2 fills the sockets)")
-    key_wall: float = parameter(1.5, UNIT_LENGTH, "", "least silicone between a key and the master, the sprue or the box")
-    key_sides: int = parameter(24, "", "", "polygon sides of the keys")
-
-    def __post_init__(self) -> None:
-        sides_advice = f"kernel.core.limits.MAXIMUM_POLYGON_SIDES: {MAXIMUM_POLYGON_SIDES} sides are within 0.001 mm of a 10 mm circle"
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name == "keys":
-                value = check_count("keys", value, MAXIMUM_FEATURE_COUNT, advice="kernel.core.limits.MAXIMUM_FEATURE_COUNT: a few keys register a mold")
-            elif item.name in ("sprue_sides", "key_sides"):
-                value = check_count(item.name, value, MAXIMUM_POLYGON_SIDES, 8 if item.name == "sprue_sides" else 6, advice=sides_advice)
-            elif item.name in ("silicone_thickness", "wall_thickness"):
-                value = check_length(item.name, value, MAXIMUM_WALL_MM, "MAXIMUM_WALL_MM", "the thickest mold wall")
-            elif item.name in ("key_taper", "key_clearance"):
-                value = check_number(item.name, value)
-            elif item.name == "parting_offset":
-                value = None if value is None else check_number(item.name, value)
-            else:
-                value = check_length(item.name, value)
-            object.__setattr__(self, item.name, value)
-        require(0.0 <= self.key_taper < 90.0, "key_taper", self.key_taper, "must be >= 0 and < 90 degrees; 30 releases silicone well")
-        require(0.0 <= self.key_clearance <= self.key_height, "key_clearance", self.key_clearance,
-                f"must be >= 0 and <= key_height ({self.key_height}); 0 when the second pour fills the sockets")
-        if self.keys:
-            self._check_keys()
-
-    def _check_keys(self) -> None:
-        apothem = self.key_radius * math.cos(math.pi / self.key_sides)
-        slope = math.tan(math.radians(self.key_taper))
-        require(apothem - self.key_height * slope > 0, "key_height", self.key_height,
-                f"the key would end in a point: at most {apothem / slope if slope else math.inf:.3g} mm for this radius and taper")
-        depth = self.key_height + self.key_clearance + self.key_wall
-        require(depth <= self.silicone_thickness, "key_height", self.key_height,
-                f"plus key_clearance ({self.key_clearance}) and key_wall ({self.key_wall}) must fit in the silicone_thickness "
-                f"({self.silicone_thickness}) under the parting plane; lower key_height or raise silicone_thickness")
-
-    def key(self, centre) -> RegistrationKey:
-        """The key at ``centre`` (2,) mm (across, up of :func:`key_frame`)."""
-        return RegistrationKey(np.asarray(centre, dtype=np.float64), self.key_radius, self.key_height, self.key_taper,
-                               self.key_clearance, self.key_sides)
-
-    @property
-    def key_footprint(self) -> float:
-        """mm: circumradius of a key's widest section, its socket :data:`EMBED` past the plane."""
-        key = self.key(np.zeros(2))
-        return (key.socket_base_apothem + EMBED * key.slope) / math.cos(math.pi / self.key_sides)
-
-    @property
-    def sprue_area(self) -> float:
-        """mm^2: the sprue's cross-section, a regular ``sprue_sides``-gon of circumradius ``sprue_diameter / 2``."""
-        radius = self.sprue_diameter / 2
-        return 0.5 * self.sprue_sides * radius**2 * math.sin(2 * math.pi / self.sprue_sides)
 
 
 @dataclass(frozen=True)
@@ -364,8 +290,8 @@ def _silicone_halves(silicone, height: float, keys: list[RegistrationKey], frame
     """Half 1 (below the plane, less the sockets) and half 2 (above it, with the bumps), checked."""
     lower = silicone.trim_by_plane((0.0, 0.0, -1.0), -height)
     upper = silicone.trim_by_plane((0.0, 0.0, 1.0), height)
-    half_1 = lower - union([key.socket(frame) for key in keys]) if keys else lower
-    half_2 = union([upper, *(key.bump(frame) for key in keys)]) ^ inner if keys else upper
+    half_1 = lower - union([key_socket(key, frame) for key in keys]) if keys else lower
+    half_2 = union([upper, *(key_bump(key, frame) for key in keys)]) ^ inner if keys else upper
     return checked(half_1, "silicone half 1"), checked(half_2, "silicone half 2")
 
 

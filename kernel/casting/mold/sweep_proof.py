@@ -22,8 +22,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from kernel.mesh.manifold import checked, to_arrays, union
 from kernel.core.parameters import unit_vector
+from kernel.mesh.manifold import checked, to_arrays, union
 
 PRISM_VOLUME_FLOOR = 1e-10
 """mm^3: a front face whose prism (area * (n . d) * L) is smaller is not swept

@@ -1,40 +1,16 @@
 """Thesis 003 Table 3.2's measure of a rib reinforcement: ``c_eq / c`` by an independent FEA.
 
-``c`` is the compliance ``f . u`` of the reinforced solid (the mesh form of
-:func:`kernel.reinforcement.mesh.rib_solid_mesh`) and ``c_eq`` that of a plain shell of
-the same volume on the same surface (thickened on the ribs' side), both
-solved by scikit-fem under the same supports and loads. The reinforced solid
-is tet-meshed by fTetWild (:func:`kernel.reinforcement.fea.solid.linear_elastic_compliance`);
-the plain shell is meshed directly, as prisms on its surface cut into
-tetrahedra (:func:`kernel.reinforcement.fea.solid.plain_shell_compliance`), which keep
-its thickness exactly: fTetWild's envelope at edge 1 mm (0.02 mm) is a
-tenth of the bowl's 0.23 mm plain shell. On the shelf the two meshes of the
-plain shell gave 36.68 (fTetWild) and 36.65 N mm (prisms). The supports:
-every finite-element node within ``radius`` of the supported part of the
-surface is held (:func:`supported_region`: the triangles whose corners are all supported, the edges whose ends are, and
-the supported vertices; ``radius`` = half the edge length plus ``h_s``, so
-that the slab's and the ribs' nodes there are both caught). Holding only
-the nodes near the supported *vertices* made spots that depend on the
-mesh: the plain shell, which covers the whole supported cap of the bowl,
-was held at every spot, the ribs only at the spots they cross. The loads
-are the ones the optimizer designed for, the problem's moved onto the cell
-network's vertices (``design.forces``), each
-spread over an equal patch of radius ``edge_length``: without a shell
-(``h_s = 0``) only the ribs are there to take a load, and the network's
-vertices lie on them. A ratio above 1 means the ribs are stiffer than the
-same material spread evenly. The ribs sit across the shell as
-:func:`kernel.reinforcement.placement.rib_placement` puts them (``placement``): on
-the plate loaded in its plane, standing ribs gave 0.96 and centred ones 1.01.
-
-The optimizer's thinnest ribs can be a tenth of a millimetre wide; fTetWild
-then pinches where ribs cross (a non-manifold tet mesh after 20 minutes on
-the shelf). ``min_feature`` (mm) raises every rib to a printable wall first,
-as a printed part would be (:func:`kernel.reinforcement.streams.rib_streams`); the
-plain shell gets the raised volume too. On a shell the raise drops the
-edges the optimizer left at its trace; on the shelf their 120 mm^3 at the
-loaded streams' ends made ``c_eq / c`` 6.65 instead of 4.45 (edge 1 mm,
-0.8 mm walls), because they reach the supports, whose held nodes then clamp
-the ribs' ends.
+``c`` is the compliance ``f . u`` of the reinforced solid (the mesh of
+:func:`kernel.reinforcement.mesh.rib_solid_mesh`, tet-meshed by fTetWild) and
+``c_eq`` that of a plain shell of the same volume on the same surface (meshed
+as prisms, which keep its thickness exactly), both solved by scikit-fem under
+the same supports and loads (:mod:`kernel.reinforcement.fea.solid`). Supports
+hold every node near the supported part of the surface (:func:`supported_region`),
+so that slab and ribs are held alike; loads are the optimizer's, each spread
+over an equal patch. ``min_feature`` raises the ribs to a printable wall
+first (fTetWild pinches the thinnest ones). A ratio above 1 means the ribs
+are stiffer than the same material spread evenly. Measurements:
+``docs/notes/reinforcement.md``.
 
 Units: mm, N, MPa; compliance in N mm.
 """

@@ -1,82 +1,17 @@
 """An independent finite-element check of reinforced shells (thesis 003 ch. 3, Table 3.2).
 
-The rib layout of :mod:`kernel.reinforcement.pipeline` is optimized on fabkernel's
-own beam-network model. This module measures the result with a model that
-shares nothing with it: the closed solid is tetrahedralized by fTetWild
-(:func:`kernel.mesh.tetrahedra.tetrahedralize`) and solved as a 3-D linear elastic
-body with scikit-fem (BSD-3) quadratic tetrahedra. The number that Table 3.2
-reports is the compliance ratio ``c_eq / c`` of the plain shell of equal
-weight (:func:`kernel.reinforcement.fea.plain_shell_mesh.equal_volume_slab`) over the reinforced one, both under the
-same supports and loads (:func:`linear_elastic_compliance`).
-
-Choices, with what was measured on this 2-core machine:
-
-* Elements: ``ElementVector(ElementTetP2())`` (quadratic displacement,
-  linear strain), integrated with order 2, which is exact for the stiffness
-  of straight-sided tetrahedra (order 4 gives the same matrix to 1e-15 in
-  3.5x the time).
-* Edge length: default the solid's mean thickness ``2 V / A`` (volume over
-  half the surface area; the thickness itself for a slab). Quadratic
-  tetrahedra need no two layers through a thin wall: on an 80 x 38 x 1 mm
-  cantilever slab, edge 2 mm (about one element through the thickness) and
-  edge 1 mm give compliances 0.3 % apart. fTetWild's envelope is 1/50 of the
-  edge length (:data:`ENVELOPE_PER_EDGE`), so a wall of thickness ``t``
-  meshed at edge ``t`` keeps its thickness to 2 %.
-* Loads: a point force would give infinite compliance in 3-D (the
-  displacement under it grows like 1/r). Each force is spread as a uniform
-  traction over the boundary triangles within ``load_radius`` of its point
-  (default the edge length), with the consistent nodal forces of a
-  quadratic triangle (all on the three edge midpoints, a third of the
-  triangle's share each; on the corners for linear elements). The
-  displacement reported for a load is the traction-weighted mean
-  displacement over its patch, so ``compliance == sum(forces *
-  load_displacements)`` exactly, and both converge under refinement.
-* Supports: every node (corner or edge midpoint) selected is fixed in all
-  three directions; each connected piece of the solid must be held by
-  nodes that are not on one line.
-* Solver: scipy's SuperLU on the condensed system with a symmetric minimum
-  degree ordering and diagonal pivots (the system is symmetric positive
-  definite): 22 s and 3 GB for 143,424 DOF on the 1 mm slab, where the
-  default column ordering took 131 s for 178k DOF and conjugate gradients
-  with a Jacobi preconditioner needed 15,476 iterations (376 s) for 33k DOF
-  that the factorization solves in 1.3 s. Its fill outgrows the machine
-  past about a million DOF (the bowl's ribs: killed at 15 GB). pyamg's
-  smoothed-aggregation multigrid (with the rigid-body modes, scalar or 3 x 3
-  blocks, Jacobi or energy smoothing) was tried for the larger systems: on
-  the shelf's ribs at edge 2.5 mm (46k DOF, 2.6 s direct) conjugate gradients
-  preconditioned by it had not converged after 1,500 iterations (2 minutes),
-  and 35 minutes did not solve the bowl's 2M; quadratic tetrahedra on thin
-  walls are hard for it, so it is not a dependency.
-  Past that size, ``solver="cholmod"`` factors the lower triangle by
-  CHOLMOD's supernodal Cholesky (its own choice of fill-reducing ordering;
-  the wheel bundles METIS), through cholespy
-  (the opt-in ``fea-large`` extra): the bowl's 2.06M DOF at Table 3.2's
-  volume in 6 minutes (after 3.5 minutes of assembly), the benchmark's
-  peak memory 20.7 GB; the full stiffness is freed first. It is never a default:
-  CHOLMOD's Supernodal module, which the wheel links, is GPL-2+, so whoever
-  distributes fabkernel with the extra distributes a GPL work.
-* The plain shell (:func:`kernel.reinforcement.fea.plain_shell_mesh.equal_volume_slab_tets`): its surface split to the
-  edge length, thickened, and each triangle's prism cut into three
-  tetrahedra, conforming across neighbours; exact in thickness and volume,
-  where fTetWild's envelope (1/50 of the edge) is a tenth of a 0.2 mm shell.
-
-Measured on the 80 x 38 x 1 mm slab (the shelf's footprint: its 2,400-triangle
-surface thickened by :func:`kernel.reinforcement.fea.plain_shell_mesh.equal_volume_slab`, the end lines held, the
-uniform load on its 1,274 vertices), with two busy cores (times vary by 2x
-with the machine's other load, counts by 1.4x with fTetWild's threads):
-
-=========  ==========  =========  ===========================================
-edge, mm   tetrahedra  DOF        mesh + assemble + solve = total, memory
-=========  ==========  =========  ===========================================
-2.0        5,734       35,730     4 + 2 + 1 = 7 s, 0.9 GB
-1.2        20,933      118,632    7 + 9 + 6 = 23 s, 1.8 GB
-1.0        17-26k      106-143k   8-18 + 6-24 + 4-22 = 19-70 s, 1.5-3 GB
-0.8        40,488      228,267    19 + 37 + 33 = 90 s, 2.9 GB
-0.7        -           -          stopped after 13 min at 12.7 GB (LU fill)
-=========  ==========  =========  ===========================================
-
-Compliances at edges 2, 1.2, 1 and 0.8 mm: 23.80, 24.17, 23.91, 23.56 N mm
-(1.5 % spread, mostly which nodes fall within the support radius).
+The rib layout is optimized on fabkernel's own beam-network model; this
+module measures it with one that shares nothing with it: the closed solid is
+tetrahedralized by fTetWild (:func:`kernel.mesh.tetrahedra.tetrahedralize`) and
+solved as a 3-D linear elastic body with scikit-fem (BSD-3) quadratic
+tetrahedra, integrated exactly. The default edge length is the solid's mean
+thickness (quadratic elements need no two layers through a thin wall); each
+force is spread as a traction over a patch, so the compliance is finite and
+converges. SuperLU with a symmetric minimum-degree ordering solves the
+system; ``solver="cholmod"`` (the opt-in ``fea-large`` extra, GPL-linked)
+factors past a million DOF. :func:`linear_elastic_compliance` gives the
+compliances of Table 3.2's ``c_eq / c``. The choices, the solvers tried and
+their timings: ``docs/notes/reinforcement.md``.
 
 Units: mm, N, MPa (N/mm^2); compliance in N mm.
 """

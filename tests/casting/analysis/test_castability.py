@@ -151,7 +151,7 @@ def test_bad_states_are_refused(changes, message):
 
 def test_face_indices_out_of_range_are_refused():
     box = trimesh.creation.box()
-    with pytest.raises(ValueError, match="faces: indices"):
+    with pytest.raises(ValueError, match="faces = .*must index the"):
         CastState(box.vertices, np.array([[0, 1, 99]]), UP, 0.0, UP, DOWN)
 
 

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
 from kernel.casting.analysis.report import analyze, candidate_directions
 from kernel.cli.app import main
 
@@ -102,10 +101,10 @@ def test_bad_plane_is_refused(tmp_path, capsys):
     assert "plane = '0,0,1': must be 4 comma-separated finite numbers" in capsys.readouterr().err
 
 
-def test_spot_analysis_runs_on_the_real_mesh(tmp_path):
+def test_spot_analysis_runs_on_the_real_mesh(tmp_path, shared_mesh):
     from kernel.mesh.io import read_mesh
 
-    spot = read_mesh(shared_mesh_path("spot", "spot_low_resolution.obj"))
+    spot = read_mesh(shared_mesh("spot", "spot_low_resolution.obj"))
     _, report = analyze(spot.vertices, spot.faces, directions=np.eye(3))
     assert 0.0 <= report["violating_area_fraction"] < 0.5
     assert report["energy"] >= 0.0 and report["directions_tested"] == 3

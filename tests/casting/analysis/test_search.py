@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
 from kernel.casting.analysis.castability import CastState, castability_energy
 from kernel.casting.analysis.search import optimal_directions, optimal_plane, sphere_directions
 from kernel.mesh.io import read_mesh
@@ -75,10 +74,10 @@ BUILT_MESHES = {
 
 
 @pytest.mark.parametrize("name", CLOSED_MESHES)
-def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name):
+def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name, shared_mesh):
     """On each closed shared mesh the search's energy is at most that of the three
     planes through the centroid normal to x, y and z with their optimal directions."""
-    mesh = BUILT_MESHES[name]() if name in BUILT_MESHES else read_mesh(shared_mesh_path(*name.split("/")))
+    mesh = BUILT_MESHES[name]() if name in BUILT_MESHES else read_mesh(shared_mesh(*name.split("/")))
     result = optimal_plane(mesh.vertices, mesh.faces, samples=16)
     assert np.isfinite(result.energy) and result.energy >= 0.0
     assert 0.0 <= result.violating_area_fraction <= 1.0
@@ -88,12 +87,12 @@ def test_optimal_plane_of_every_shared_mesh_beats_the_axis_planes(name):
         assert result.energy <= optimal_directions(start).energy * (1 + 1e-9) + 1e-12
 
 
-def test_the_plane_search_is_scale_free_and_repeatable():
+def test_the_plane_search_is_scale_free_and_repeatable(shared_mesh):
     """The fish and the fish x1000 (a file in metres read as mm, the other way round):
     the same plane within a degree, the offset x1000, the energy x1e6; the same seed twice, the same plane."""
     from kernel.casting.analysis.search import best_state
 
-    fish = read_mesh(shared_mesh_path("fish", "fish_low_resolution.obj"))
+    fish = read_mesh(shared_mesh("fish", "fish_low_resolution.obj"))
     small = optimal_plane(fish.vertices, fish.faces, samples=16)
     large = optimal_plane(fish.vertices * 1000.0, fish.faces, samples=16)
     angle = np.degrees(np.arccos(min(1.0, abs(float(small.state.plane_normal @ large.state.plane_normal)))))

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
 from kernel.casting.analysis.search import sphere_directions
+from kernel.casting.analysis.visibility import DirectionTester, draft_angles, insufficient_draft, is_castable, undercut_faces
 from kernel.mesh.io import read_mesh
-from kernel.casting.analysis.visibility import DirectionTester, draft_angles, face_normals, insufficient_draft, is_castable, undercut_faces
+from kernel.mesh.primitives import face_normals
 
 
 def test_side_undercut_is_not_castable_vertically_but_is_horizontally(notched_cube):
@@ -94,8 +94,8 @@ def _castable_by_ray_crossings(vertices: np.ndarray, faces: np.ndarray, directio
 
 
 @pytest.mark.parametrize("name, castable_at_least", [("wingnut/wingnut.obj", 1), ("spot/spot_low_resolution.obj", 0)])
-def test_fast_test_agrees_with_ray_crossings_on_1000_random_directions(name, castable_at_least):
-    mesh = read_mesh(shared_mesh_path(*name.split("/")))
+def test_fast_test_agrees_with_ray_crossings_on_1000_random_directions(name, castable_at_least, shared_mesh):
+    mesh = read_mesh(shared_mesh(*name.split("/")))
     tester = DirectionTester(mesh.vertices, mesh.faces, resolution=256)
     directions = np.random.default_rng(2026).normal(size=(1000, 3))
     fast = tester.castable_directions(directions)

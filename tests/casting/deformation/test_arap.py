@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from kernel.casting.deformation.arap import ARAPSolver, best_rotations, cotangent_weights, tet_volumes
+from kernel.casting.deformation.arap import ARAPSolver, best_rotations, cotangent_weights
 from kernel.casting.deformation.deform import arap_run
-from tet_grids import box_cast
+from kernel.mesh.primitives import tet_volumes
 
 PLANE_FRAME = np.eye(3)
 
@@ -64,7 +64,7 @@ def test_best_rotations_reach_the_svd_optimum_with_the_reflection_fix():
     assert reached == pytest.approx(optimum, rel=1e-12, abs=1e-12)
 
 
-def test_one_iteration_from_rest_changes_nothing():
+def test_one_iteration_from_rest_changes_nothing(box_cast):
     cast = box_cast((12, 6, 4), (3, 2, 2))
     solver = _solver(cast)
     identity = np.tile(np.eye(3), (len(cast.tets), 1, 1))
@@ -74,7 +74,7 @@ def test_one_iteration_from_rest_changes_nothing():
     assert solver.energy(moved, rotations) == pytest.approx(0.0, abs=1e-18)
 
 
-def test_a_rigidly_rotated_rest_pose_is_recovered_as_that_rotation():
+def test_a_rigidly_rotated_rest_pose_is_recovered_as_that_rotation(box_cast):
     cast = box_cast((12, 6, 4), (3, 2, 2))
     solver = _solver(cast)
     turn = Rotation.from_euler("xyz", [20, -35, 50], degrees=True).as_matrix()
@@ -84,7 +84,7 @@ def test_a_rigidly_rotated_rest_pose_is_recovered_as_that_rotation():
     assert solver.energy(posed, rotations) == pytest.approx(0.0, abs=1e-18)
 
 
-def test_energy_never_increases_within_a_run_with_pins():
+def test_energy_never_increases_within_a_run_with_pins(box_cast):
     """Pinning a corner region to a plane it is off: the run's energy only falls,
     the pins end on the plane, and every tetrahedron stays positive."""
     cast = box_cast((20, 6, 6), (6, 2, 2), centre=(0.0, 0.0, 3.0))

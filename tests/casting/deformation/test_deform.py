@@ -8,24 +8,30 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from kernel.casting.deformation.arap import tet_volumes
 from kernel.casting.analysis.castability import CastState, castability_energy, violating_faces
-from kernel.casting.deformation.deform import DeformSettings, ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
+from kernel.casting.deformation.deform import ImpossibleCastError, TetrahedralCast, injected_rotations, make_castable, postprocess, surface_of
+from kernel.casting.deformation.rotation_smoothing import face_neighbours, smooth_rotations
+from kernel.casting.deformation.settings import DeformSettings
 from kernel.core.limits import MAXIMUM_DEFORM_RUNS
 from kernel.mesh.manifold import to_arrays, union
 from kernel.mesh.plane_split import split_at_plane
-from kernel.casting.deformation.rotation_smoothing import face_neighbours, smooth_rotations
+from kernel.mesh.primitives import tet_volumes
 from kernel.mesh.self_intersection import self_intersections
-from tet_grids import box_cast
 
 UP, DOWN = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0])
 FIXED = DeformSettings(optimize_directions=False)
 
 
-def _tilted_bar(degrees=30.0):
-    bar = box_cast((40, 6, 6), (20, 3, 3))
-    turn = Rotation.from_euler("y", degrees, degrees=True).as_matrix()
-    return TetrahedralCast(bar.vertices @ turn.T, bar.tets, bar.boundary_faces, bar.boundary_tets)
+@pytest.fixture(scope="module")
+def tilted_bar(box_cast):
+    """``tilted_bar(degrees=30.0)``: a 40 x 6 x 6 mm bar of tetrahedra turned about y by ``degrees``."""
+
+    def build(degrees=30.0):
+        bar = box_cast((40, 6, 6), (20, 3, 3))
+        turn = Rotation.from_euler("y", degrees, degrees=True).as_matrix()
+        return TetrahedralCast(bar.vertices @ turn.T, bar.tets, bar.boundary_faces, bar.boundary_tets)
+
+    return build
 
 
 def _state(cast):
@@ -41,8 +47,8 @@ def _rigid_residual(before, after):
     return float(np.sqrt(((a @ left @ flip @ right - b) ** 2).sum(axis=1).mean()))
 
 
-def test_injected_rotation_turns_a_violating_face_exactly_to_the_target():
-    cast = _tilted_bar()
+def test_injected_rotation_turns_a_violating_face_exactly_to_the_target(tilted_bar):
+    cast = tilted_bar()
     state = _state(cast)
     rotations, needed = injected_rotations(cast, cast.vertices, state, overshoot=0.05)
     corners = cast.vertices[cast.boundary_faces]
@@ -59,7 +65,7 @@ def test_injected_rotation_turns_a_violating_face_exactly_to_the_target():
         assert turned @ axis / np.linalg.norm(axis) == pytest.approx(0.0, abs=1e-9)  # turned about N x d
 
 
-def test_smoothing_keeps_a_uniform_field_and_blends_a_lone_rotation():
+def test_smoothing_keeps_a_uniform_field_and_blends_a_lone_rotation(box_cast):
     cast = box_cast((6, 6, 6), (2, 2, 2))
     neighbours = face_neighbours(cast.tets)
     uniform = np.tile(Rotation.from_euler("z", 40, degrees=True).as_matrix(), (len(cast.tets), 1, 1))
@@ -84,12 +90,12 @@ def test_smoothing_keeps_a_uniform_field_and_blends_a_lone_rotation():
         smooth_rotations(lone, neighbours, 1.5, 1)
 
 
-def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
+def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface(tilted_bar):
     """Seed 000 Fig. 8: removal directions normal to the plane, the bar tilted 30
     degrees. The volumetric deformation makes it castable nearly rigidly (same
     volume, small residual from a rigid motion); deforming the surface alone
     (gradient descent on the energy) skews it and shrinks it."""
-    cast = _tilted_bar()
+    cast = tilted_bar()
     state = _state(cast)
     assert castability_energy(state) > 10
     result = make_castable(cast, state, settings=FIXED)
@@ -109,10 +115,10 @@ def test_the_bar_is_rotated_by_the_volume_and_skewed_by_the_surface():
     assert len(self_intersections(result.state.vertices, result.state.faces)) == 0  # still a solid
 
 
-def test_post_processing_slides_the_parting_line_in_the_plane_or_holds_it():
+def test_post_processing_slides_the_parting_line_in_the_plane_or_holds_it(tilted_bar):
     """A bar tilted 8 degrees, post-processed alone: castable either way; sliding, the
     parting line's vertices move but stay in the plane; held, they stay where they are."""
-    state = _state(_tilted_bar(8.0))
+    state = _state(tilted_bar(8.0))
     vertices, faces, on_plane = split_at_plane(state.vertices, state.faces, state.plane_normal, state.plane_offset)
     assert castability_energy(state) > 0
     slid = postprocess(state, 0.02, 300)
@@ -125,23 +131,23 @@ def test_post_processing_slides_the_parting_line_in_the_plane_or_holds_it():
     assert np.array_equal(held.vertices[on_plane], vertices[on_plane])
 
 
-def test_energy_of_each_run_and_the_loop_go_down():
-    result = make_castable(_tilted_bar(), _state(_tilted_bar()), settings=FIXED)
+def test_energy_of_each_run_and_the_loop_go_down(tilted_bar):
+    result = make_castable(tilted_bar(), _state(tilted_bar()), settings=FIXED)
     assert result.castability_energies[-1] < 0.05 * result.castability_energies[0]
     assert result.runs >= 1 and len(result.arap_energies) == result.runs
 
 
-def test_pins_stay_on_the_plane():
-    cast = _tilted_bar()
+def test_pins_stay_on_the_plane(tilted_bar):
+    cast = tilted_bar()
     pins = np.flatnonzero(np.abs(cast.vertices[:, 0]) < 1.0)
     result = make_castable(cast, _state(cast), pins=pins, settings=FIXED)
     assert result.positions[pins, 2] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_importance_weights_keep_marked_faces_more_rigid():
+def test_importance_weights_keep_marked_faces_more_rigid(tilted_bar):
     """Marking the end caps once doubles their tetrahedra's weights: each cap
     comes out closer to a rigid motion of itself than without the mark."""
-    cast = _tilted_bar()
+    cast = tilted_bar()
     state = _state(cast)
     corners = cast.vertices[cast.boundary_faces]
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
@@ -176,9 +182,9 @@ def test_bad_settings_name_the_rule():
         DeformSettings(max_runs=MAXIMUM_DEFORM_RUNS + 1)
 
 
-def test_the_same_tetrahedra_give_the_same_deformation():
+def test_the_same_tetrahedra_give_the_same_deformation(tilted_bar):
     """Repeatable given its tetrahedra: two runs on the same grid agree to the bit.
     (fTetWild's tetrahedra themselves vary between processes: kernel/casting/deformation/job.py.)"""
-    first, second = (make_castable(_tilted_bar(), _state(_tilted_bar()), settings=DeformSettings(max_runs=8)) for _ in range(2))
+    first, second = (make_castable(tilted_bar(), _state(tilted_bar()), settings=DeformSettings(max_runs=8)) for _ in range(2))
     assert first.runs == second.runs and first.castability_energies == second.castability_energies
     assert np.array_equal(first.state.vertices, second.state.vertices) and np.array_equal(first.positions, second.positions)

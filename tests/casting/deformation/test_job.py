@@ -20,12 +20,12 @@ import trimesh
 
 from kernel.casting.analysis.castability import CASTABLE_ENERGY_RATIO, CastState, castability_energy, castable_energy_limit
 from kernel.casting.deformation.job import deform_to_castable
+from kernel.casting.deformation.settings import DeformSettings
 from kernel.cli.app import main
-from kernel.casting.deformation.deform import DeformSettings
-from kernel.mesh.manifold import to_arrays
-from kernel.mesh.io import check_mesh, read_mesh
-from kernel.mesh.self_intersection import self_intersections
 from kernel.mesh.distance import relative_hausdorff
+from kernel.mesh.io import check_mesh, read_mesh
+from kernel.mesh.manifold import to_arrays
+from kernel.mesh.self_intersection import self_intersections
 
 PLANE = (0.0, 0.0, 1.0, 0.0)
 

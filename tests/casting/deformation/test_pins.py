@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from kernel.samples.figurine import figurine
-from kernel.mesh.manifold import to_manifold
 from kernel.casting.deformation.pins import ray_midpoint, suggested_pins
+from kernel.mesh.manifold import to_manifold
+from kernel.samples.figurine import figurine
 
 
 @pytest.mark.parametrize("offset", [0.0, 3.0, 7.5])
@@ -34,8 +34,8 @@ def test_suggested_pins_lie_inside_the_thick_parts():
 
 @pytest.mark.parametrize("count, words", [(-1, "0..32"), (100_000, "0..32"), (2.5, "whole number"), (True, "whole number")])
 def test_suggestion_counts_outside_the_limit_are_refused(count, words):
-    from kernel.core.parameters import ParameterError
     from kernel.casting.deformation.pins import check_suggestion_count
+    from kernel.core.parameters import ParameterError
 
     with pytest.raises(ParameterError, match=words) as caught:
         check_suggestion_count(count, "suggest_pins")

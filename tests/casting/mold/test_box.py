@@ -26,18 +26,18 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import shared_mesh_path
 from kernel.casting.analysis.castability import CastState
 from kernel.casting.analysis.search import best_state
+from kernel.casting.mold.box import OFFSET_MITRE_LIMIT, NotCastableError, build_mold, offset_surface
 from kernel.casting.mold.demolding import demolding_trace, mold_demolding, stepped_demolding
-from kernel.samples.figurine import FIGURINE_PLANE, figurine
-from kernel.mesh.manifold import to_arrays, union
-from kernel.mesh.io import check_mesh, merged, read_mesh
+from kernel.casting.mold.settings import MoldBox
 from kernel.core.errors import GeometryError
-from kernel.casting.mold.cavity_access import signed_volume
-from kernel.casting.mold.box import OFFSET_MITRE_LIMIT, MoldBox, NotCastableError, build_mold, offset_surface
 from kernel.core.parameters import ParameterError
 from kernel.core.tolerances import TOLERANCES
+from kernel.mesh.io import check_mesh, merged, read_mesh
+from kernel.mesh.manifold import to_arrays, union
+from kernel.mesh.primitives import signed_volume
+from kernel.samples.figurine import FIGURINE_PLANE, figurine
 
 
 def _state(vertices, faces, plane) -> CastState:
@@ -269,8 +269,8 @@ def test_directions_leaning_past_the_key_taper_are_refused():
 
 
 @pytest.mark.parametrize("path", ["spot/spot_low_resolution.obj", "fish/fish_low_resolution.obj"])
-def test_shared_meshes_get_a_mold_when_castable_and_a_refusal_otherwise(path):
-    mesh = read_mesh(shared_mesh_path(*path.split("/")))
+def test_shared_meshes_get_a_mold_when_castable_and_a_refusal_otherwise(path, shared_mesh):
+    mesh = read_mesh(shared_mesh(*path.split("/")))
     result = best_state(mesh.vertices * 50.0, mesh.faces)  # the files are in units of about 50 mm
     if result.violating.any():
         with pytest.raises(NotCastableError) as raised:

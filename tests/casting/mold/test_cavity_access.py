@@ -14,9 +14,10 @@ import manifold3d
 import numpy as np
 import pytest
 
+from kernel.casting.mold.cavity_access import cast_bodies, cavity_access, check_reachable
 from kernel.core.errors import GeometryError
-from kernel.casting.mold.cavity_access import cast_bodies, cavity_access, check_reachable, signed_volume
 from kernel.mesh.manifold import to_arrays, union
+from kernel.mesh.primitives import signed_volume
 
 BLOCK = manifold3d.Manifold.cube((60.0, 40.0, 40.0), True)
 SPHERE = manifold3d.Manifold.sphere(8.0, 48)

@@ -45,6 +45,7 @@ import numpy as np  # noqa: E402
 import trimesh  # noqa: E402
 
 from kernel.casting.analysis.castability import CastState  # noqa: E402
+from kernel.casting.mold.box import build_mold  # noqa: E402
 from kernel.casting.mold.demolding import (  # noqa: E402
     PROOF_MAXIMUM_SAMPLES,
     PROOF_MINIMUM_SAMPLES,
@@ -55,7 +56,7 @@ from kernel.casting.mold.demolding import (  # noqa: E402
     proof_travel,
     stepped_demolding,
 )
-from kernel.casting.mold.box import MoldBox, build_mold  # noqa: E402
+from kernel.casting.mold.settings import MoldBox  # noqa: E402
 from kernel.core.parameters import ParameterError  # noqa: E402
 
 
@@ -139,10 +140,10 @@ def test_a_trace_refuses_a_zero_or_nan_direction(direction):
 
 import dataclasses  # noqa: E402
 
-from kernel.casting.mold.demolding import removal_proof  # noqa: E402
-from kernel.mesh.manifold import to_arrays, union  # noqa: E402
 from kernel.casting.mold.box import build_mold_unchecked  # noqa: E402
+from kernel.casting.mold.demolding import removal_proof  # noqa: E402
 from kernel.core.tolerances import TOLERANCES  # noqa: E402
+from kernel.mesh.manifold import to_arrays, union  # noqa: E402
 
 Cube = manifold3d.Manifold.cube
 

@@ -6,9 +6,9 @@ import manifold3d
 import numpy as np
 import pytest
 
+from kernel.casting.mold.frame import default_up, first_crossing_above, highest_in_strip, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 from kernel.core.errors import GeometryError
 from kernel.mesh.manifold import to_arrays
-from kernel.casting.mold.frame import default_up, first_crossing_above, highest_in_strip, highest_point, local_maxima, mold_frame, nearest_point, parting_segments
 
 
 def _sphere(radius=10.0, segments=64):

@@ -9,10 +9,11 @@ import trimesh
 from matplotlib.image import imread
 from scipy import ndimage
 
-from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR, removability_colours, write_pictures
 from kernel.casting.analysis.castability import CastState
+from kernel.casting.analysis.report import SIDE_COLOURS, VIOLATION_COLOUR, removability_colours, write_pictures
 from kernel.casting.mold.box import build_mold
-from kernel.casting.mold.output import mold_files, write_mold
+from kernel.casting.mold.file_names import mold_files
+from kernel.casting.mold.output import write_mold
 from kernel.casting.pictures import (
     CASTABLE_COLOUR,
     DIRECTION_COLOURS,

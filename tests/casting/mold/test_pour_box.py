@@ -12,12 +12,15 @@ import numpy as np
 import pytest
 import trimesh
 
+from kernel.casting.mold.features import key_socket
+from kernel.casting.mold.pour_box import PARTING_LEVELS, pour_box, separation_traces
+from kernel.casting.mold.settings import PourBoxSettings
 from kernel.cli import app as cli
-from kernel.core.errors import GeometryError
-from kernel.cli.progress import Reporter
+from kernel.cli.options import common_options
 from kernel.cli.pour_box import add_pour_box_parser, pour_box_files
+from kernel.cli.progress import Reporter
+from kernel.core.errors import GeometryError
 from kernel.core.parameters import ParameterError
-from kernel.casting.mold.pour_box import PARTING_LEVELS, PourBoxSettings, pour_box, separation_traces
 from kernel.core.tolerances import TOLERANCES
 
 BOX_SIZE = (30.0, 20.0, 16.0)
@@ -136,7 +139,7 @@ def test_the_keys_register_the_halves(sphere_pour):
 
 def test_the_keys_keep_their_wall_from_the_master_and_the_box(sphere_pour):
     settings = sphere_pour.settings
-    sockets = manifold3d.Manifold.batch_boolean([key.socket(sphere_pour.key_frame) for key in sphere_pour.keys], manifold3d.OpType.Add)
+    sockets = manifold3d.Manifold.batch_boolean([key_socket(key, sphere_pour.key_frame) for key in sphere_pour.keys], manifold3d.OpType.Add)
     assert sphere_pour.master_on_sprue.min_gap(sockets, 10.0) >= 0.95 * settings.key_wall  # round offset's chords
     box = sphere_pour.box
     assert box.min_gap(sockets, 10.0) >= settings.key_wall - 1e-9
@@ -223,7 +226,7 @@ def test_what_does_not_fit_the_master_names_it_and_the_part_size():
 def _command(argv: list[str]):
     """Run ``pour-box`` through its own parser (the handler kernel.cli.app.main calls)."""
     parser = argparse.ArgumentParser()
-    add_pour_box_parser(parser.add_subparsers(dest="command"), cli._number, cli._common_options())
+    add_pour_box_parser(parser.add_subparsers(dest="command"), common_options())
     arguments = parser.parse_args(["pour-box", *argv])
     arguments.reporter = Reporter()
     return arguments.handler(arguments)

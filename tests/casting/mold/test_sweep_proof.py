@@ -13,8 +13,8 @@ import manifold3d
 import numpy as np
 import pytest
 
-from kernel.mesh.manifold import to_arrays, union
 from kernel.casting.mold.sweep_proof import PRISM_VOLUME_FLOOR, front_faces, layers, removal_travel, swept_interference, swept_solid
+from kernel.mesh.manifold import to_arrays, union
 
 Cube = manifold3d.Manifold.cube
 

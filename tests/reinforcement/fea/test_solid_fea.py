@@ -23,7 +23,6 @@ from kernel.reinforcement.fea.plain_shell_mesh import (  # noqa: E402
 )
 from kernel.reinforcement.fea.solid import linear_elastic_compliance, mean_thickness, plain_shell_compliance, solve_compliance  # noqa: E402
 from kernel.mesh.tetrahedra import boundary_of, tetrahedralize  # noqa: E402
-from tet_grids import box_cast  # noqa: E402
 
 LENGTH, WIDTH, HEIGHT = 100.0, 10.0, 10.0
 YOUNGS_MODULUS, POISSON_RATIO = 2000.0, 0.3
@@ -243,7 +242,7 @@ def test_no_fixed_nodes_is_refused(coarse_beam, fixed, message):
         _solve(coarse_beam, fixed=fixed)
 
 
-def test_supports_on_one_line_are_refused():
+def test_supports_on_one_line_are_refused(box_cast):
     grid = box_cast((LENGTH, WIDTH, HEIGHT), (10, 2, 2), centre=(LENGTH / 2.0, 0.0, 0.0))
     corner_edge = lambda points: (points[:, 1] > WIDTH / 2 - 1e-9) & (points[:, 2] > HEIGHT / 2 - 1e-9)  # noqa: E731
     with pytest.raises(ValueError, match="hold 21 nodes on one line"):

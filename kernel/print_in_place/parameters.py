@@ -1,52 +1,42 @@
-"""Print-in-place joints: hinge, ball-and-socket and slider as B-rep solids.
+"""The joints' parameters: hinge, ball-and-socket and slider as validated dataclasses.
 
-Implements the joint schematics of the thesis ``003_f7a2dd4ed5d9d5f1``,
-chapter 2 (§2.3, §2.7) and the tables of §2.10.1: Table 2.2 (hinge),
-Table 2.3 (ball-and-socket), Table 2.4 (slider). Each joint is a frozen
-dataclass with the table's direct parameters as fields, the indirect
-parameters as properties computed by the table formulas, and the
-user-specified ones (clearance ``c``, motion limits). ``build()`` returns a
-:class:`JointResult`: part A and part B as single build123d solids, both
-including the geometry that attaches them (leaves, base, stem, plate), the
-joint frame and the motion.
+Thesis ``003_f7a2dd4ed5d9d5f1`` ch. 2, the tables of §2.10.1: Table 2.2
+(hinge), Table 2.3 (ball-and-socket), Table 2.4 (slider). Each joint is a
+frozen dataclass with the table's direct parameters as fields, the indirect
+ones as properties computed by the table formulas, and the user-specified
+ones (clearance ``c``, motion limits); ``__post_init__`` checks every rule.
+Lengths in mm, angles in degrees.
 
-Every joint is built in its printed (rest) pose, with its frame origin at the
-world origin: lengths in mm, angles in degrees. The two bodies are at least
-the clearance ``c`` apart everywhere in that pose.
+This module imports only the standard library and :mod:`kernel.core`, so the
+command line builds its parser from these classes at once; ``build()``
+imports the B-rep construction (:mod:`kernel.print_in_place.solids`, build123d)
+when it is called.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum
+from typing import TYPE_CHECKING
 
-import build123d as bd
-from OCP.gp import gp_Dir, gp_Pnt
-
-from kernel.brep.booleans import cut_solids, fuse_solids
 from kernel.core.limits import check_length
-from kernel.core.tolerances import TOLERANCES
 from kernel.core.parameters import (
     UNIT_ANGLE,
     UNIT_LENGTH,
-    ParameterError,
     check_number,
     parameter,
     require,
 )
+from kernel.core.tolerances import TOLERANCES
 
-Vector3 = tuple[float, float, float]
+if TYPE_CHECKING:
+    from kernel.print_in_place.solids import JointResult
 
 MAXIMUM_KNUCKLES = 50
 """Knuckles of one hinge, n = ceil(L / 2r). Every knuckle is a solid in the
 fuses and cuts of both bodies, whose cost grows faster than n: 4 knuckles build
 in 0.4 s, 50 in about 7 s (16 s with rotation limits), and ``--length 100000``
 (10,000 knuckles) never ended. A longer hinge is several hinges."""
-
-MOTION_SLACK = 1e-9
-"""deg or mm: :meth:`JointResult.pose_b` accepts values this far past the motion's
-ends (rounding of a range end computed elsewhere)."""
 
 
 def _validated(part, lengths: tuple[str, ...], optional_lengths: tuple[str, ...] = (), numbers: tuple[str, ...] = ()) -> None:
@@ -63,168 +53,6 @@ def _validated(part, lengths: tuple[str, ...], optional_lengths: tuple[str, ...]
         value = getattr(part, name)
         if value is not None:
             object.__setattr__(part, name, check_number(name, value))
-
-
-class MotionKind(str, Enum):
-    """The kinematic pair of a joint."""
-
-    REVOLUTE = "revolute"
-    SPHERICAL = "spherical"
-    PRISMATIC = "prismatic"
-
-
-@dataclass(frozen=True)
-class JointFrame:
-    """Where the joint is: ``origin`` (mm) and unit ``axis``.
-
-    The axis is the hinge axis, the pin axis of the ball at rest, or the
-    direction of travel of the slider.
-    """
-
-    origin: Vector3
-    axis: Vector3
-
-
-@dataclass(frozen=True)
-class Motion:
-    """How part B moves relative to part A.
-
-    Attributes
-    ----------
-    kind : MotionKind
-        Revolute (about ``axis``), spherical (tilts about ``axis``, a line
-        through the ball centre perpendicular to the pin) or prismatic
-        (along ``axis``).
-    lower, upper : float
-        The range of the motion parameter, degrees for rotations and mm for
-        translations. At either end the bodies touch; beyond it they collide.
-    axis : (3,) float
-        Unit axis of :meth:`JointResult.pose_b`, through the frame origin.
-    """
-
-    kind: MotionKind
-    lower: float
-    upper: float
-    axis: Vector3
-
-    @property
-    def unit(self) -> str:
-        """``"mm"`` for a prismatic motion, ``"deg"`` otherwise."""
-        return UNIT_LENGTH if self.kind is MotionKind.PRISMATIC else UNIT_ANGLE
-
-    def location(self, value: float) -> bd.Location:
-        """Rigid motion of part B for the motion parameter ``value`` (any finite number)."""
-        value = check_number("value", value)
-        if self.kind is MotionKind.PRISMATIC:
-            return bd.Location(tuple(value * component for component in self.axis))
-        return bd.Location((0.0, 0.0, 0.0), self.axis, value)
-
-
-@dataclass(frozen=True)
-class JointResult:
-    """The built joint: two bodies, the frame, the motion.
-
-    Attributes
-    ----------
-    name : str
-        ``"hinge"``, ``"ball_socket"`` or ``"slider"``.
-    part_a, part_b : build123d.Solid
-        The two bodies in the printed pose, each one valid connected solid.
-    frame : JointFrame
-    motion : Motion
-    keep_out_a, keep_out_b : tuple of build123d.Solid
-        Primitive solids whose union holds every point within the clearance c
-        of part A (resp. B), holes filled: what another part must give up to
-        stay c away from that body (static carve, thesis §2.7).
-    """
-
-    name: str
-    part_a: bd.Solid
-    part_b: bd.Solid
-    frame: JointFrame
-    motion: Motion
-    keep_out_a: tuple[bd.Solid, ...]
-    keep_out_b: tuple[bd.Solid, ...]
-
-    def pose_b(self, value: float) -> bd.Solid:
-        """Part B moved by ``value`` along the motion (degrees or mm).
-
-        Raises
-        ------
-        ParameterError
-            ``value`` is not a finite number within ``motion.lower .. motion.upper``
-            (beyond them the bodies collide; ``motion.location`` moves anywhere).
-        """
-        number = check_number("value", value)
-        lower, upper = self.motion.lower, self.motion.upper
-        if not lower - MOTION_SLACK <= number <= upper + MOTION_SLACK:
-            raise ParameterError("value", value, f"must be within the {self.name} motion range [{lower:.6g}, {upper:.6g}] "
-                                 f"{self.motion.unit}: beyond it the bodies collide")
-        return self.part_b.moved(self.motion.location(number))
-
-    def bodies(self) -> dict[str, bd.Solid]:
-        """The two bodies by name, ``{"A": part_a, "B": part_b}``."""
-        return {"A": self.part_a, "B": self.part_b}
-
-    def moved(self, location: bd.Location) -> JointResult:
-        """The whole joint (bodies, keep-outs, frame, motion axis) moved by ``location``."""
-        transform = location.wrapped.Transformation()
-        origin = gp_Pnt(*self.frame.origin).Transformed(transform)
-        turned = lambda vector: _xyz(gp_Dir(*vector).Transformed(transform))  # noqa: E731
-        motion = Motion(self.motion.kind, self.motion.lower, self.motion.upper, turned(self.motion.axis))
-        return JointResult(
-            self.name,
-            self.part_a.moved(location),
-            self.part_b.moved(location),
-            JointFrame(_xyz(origin), turned(self.frame.axis)),
-            motion,
-            tuple(solid.moved(location) for solid in self.keep_out_a),
-            tuple(solid.moved(location) for solid in self.keep_out_b),
-        )
-
-
-def _xyz(point_or_direction) -> Vector3:
-    """(x, y, z) of an OCP ``gp_Pnt`` or ``gp_Dir``."""
-    return (point_or_direction.X(), point_or_direction.Y(), point_or_direction.Z())
-
-
-def _box(x_range: tuple[float, float], y_range: tuple[float, float], z_range: tuple[float, float]) -> bd.Solid:
-    """Axis-aligned box spanning the three (min, max) ranges, in mm."""
-    (x0, x1), (y0, y1), (z0, z1) = x_range, y_range, z_range
-    return bd.Solid.make_box(x1 - x0, y1 - y0, z1 - z0).moved(bd.Location((x0, y0, z0)))
-
-
-def _cylinder_z(radius: float, z0: float, z1: float) -> bd.Solid:
-    """Cylinder of ``radius`` on the z axis from height ``z0`` to ``z1`` (mm)."""
-    return bd.Solid.make_cylinder(radius, z1 - z0, plane=bd.Plane((0, 0, z0)))
-
-
-def _sector_z(radius: float, z0: float, z1: float, start_angle: float, sweep_angle: float) -> bd.Solid:
-    """Pie-slice prism on the z axis: angles from ``start_angle`` (deg, from +x)
-    counter-clockwise over ``sweep_angle`` (deg), heights ``z0``..``z1`` (mm)."""
-    start = math.radians(start_angle)
-    plane = bd.Plane((0, 0, z0), x_dir=(math.cos(start), math.sin(start), 0), z_dir=(0, 0, 1))
-    return bd.Solid.make_cylinder(radius, z1 - z0, plane=plane, angle=sweep_angle)
-
-
-def _grown_box(x_range: tuple[float, float], y_range: tuple[float, float], z_range: tuple[float, float], margin: float) -> bd.Solid:
-    """:func:`_box` with every side pushed out by ``margin`` (mm)."""
-    return _box(*((low - margin, high + margin) for low, high in (x_range, y_range, z_range)))
-
-
-def _result(
-    name: str,
-    parts: tuple[bd.Solid, bd.Solid],
-    keep_outs: tuple[list[bd.Solid], list[bd.Solid]],
-    origin: Vector3,
-    axis: Vector3,
-    motion: Motion,
-) -> JointResult:
-    """The joint result with every solid moved so that ``origin`` comes to the world origin."""
-    shift = bd.Location(tuple(-component for component in origin))
-    part_a, part_b = (part.moved(shift) for part in parts)
-    keep_out_a, keep_out_b = (tuple(solid.moved(shift) for solid in solids) for solids in keep_outs)
-    return JointResult(name, part_a, part_b, JointFrame((0.0, 0.0, 0.0), axis), motion, keep_out_a, keep_out_b)
 
 
 @dataclass(frozen=True)
@@ -287,7 +115,7 @@ class Hinge:
             "length",
             self.length,
             f"gives n = ceil(L / 2r) = {self.knuckle_count:,} knuckles, more than the {MAXIMUM_KNUCKLES} one hinge "
-            f"builds (kernel.print_in_place.joint_solids.MAXIMUM_KNUCKLES); use a length <= {2 * self.radius * MAXIMUM_KNUCKLES:.4g} mm "
+            f"builds (kernel.print_in_place.parameters.MAXIMUM_KNUCKLES); use a length <= {2 * self.radius * MAXIMUM_KNUCKLES:.4g} mm "
             "for this radius, a larger radius, or several hinges",
         )
 
@@ -392,83 +220,11 @@ class Hinge:
         return [(index * step, index * step + self.knuckle_length) for index in range(self.knuckle_count)]
 
     def build(self) -> JointResult:
-        """Build both bodies; raises ``GeometryError`` if OCCT fails."""
-        spans = self.knuckle_spans()
-        spans_a, spans_b = spans[0::2], spans[1::2]
-        tabs, pockets = self._notches(spans) if self.is_limited else ([], [])
-        leaf_a = cut_solids(
-            self._leaf(-1.0), [self._clearance_cut(span) for span in spans_b], "hinge leaf A"
-        )
-        leaf_b = cut_solids(
-            self._leaf(1.0), [self._clearance_cut(span) for span in spans_a], "hinge leaf B"
-        )
-        pin_start = (self.length - self.pin_length) / 2  # the pin protrudes c past both barrel ends
-        pin = _cylinder_z(self.pin_radius, pin_start, pin_start + self.pin_length)
-        knuckles_a = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_a]
-        knuckles_b = [_cylinder_z(self.radius, z0, z1) for z0, z1 in spans_b]
-        part_a = fuse_solids([leaf_a, pin, *knuckles_a, *tabs], "hinge part A")
-        bore = _cylinder_z(self.bore_radius, -2 * self.clearance, self.length + 2 * self.clearance)
-        part_b = cut_solids(
-            fuse_solids([leaf_b, *knuckles_b], "hinge part B"), [bore, *pockets], "hinge part B"
-        )
-        lower, upper = self.angle_range
-        axis = (0.0, 0.0, 1.0)
-        keep_outs = (self._keep_out(spans_a, -1.0, pin_start), self._keep_out(spans_b, 1.0, None))
-        motion = Motion(MotionKind.REVOLUTE, lower, upper, axis)
-        return _result("hinge", (part_a, part_b), keep_outs, (0.0, 0.0, self.length / 2), axis, motion)
+        """Build both bodies as a :class:`kernel.print_in_place.solids.JointResult`; raises
+        ``GeometryError`` if OCCT fails. build123d is imported here (a lazy import), not with the parameters."""
+        from kernel.print_in_place.solids import hinge_solids
 
-    def _keep_out(self, spans: list[tuple[float, float]], side: float, pin_start: float | None) -> list[bd.Solid]:
-        """Cover of one body grown by c: its knuckles (with their notch tabs) as
-        cylinders r + c over their span +- (c + l_k + c), its leaf grown by c,
-        and for A the pin grown by c."""
-        gap = self.clearance
-        reach = (gap + self.rotation_limit_length) if self.is_limited else 0.0  # a notch tab's overhang
-        cover = [_cylinder_z(self.radius + gap, z0 - gap - reach, z1 + gap + reach) for z0, z1 in spans]
-        half = self.leaf_thickness / 2
-        x_range = (-self.leaf_width, 0.0) if side < 0 else (0.0, self.leaf_width)
-        cover.append(_grown_box(x_range, (-half, half), (0.0, self.length), gap))
-        if pin_start is not None:
-            cover.append(_cylinder_z(self.pin_radius + gap, pin_start - gap, pin_start + self.pin_length + gap))
-        return cover
-
-    def _leaf(self, side: float) -> bd.Solid:
-        """Leaf plate from the axis to ``leaf_width`` on the ``side`` (-1: -x, +1: +x)."""
-        x_range = (-self.leaf_width, 0.0) if side < 0 else (0.0, self.leaf_width)
-        half = self.leaf_thickness / 2
-        return _box(x_range, (-half, half), (0.0, self.length))
-
-    def _clearance_cut(self, span: tuple[float, float]) -> bd.Solid:
-        """Cylinder r + c around a knuckle of the other body, c longer at both ends."""
-        z0, z1 = span
-        return _cylinder_z(self.radius + self.clearance, z0 - self.clearance, z1 + self.clearance)
-
-    def _notches(self, spans: list[tuple[float, float]]) -> tuple[list[bd.Solid], list[bd.Solid]]:
-        """Tabs of A and matching pockets of B at every knuckle interface.
-
-        The tab is a sector of half-width ``a`` centred at 180 + (theta_0 +
-        theta_1) / 2 deg; the pocket, in B, is centred at 180 deg with
-        half-width a + (theta_1 - theta_0) / 2, so B turns from theta_0 to
-        theta_1 before a pocket edge meets the tab. The pocket is c deeper
-        than the tab and c wider radially. ``a`` is 30 deg or less, so that
-        the material B keeps between pocket edges is at least as wide.
-        """
-        lower, upper = self.angle_range
-        span_angle = upper - lower
-        half_tab = min(30.0, (360.0 - span_angle) / 4)
-        tab_start = 180.0 + (lower + upper) / 2 - half_tab
-        pocket_half = half_tab + span_angle / 2
-        notch, gap = self.rotation_limit_length, self.clearance
-        tabs, pockets = [], []
-        for index in range(len(spans) - 1):
-            face_low, face_high = spans[index][1], spans[index + 1][0]
-            if index % 2 == 0:  # A below: the tab grows up from A's end face
-                tab_z, pocket_z = (face_low, face_high + notch), (face_high, face_high + notch + gap)
-            else:  # B below: the tab grows down from A's start face
-                tab_z, pocket_z = (face_low - notch, face_high), (face_low - notch - gap, face_low)
-            tabs.append(_sector_z(self.radius, *tab_z, tab_start, 2 * half_tab))
-            pockets.append(_sector_z(self.radius + gap, *pocket_z, 180.0 - pocket_half, 2 * pocket_half))
-        return tabs, pockets
-
+        return hinge_solids(self)
 
 @dataclass(frozen=True)
 class BallSocket:
@@ -623,29 +379,11 @@ class BallSocket:
         return self.socket_inner_radius * math.sin(math.radians(nearest)) - self.pin_radius
 
     def build(self) -> JointResult:
-        """Build both bodies; raises ``GeometryError`` if OCCT fails."""
-        radius = self.radius
-        base = _cylinder_z(radius, -(radius + self.base_height), 0.0)
-        socket = fuse_solids([bd.Solid.make_sphere(radius), base], "socket part A")
-        part_a = cut_solids(
-            socket, [bd.Solid.make_sphere(self.socket_inner_radius), self._opening()], "socket part A"
-        )
-        pin = _cylinder_z(self.pin_radius, 0.0, self.pin_length)
-        part_b = fuse_solids([bd.Solid.make_sphere(self.ball_radius), pin], "ball part B")
-        gap = self.clearance
-        keep_out_a = [bd.Solid.make_sphere(radius + gap), _cylinder_z(radius + gap, -(radius + self.base_height) - gap, 0.0)]
-        keep_out_b = [bd.Solid.make_sphere(self.ball_radius + gap), _cylinder_z(self.pin_radius + gap, 0.0, self.pin_length + gap)]
-        motion = Motion(MotionKind.SPHERICAL, float(self.min_angle), float(self.max_angle), (0.0, 1.0, 0.0))
-        return _result("ball_socket", (part_a, part_b), (keep_out_a, keep_out_b), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), motion)
+        """Build both bodies as a :class:`kernel.print_in_place.solids.JointResult`; raises
+        ``GeometryError`` if OCCT fails. build123d is imported here (a lazy import), not with the parameters."""
+        from kernel.print_in_place.solids import ball_socket_solids
 
-    def _opening(self) -> bd.Solid:
-        """Cone with its apex at the ball centre around the tilted opening axis."""
-        tilt = math.radians(self.opening_axis_angle)
-        axis = (math.sin(tilt), 0.0, math.cos(tilt))
-        height = 2 * self.radius
-        top = height * math.tan(math.radians(self.opening_half_angle))
-        return bd.Solid.make_cone(0.0, top, height, plane=bd.Plane((0, 0, 0), z_dir=axis))
-
+        return ball_socket_solids(self)
 
 @dataclass(frozen=True)
 class Slider:
@@ -738,27 +476,11 @@ class Slider:
         return -float(self.initial_translation), room - self.initial_translation
 
     def build(self) -> JointResult:
-        """Build both bodies; raises ``GeometryError`` if OCCT fails."""
-        width, height, length = self.width, self.height, self.length
-        wall, gap = self.wall_thickness, self.clearance
-        rail_ranges = ((0.0, length), (-width / 2, width / 2), (0.0, height))
-        rail = _box(*rail_ranges)
-        inner = width / 2 - wall
-        cavity = _box((wall, length - wall), (-inner, inner), (wall, height - wall))
-        slot_half = self.pin_width / 2 + gap
-        slot = _box((wall, length - wall), (-slot_half, slot_half), (wall, height + wall))
-        part_a = cut_solids(rail, [cavity, slot], "slider rail A")
-        x_range = (wall + self.initial_translation, wall + self.initial_translation + self.slider_length)
-        slider_ranges = [
-            (x_range, (-self.slider_width / 2, self.slider_width / 2), (wall + gap, height - wall - gap)),
-            (x_range, (-self.pin_width / 2, self.pin_width / 2), (height - wall - gap, height + gap)),
-            (x_range, (-width / 2, width / 2), (height + gap, height + gap + self.plate_thickness)),
-        ]
-        part_b = fuse_solids([_box(*ranges) for ranges in slider_ranges], "slider part B")
-        keep_outs = ([_grown_box(*rail_ranges, gap)], [_grown_box(*ranges, gap) for ranges in slider_ranges])
-        axis = (1.0, 0.0, 0.0)
-        motion = Motion(MotionKind.PRISMATIC, *self.travel_range, axis)
-        return _result("slider", (part_a, part_b), keep_outs, (length / 2, 0.0, height / 2), axis, motion)
+        """Build both bodies as a :class:`kernel.print_in_place.solids.JointResult`; raises
+        ``GeometryError`` if OCCT fails. build123d is imported here (a lazy import), not with the parameters."""
+        from kernel.print_in_place.solids import slider_solids
+
+        return slider_solids(self)
 
 
 JOINT_TYPES: dict[str, type] = {"hinge": Hinge, "ball_socket": BallSocket, "slider": Slider}
