@@ -15,6 +15,7 @@ from freecad_case import FreshDocumentCase
 
 from kernel.casting.analysis.search import best_state
 from kernel.casting.mold.box import NotCastableError, build_mold
+from kernel.casting.mold import pipeline as mold_pipeline
 from kernel.casting.mold.demolding import RemovalProof, mold_demolding
 from kernel.casting.mold.settings import MoldBox
 from kernel.core.parameters import ParameterError
@@ -297,7 +298,7 @@ class RefusalTest(MoldCase):
         def proof(mold):  # a failed proof injected: the feature must add nothing
             return {"half_1_off_casting": locked, "half_2_off_casting": clear, "half_1_off_half_2": clear, "half_2_off_half_1": clear}
 
-        with mock.patch.object(mold_box_feature, "mold_demolding", proof):
+        with mock.patch.object(mold_pipeline, "mold_demolding", proof):
             with self.assertRaisesRegex(DemoldingError, r"half_1_off_casting: up to 0\.5 mm"):
                 make_two_piece_mold(self.doc, source, plane=FIGURINE_PLANE)
         self.assert_unchanged(before)

@@ -21,7 +21,7 @@ from kernel.casting.mold.box import Mold, NotCastableError, build_mold
 from kernel.casting.mold.demolding import RemovalProof, mold_demolding
 from kernel.casting.mold.file_names import mold_files
 from kernel.casting.mold.output import mold_report, write_mold
-from kernel.casting.mold.pipeline import ProvenMold, make_mold
+from kernel.casting.mold.pipeline import DemoldingError, ProvenMold, make_mold
 from kernel.casting.mold.pour_box import PourBox, pour_box, separation_traces
 from kernel.casting.mold.settings import MoldBox, PourBoxSettings
 
@@ -29,6 +29,7 @@ __all__ = [
     "CastState",
     "CastableJob",
     "DeformSettings",
+    "DemoldingError",
     "ImpossibleCastError",
     "Mold",
     "MoldBox",

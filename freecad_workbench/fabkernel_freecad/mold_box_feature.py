@@ -25,7 +25,8 @@ from kernel.core.errors import GeometryError
 from kernel.core.progress import Progress, stage
 from kernel.core.tolerances import TOLERANCES
 from kernel.mesh.manifold import to_arrays
-from kernel.mold_box import Mold, MoldBox, NotCastableError, RemovalProof, SearchResult, best_state, build_mold, mold_demolding, mold_report
+from kernel.mold_box import DemoldingError as KernelDemoldingError
+from kernel.mold_box import Mold, MoldBox, NotCastableError, RemovalProof, SearchResult, best_state, make_mold, mold_report
 
 from fabkernel_freecad.castability_analysis import can_analyse, checked_triangles, rounded_if_no_worse
 from fabkernel_freecad.properties import add_read_only_properties, checked_array, freecad_mesh, freecad_vector
@@ -36,9 +37,10 @@ HALF_NAMES = {1: "MoldHalf1", 2: "MoldHalf2"}
 HALVES = (1, 2)
 PROGRESS_TOTAL = 100
 """The combined progress of a mold runs from 0 to this."""
-PROGRESS_SHARES = {"search": 0.7, "build": 0.1, "demolding": 0.2}
-"""Shares of the progress bar when the optimal plane is searched (the search is most of
-the work: docs/notes/workbench.md); with a given plane the search's share goes to the others."""
+SEARCH_SHARE = 0.7
+"""Share of the progress bar the plane search takes when the optimal plane is searched (it is
+most of the work: docs/notes/workbench.md); the rest, and all of it with a given plane, is
+:func:`kernel.mold_box.make_mold`'s build and proof."""
 OPENING_FACTOR = 0.6
 """A preview opens each half along its removal direction by this many times the
 block's thickness across the plane."""
@@ -183,34 +185,26 @@ def two_piece_mold(
     plane_values = checked_array(plane, "plane", 4)
     up_values, spout_values = checked_array(up, "up"), checked_array(spout_at, "spout_at")
     label = source.Label if source is not None else "no source"
-    shares = dict(PROGRESS_SHARES)
-    if plane_values is not None:
-        shares["build"] += shares.pop("search")
-        shares["search"] = 0.0
-    search_end = shares["search"]
-    build_end = search_end + shares["build"]
+    search_end = SEARCH_SHARE if plane_values is None else 0.0
     stage(progress, 0.0, 0.0, PROGRESS_TOTAL)(0, 1, "triangulating the source")
     vertices, faces = checked_triangles(source)
     plane_tuple = None if plane_values is None else tuple(plane_values)
     search = best_state(vertices, faces, plane_tuple, progress=stage(progress, 0.0, search_end, PROGRESS_TOTAL))
     state = rounded_if_no_worse(search.state, with_plane=plane_values is None)
     try:
-        mold = build_mold(state, box, up=up_values, spout_at=spout_values, progress=stage(progress, search_end, build_end, PROGRESS_TOTAL))
+        proven = make_mold(vertices, faces, box, state=state, up=up_values, spout_at=spout_values,
+                           progress=stage(progress, search_end, 1.0, PROGRESS_TOTAL))
     except NotCastableError as err:
         checked = state.with_(tolerance=0.0)
         count = int(np.count_nonzero(violating_faces(checked, face_geometry(checked), TOLERANCES.removability)))
         raise MoldNotCastableError(label, err.energy, err.violating_area_fraction, count, plane_values is None) from err
-    stage(progress, build_end, 1.0, PROGRESS_TOTAL)(0, 1, "demolding proof")
-    traces = mold_demolding(mold)
-    locked = [name for name, trace in traces.items() if not trace.clear]
-    if locked:
-        worst = max(traces[name].largest_interference for name in locked)
+    except KernelDemoldingError as err:
         raise DemoldingError(
-            f"{label}: the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm\u00b3 of interference); "
+            f"{label}: the demolding proof failed ({', '.join(err.locked)}: up to {err.worst:.3g} mm\u00b3 of interference); "
             "nothing created. Try fewer keys, a larger key_taper or another pour direction"
-        )
+        ) from err
+    mold, traces = proven.mold, proven.traces
     report = {"source": label, "vertices": int(len(vertices)), "faces": int(len(faces)), **mold_report(mold, traces)}
-    stage(progress, 1.0, 1.0, PROGRESS_TOTAL)(1, 1, "done")
     return MoldResult(label, search, mold, traces, report)
 
 

@@ -36,6 +36,27 @@ GIVEN_SHARES = (0.0, 0.8, 0.2)
 directions' search is short, and a given state needs none."""
 
 
+class DemoldingError(GeometryError):
+    """The demolding proof of a built mold found interference.
+
+    Attributes
+    ----------
+    traces : dict of str to RemovalProof
+        Every path's proof by name (:func:`kernel.casting.mold.demolding.mold_demolding`).
+    locked : list of str
+        The paths that are not clear.
+    worst : float, mm^3
+        The largest interference of a locked path.
+    """
+
+    def __init__(self, traces: dict[str, RemovalProof]):
+        self.traces = traces
+        self.locked = [name for name, trace in traces.items() if not trace.clear]
+        self.worst = max(traces[name].largest_interference for name in self.locked)
+        super().__init__(f"the demolding proof failed ({', '.join(self.locked)}: up to {self.worst:.3g} mm^3 of interference); "
+                         "no mold written")
+
+
 @dataclass(frozen=True)
 class ProvenMold:
     """A mold whose demolding proof is clear.
@@ -109,8 +130,9 @@ def make_mold(
         From :func:`kernel.casting.mold.box.build_mold`: the state is not
         castable, or the features don't fit.
     GeometryError
-        A boolean failed or a cavity is sealed (from the build), or the
-        demolding proof failed (the locked paths and their interference, mm^3).
+        A boolean failed or a cavity is sealed (from the build), or
+        (:class:`DemoldingError`) the demolding proof failed: the locked paths
+        and their interference, mm^3.
     """
     if state is not None and plane is not None:
         raise ValueError("make_mold: state and plane both given; the state holds its plane, so give one of them")
@@ -133,8 +155,6 @@ def make_mold(
 
 
 def check_clear(traces: dict[str, RemovalProof]) -> None:
-    """Raise GeometryError naming the locked paths and their worst interference (mm^3), if any."""
-    locked = [name for name, trace in traces.items() if not trace.clear]
-    if locked:
-        worst = max(traces[name].largest_interference for name in locked)
-        raise GeometryError(f"the demolding proof failed ({', '.join(locked)}: up to {worst:.3g} mm^3 of interference); no mold written")
+    """Raise :class:`DemoldingError` naming the locked paths and their worst interference (mm^3), if any."""
+    if any(not trace.clear for trace in traces.values()):
+        raise DemoldingError(traces)

@@ -9,7 +9,7 @@ import trimesh
 from kernel.casting.analysis.castability import CastState
 from kernel.casting.mold import pipeline
 from kernel.casting.mold.demolding import RemovalProof
-from kernel.casting.mold.pipeline import PROGRESS_TOTAL, check_clear, make_mold
+from kernel.casting.mold.pipeline import PROGRESS_TOTAL, DemoldingError, check_clear, make_mold
 from kernel.casting.mold.settings import MoldBox
 from kernel.core.errors import GeometryError
 
@@ -55,5 +55,7 @@ def test_a_locked_path_is_an_error_naming_it_and_its_interference():
     clear = RemovalProof(UP, 10.0, 0.0, 0.0)
     locked = RemovalProof(DOWN, 10.0, 2.5, 0.5)
     check_clear({"half_1_off_casting": clear})
-    with pytest.raises(GeometryError, match=r"demolding proof failed \(half_2_off_casting: up to 3 mm\^3 of interference\); no mold written"):
-        check_clear({"half_1_off_casting": clear, "half_2_off_casting": locked})
+    traces = {"half_1_off_casting": clear, "half_2_off_casting": locked}
+    with pytest.raises(DemoldingError, match=r"demolding proof failed \(half_2_off_casting: up to 3 mm\^3 of interference\); no mold written") as raised:
+        check_clear(traces)
+    assert isinstance(raised.value, GeometryError) and raised.value.traces is traces
