@@ -98,9 +98,20 @@ def test_unknown_output_format_exits_2_before_building(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
+DEMO_FILES = {
+    *(f"{joint}{suffix}" for joint in ("hinge", "ball_socket", "slider") for suffix in (".step", ".brep", ".stl", "_A.stl", "_B.stl", ".scad")),
+    "figurine.stl", "figurine_half_1.stl", "figurine_half_1.3mf", "figurine_half_2.stl", "figurine_half_2.3mf",
+    "figurine_mold.json", "figurine_mold.png",
+    "shelf_ribs.step", "shelf_ribs.stl", "shelf_ribs.3mf", "shelf_ribs_design.png", "shelf_ribs_volume.png",
+    "shelf_ribs_field.png", "shelf_ribs_report.json",
+}
+"""The 32 files ``fabkernel demo`` writes (the same before and after issue 21's move into packages)."""
+
+
 def test_demo_writes_every_joint_in_every_format_and_prints_the_table(tmp_path, capsys):
     assert main(["demo", "-o", str(tmp_path)]) == 0
     names = sorted(path.name for path in tmp_path.iterdir())
+    assert set(names) == DEMO_FILES
     for joint in ("hinge", "ball_socket", "slider"):
         for suffix in (".step", ".brep", ".stl", "_A.stl", "_B.stl", ".scad"):
             assert f"{joint}{suffix}" in names
